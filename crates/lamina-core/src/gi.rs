@@ -1,0 +1,237 @@
+//! Settings and conventions of one-bounce indirect illumination with indirect shadows
+//! (Yang & McKee, SIGGRAPH 2010 Advances course; Gruen, GPU Pro 2; Dachsbacher & Stamminger,
+//! "Reflective Shadow Maps", I3D 2005).
+//!
+//! # Radiometric convention
+//!
+//! Lamina's direct light is `albedo × radiance × cos θ` (a light's `color × intensity` is the
+//! radiance scale, π folded in). Each reflective-shadow-map (RSM) texel is a virtual point light
+//! (VPL) at world position `P_L` with unit normal `N_L` and flux
+//! `Φ = albedo_L × radiance × A⊥`, where `A⊥` is the texel's area seen from the light: the texel's
+//! footprint on the light's image plane for a directional light, and `d² × Ω_texel` for a spot
+//! light (`Ω_texel` the texel's solid angle), so the cos θ of the lit surface cancels.
+//!
+//! The indirect radiance a VPL adds at a receiver `P_p` with unit normal `N_p` and albedo `ρ_p`
+//! is the talk's term with the physical constants made explicit:
+//!
+//! ```text
+//! L_ind = ρ_p / π × Σ_VPL Φ × sat(N_p·D) × sat(N_L·(−D)) / max(|P_L − P_p|², r_min²)
+//! ```
+//!
+//! with `D = (P_L − P_p) / |P_L − P_p|` and `r_min` = [`GiSettings::distance_guard`], which keeps
+//! the term finite next to a VPL. The VPL set of a receiver is the `K × K` kernel of texels
+//! centred on the receiver's projection into the RSM ([`GiSettings::kernel`], clamped to the
+//! map). The gather sums the dithered subset of one in `N × N` of those texels (offsets congruent
+//! to the screen position modulo `N`) and scales by `N²`, which keeps it unbiased. The indirect
+//! shadow traces [`GiSettings::rays`] of the kernel's texels and subtracts the light of those it
+//! finds blocked, scaled by the same rule, then clamps at zero.
+
+use std::fmt;
+
+/// Which indirect light a frame computes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum GiMode {
+    /// Direct light only (with shadow maps when GI is off too: direct shadows are independent).
+    Off,
+    /// Direct plus one bounce of indirect light, without indirect shadows.
+    Indirect,
+    /// Direct plus one bounce of indirect light minus the light the blocker grid finds blocked.
+    #[default]
+    Shadowed,
+}
+
+impl GiMode {
+    /// Every mode, in CLI order.
+    pub const ALL: [GiMode; 3] = [GiMode::Off, GiMode::Indirect, GiMode::Shadowed];
+
+    /// The CLI and TOML name.
+    pub fn name(self) -> &'static str {
+        match self {
+            GiMode::Off => "off",
+            GiMode::Indirect => "indirect",
+            GiMode::Shadowed => "shadowed",
+        }
+    }
+
+    /// Parses a CLI or TOML name.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| format!("unknown GI mode `{name}` (expected off, indirect or shadowed)"))
+    }
+}
+
+impl fmt::Display for GiMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a frame shows: the final image or one of the GI debug views.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum OutputView {
+    /// Everything: direct + indirect − blocked, then transparency.
+    #[default]
+    Final,
+    /// Direct light only (with direct shadows), opaque geometry only.
+    Direct,
+    /// The indirect radiance the current mode adds (`indirect`: unshadowed; `shadowed`: with
+    /// the blocked light subtracted), opaque geometry only.
+    Indirect,
+    /// The indirect radiance the blocker grid found blocked.
+    Blocked,
+    /// A heat map of blocker triangles per grid cell, along each pixel's view ray.
+    Grid,
+}
+
+impl OutputView {
+    /// Every view, in CLI order.
+    pub const ALL: [OutputView; 5] = [
+        OutputView::Final,
+        OutputView::Direct,
+        OutputView::Indirect,
+        OutputView::Blocked,
+        OutputView::Grid,
+    ];
+
+    /// The CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            OutputView::Final => "final",
+            OutputView::Direct => "direct",
+            OutputView::Indirect => "indirect",
+            OutputView::Blocked => "blocked",
+            OutputView::Grid => "grid",
+        }
+    }
+
+    /// Parses a CLI name.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|v| v.name() == name).ok_or_else(|| {
+            format!("unknown output view `{name}` (expected final, direct, indirect, blocked or grid)")
+        })
+    }
+}
+
+impl fmt::Display for OutputView {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The settings of the indirect illumination passes. Every field is also a CLI flag and a key
+/// of a scene TOML's `[gi]` table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GiSettings {
+    /// Which indirect light to compute.
+    pub mode: GiMode,
+    /// RSM width and height in texels, per light (the talk: at least 512²).
+    pub rsm_size: u32,
+    /// Kernel width `K` in RSM texels: a receiver's VPLs are the `K × K` texels around its
+    /// projection (the talk: at least 80×80).
+    pub kernel: u32,
+    /// Dither `N`: the gather visits one texel in `N × N` of the kernel, chosen by screen
+    /// position modulo `N`, and scales by `N²`.
+    pub dither: u32,
+    /// Shadow rays per pixel toward kernel texels (the talk: 9).
+    pub rays: u32,
+    /// Blocker grid cells per axis, `G` of `G³` (the talk: 32).
+    pub grid: u32,
+    /// The gather runs at the frame size divided by this per axis (2: a quarter of the pixels).
+    pub gather_divisor: u32,
+    /// The indirect shadow runs at the frame size divided by this per axis.
+    pub shadow_divisor: u32,
+    /// Smallest VPL–receiver distance in the `1/d²` term, in world units (`r_min`).
+    pub distance_guard: f32,
+}
+
+impl Default for GiSettings {
+    fn default() -> Self {
+        Self {
+            mode: GiMode::Shadowed,
+            rsm_size: 512,
+            kernel: 80,
+            dither: 4,
+            rays: 9,
+            grid: 32,
+            gather_divisor: 2,
+            shadow_divisor: 2,
+            distance_guard: 0.1,
+        }
+    }
+}
+
+/// Largest accepted RSM size per axis.
+pub const MAX_RSM_SIZE: u32 = 4096;
+/// Largest accepted grid resolution per axis.
+pub const MAX_GRID: u32 = 128;
+/// Largest accepted shadow ray count per pixel.
+pub const MAX_RAYS: u32 = 256;
+
+impl GiSettings {
+    /// Checks every field's range and says which is wrong and what is allowed.
+    pub fn validate(&self) -> Result<(), String> {
+        let check = |name: &str, value: u32, min: u32, max: u32| {
+            if value < min || value > max {
+                Err(format!(
+                    "GI setting {name} = {value} is out of range {min}..={max}"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        check("rsm-size", self.rsm_size, 1, MAX_RSM_SIZE)?;
+        check("kernel", self.kernel, 1, self.rsm_size)?;
+        check("dither", self.dither, 1, self.kernel)?;
+        check("rays", self.rays, 1, MAX_RAYS)?;
+        check("grid", self.grid, 1, MAX_GRID)?;
+        check("gather-divisor", self.gather_divisor, 1, 16)?;
+        check("shadow-divisor", self.shadow_divisor, 1, 16)?;
+        if !(self.distance_guard.is_finite() && self.distance_guard > 0.0) {
+            return Err(format!(
+                "GI setting distance-guard = {} must be a positive number",
+                self.distance_guard
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_talks_and_valid() {
+        let s = GiSettings::default();
+        assert_eq!((s.rsm_size, s.kernel, s.rays, s.grid), (512, 80, 9, 32));
+        assert_eq!(s.validate(), Ok(()));
+    }
+
+    #[test]
+    fn out_of_range_settings_name_the_field() {
+        let bad = GiSettings {
+            kernel: 600,
+            ..GiSettings::default()
+        };
+        let message = bad.validate().unwrap_err();
+        assert!(message.contains("kernel"), "{message}");
+        let bad = GiSettings {
+            distance_guard: f32::NAN,
+            ..GiSettings::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("distance-guard"));
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for m in GiMode::ALL {
+            assert_eq!(GiMode::from_name(m.name()), Ok(m));
+        }
+        for v in OutputView::ALL {
+            assert_eq!(OutputView::from_name(v.name()), Ok(v));
+        }
+        assert!(GiMode::from_name("on").is_err());
+    }
+}
