@@ -31,12 +31,13 @@ use std::fmt;
 /// Which indirect light a frame computes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum GiMode {
-    /// Direct light only (with shadow maps when GI is off too: direct shadows are independent).
+    /// Direct light only. The library's default; `lamina render` picks `shadowed` for scenes
+    /// with lights.
+    #[default]
     Off,
     /// Direct plus one bounce of indirect light, without indirect shadows.
     Indirect,
     /// Direct plus one bounce of indirect light minus the light the blocker grid finds blocked.
-    #[default]
     Shadowed,
 }
 
@@ -149,7 +150,7 @@ pub struct GiSettings {
 impl Default for GiSettings {
     fn default() -> Self {
         Self {
-            mode: GiMode::Shadowed,
+            mode: GiMode::Off,
             rsm_size: 512,
             kernel: 80,
             dither: 4,
