@@ -16,6 +16,7 @@
 
 pub mod error;
 pub mod frame;
+pub mod gi;
 pub mod gpu;
 pub mod gpu_scene;
 pub mod image;
