@@ -245,6 +245,16 @@ pub struct GpuLight {
 }
 const _: () = assert!(std::mem::size_of::<GpuLight>() == 48);
 
+/// One light's reflective shadow map projection as the GI shaders see it
+/// ([`crate::gi::LightProjection::view_proj`]).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuRsmLight {
+    /// World → the light's clip space (wgpu depth 0..1), column-major.
+    pub view_proj: [[f32; 4]; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuRsmLight>() == 64);
+
 /// Per-frame uniforms (`frame` in `common.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]

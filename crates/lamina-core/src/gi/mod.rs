@@ -25,6 +25,14 @@
 //! to the screen position modulo `N`) and scales by `N²`, which keeps it unbiased. The indirect
 //! shadow traces [`GiSettings::rays`] of the kernel's texels and subtracts the light of those it
 //! finds blocked, scaled by the same rule, then clamps at zero.
+//!
+//! Where each light's RSM looks, and the `A⊥` of its texels, is [`LightProjection`].
+
+mod projection;
+
+pub use projection::{
+    direction_to_light, light_radiance_at, LightProjection, ProjectionKind, MAX_HALF_FOV_DEGREES,
+};
 
 use std::fmt;
 
