@@ -3,10 +3,13 @@
 //! [`Renderer`] owns the render targets, the shared pipelines and one transparency technique for
 //! a fixed size; [`Renderer::render`] draws one [`GpuScene`] from one [`Camera`] and reads the
 //! image and the frame's statistics back. Tests, `lamina render` and everything else use this
-//! same path.
+//! same path. Interactive callers use [`Renderer::submit`] instead, which records the same
+//! passes but reads nothing back at once: the statistics arrive frames later through
+//! [`Renderer::poll_stats`] (a [`ReadbackRing`]), and the pool grows from them, with no stall.
 
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::readback::TextureCopy;
+use crate::gpu::readback_ring::ReadbackRing;
 use crate::gpu::Context;
 use crate::gpu_scene::GpuMesh;
 use crate::gpu_scene::{GpuScene, SceneLayouts};
@@ -382,6 +385,35 @@ impl FrameOutput {
     }
 }
 
+/// The statistics of a frame recorded with [`Renderer::submit`], read back without waiting.
+#[derive(Clone, Debug)]
+pub struct FrameReport {
+    /// The frame's number: 0 for the renderer's first [`Renderer::submit`].
+    pub frame: u64,
+    /// Frames submitted after this one by the time its statistics were read.
+    pub latency_frames: u64,
+    /// The technique's statistics.
+    pub stats: TransparencyStats,
+    /// GPU milliseconds per pass label (empty without `TIMESTAMP_QUERY`).
+    pub pass_ms: Vec<(String, f64)>,
+    /// As [`FrameOutput::pool_grown_to`]: the pool was grown after this frame.
+    pub pool_grown_to: Option<u64>,
+    /// As [`FrameOutput::tiles_grown_to`].
+    pub tiles_grown_to: Option<u32>,
+}
+
+/// Frames whose statistics may be in flight at once before [`Renderer::submit`] skips one's.
+pub const STATS_FRAMES_IN_FLIGHT: usize = 4;
+
+/// What a submitted frame's readback needs to be decoded: its number, the technique that
+/// recorded it ([`Renderer`] rebuilds the technique when the pool grows) and its pass labels.
+struct PendingFrame {
+    frame: u64,
+    technique_generation: u64,
+    has_counters: bool,
+    pass_labels: Vec<&'static str>,
+}
+
 /// Per-pixel lists as the GPU built them, plus the opaque image they are composited over.
 #[derive(Clone, Debug)]
 pub struct ListCapture {
@@ -412,6 +444,12 @@ pub struct Renderer {
     occlusion: wgpu::QuerySet,
     occlusion_resolve: wgpu::Buffer,
     timer: PassTimer,
+    /// Counters and timestamps of submitted frames on their way back.
+    readbacks: ReadbackRing<PendingFrame>,
+    /// Frames recorded with [`Self::submit`].
+    frames_submitted: u64,
+    /// Incremented each time the technique is rebuilt (pool or tile growth).
+    technique_generation: u64,
 }
 
 impl Renderer {
@@ -544,6 +582,9 @@ impl Renderer {
                     occlusion,
                     occlusion_resolve,
                     timer: PassTimer::new(ctx),
+                    readbacks: ReadbackRing::new("frame.stats.readback", STATS_FRAMES_IN_FLIGHT),
+                    frames_submitted: 0,
+                    technique_generation: 0,
                 })
             },
         )
@@ -564,70 +605,48 @@ impl Renderer {
         GpuScene::upload(ctx, &self.layouts, scene)
     }
 
-    /// Renders one frame and reads back the image and statistics.
+    /// Renders one frame and reads back the image and statistics (waiting for the GPU).
     pub fn render(
         &mut self,
         ctx: &Context,
         scene: &GpuScene,
         camera: &Camera,
     ) -> Result<FrameOutput> {
-        camera.validate()?;
-        let technique = self.settings.technique;
-        if scene.has_transparent_stencil_test() && !honours_stencil(technique) {
-            return Err(Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: format!("{technique} with stencil-tested transparent meshes"),
-                missing: "a stencil test in this technique's transparent passes (linked-list, precalc, weighted-blended and unsorted have it; see docs/peers.md)".into(),
-            });
-        }
-        if self.settings.node_layout == crate::ppll::NodeLayout::Compact12
-            && technique == TechniqueKind::LinkedList
-            && scene.has_non_over_blend()
-        {
-            return Err(Error::InvalidSetting(
-                "the compact node layout (--nodes compact) has no room for a blend mode and \
-                 supports only `over`; this scene has additive or multiply transparent \
-                 materials: use --nodes full"
-                    .into(),
-            ));
-        }
+        let transparent_rect = self.prepare(ctx, scene, camera)?;
         let (width, height) = self.targets.size();
-        let uniforms = frame_uniforms(camera, scene, width, height, self.technique_capacity());
-        ctx.queue
-            .write_buffer(&self.frame_uniforms, 0, bytemuck::bytes_of(&uniforms));
         let capture_lists = self.settings.capture_lists;
-        self.timer.begin_frame();
-        let view_proj = camera.view_projection(width as f32 / height as f32);
-        let transparent_rect = scene.transparent_rect(&view_proj, width, height);
-        let (image_copy, opaque_copy, occlusion_copy, timestamps) =
+        let (image_copy, opaque_copy, occlusion_copy, stats_copy, timestamps) =
             ctx.scoped("recording the frame", || {
                 let device = &ctx.device;
                 let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("frame"),
                 });
-                self.encode_opaque(ctx, &mut encoder, scene);
-                let opaque_copy = capture_lists.then(|| {
-                    self.targets.resolve_samples(&mut encoder);
-                    TextureCopy::record(device, &mut encoder, &self.targets.hdr, 8)
-                });
-                let inputs = PassInputs {
-                    scene,
-                    frame_bind_group: &self.frame_bind_group,
-                    targets: &self.targets,
-                    occlusion: &self.occlusion,
-                    timer: &self.timer,
-                    transparent_rect,
-                };
-                self.technique.encode(ctx, &mut encoder, &inputs);
+                let opaque_copy =
+                    self.encode_scene(ctx, &mut encoder, scene, transparent_rect, capture_lists);
                 encoder.resolve_query_set(&self.occlusion, 0..1, &self.occlusion_resolve, 0);
                 let occlusion_copy =
                     crate::gpu::readback::staging_buffer(device, "frame.occlusion.readback", 8);
                 encoder.copy_buffer_to_buffer(&self.occlusion_resolve, 0, &occlusion_copy, 0, 8);
+                let stats_copy = self.technique.stats_buffer().map(|counters| {
+                    let staging = crate::gpu::readback::staging_buffer(
+                        device,
+                        "frame.stats.readback",
+                        counters.size(),
+                    );
+                    encoder.copy_buffer_to_buffer(counters, 0, &staging, 0, counters.size());
+                    staging
+                });
                 self.encode_output(&mut encoder);
                 let image_copy = TextureCopy::record(device, &mut encoder, &self.targets.output, 4);
                 let timestamps = self.timer.resolve(device, &mut encoder);
                 ctx.queue.submit([encoder.finish()]);
-                (image_copy, opaque_copy, occlusion_copy, timestamps)
+                (
+                    image_copy,
+                    opaque_copy,
+                    occlusion_copy,
+                    stats_copy,
+                    timestamps,
+                )
             })?;
         let rgba8 = image_copy.read(ctx)?;
         let pass_ms = match &timestamps {
@@ -637,7 +656,11 @@ impl Renderer {
         let occlusion_bytes = crate::gpu::readback::read_buffer(ctx, &occlusion_copy)?;
         let occluded_samples_passed =
             u64::from_le_bytes(occlusion_bytes[..8].try_into().unwrap_or([0; 8]));
-        let stats = self.technique.read_stats(ctx)?;
+        let counters = match &stats_copy {
+            Some(staging) => crate::gpu::readback::read_buffer(ctx, staging)?,
+            None => Vec::new(),
+        };
+        let stats = self.technique.decode_stats(&counters)?;
         // The lists are read before the pool grows: growing rebuilds the technique's buffers.
         let capture = match opaque_copy {
             Some(copy) => {
@@ -669,6 +692,147 @@ impl Renderer {
             pool_grown_to,
             tiles_grown_to,
         })
+    }
+
+    /// Records and submits one frame without reading anything back and without waiting for the
+    /// GPU: the image stays in [`Self::output_texture`]; the frame's statistics are copied into
+    /// a [`ReadbackRing`] and reach [`Self::poll_stats`] a few frames later (when
+    /// [`STATS_FRAMES_IN_FLIGHT`] frames are already in flight, this one's are skipped). Returns
+    /// the frame's number. Pool growth happens when the statistics arrive, so an overflowing
+    /// frame is followed, a few frames later, by exact ones.
+    pub fn submit(&mut self, ctx: &Context, scene: &GpuScene, camera: &Camera) -> Result<u64> {
+        let transparent_rect = self.prepare(ctx, scene, camera)?;
+        let frame = self.frames_submitted;
+        ctx.scoped("recording the frame", || {
+            let device = &ctx.device;
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
+            self.encode_scene(ctx, &mut encoder, scene, transparent_rect, false);
+            self.encode_output(&mut encoder);
+            let counters = self.technique.stats_buffer().map(|b| (b, b.size()));
+            let timestamps = self.timer.resolve_source(&mut encoder);
+            let sources: Vec<(&wgpu::Buffer, u64)> = counters
+                .into_iter()
+                .chain(timestamps.as_ref().map(|&(b, bytes, _)| (b, bytes)))
+                .collect();
+            let pending = PendingFrame {
+                frame,
+                technique_generation: self.technique_generation,
+                has_counters: counters.is_some(),
+                pass_labels: timestamps.map(|(_, _, labels)| labels).unwrap_or_default(),
+            };
+            self.readbacks
+                .record(device, &mut encoder, &sources, pending);
+            ctx.queue.submit([encoder.finish()]);
+            self.readbacks.start_maps();
+        })?;
+        self.frames_submitted += 1;
+        ctx.check_faults()?;
+        Ok(frame)
+    }
+
+    /// The statistics of the newest submitted frame whose readback has arrived since the last
+    /// call, without blocking (`None` when none has). Frames recorded by a technique since
+    /// rebuilt (the pool grew) are dropped: their numbers describe a pool that is gone.
+    pub fn poll_stats(&mut self, ctx: &Context) -> Result<Option<FrameReport>> {
+        let mut newest = None;
+        for (pending, buffers) in self.readbacks.take_ready(&ctx.device)? {
+            if pending.technique_generation != self.technique_generation {
+                continue;
+            }
+            let mut buffers = buffers.into_iter();
+            let counters = if pending.has_counters {
+                buffers.next().unwrap_or_default()
+            } else {
+                Vec::new()
+            };
+            let stats = self.technique.decode_stats(&counters)?;
+            let pass_ms = buffers
+                .next()
+                .map(|bytes| self.timer.decode(&bytes, &pending.pass_labels))
+                .unwrap_or_default();
+            let (pool_grown_to, tiles_grown_to) = self.grow_pool(ctx, &stats)?;
+            newest = Some(FrameReport {
+                frame: pending.frame,
+                latency_frames: self.frames_submitted - 1 - pending.frame,
+                stats,
+                pass_ms,
+                pool_grown_to,
+                tiles_grown_to,
+            });
+        }
+        Ok(newest)
+    }
+
+    /// The sRGB output image of the last frame ([`OUTPUT_FORMAT`], usable as a texture and a
+    /// copy source), for callers that present it themselves.
+    pub fn output_texture(&self) -> &wgpu::Texture {
+        &self.targets.output
+    }
+
+    /// Frames whose statistics [`Self::submit`] skipped because too many were in flight.
+    pub fn stats_frames_skipped(&self) -> u64 {
+        self.readbacks.skipped()
+    }
+
+    /// Checks the scene against the settings, writes the frame uniforms and starts the pass
+    /// timer; returns the screen rectangle the transparent meshes cover.
+    fn prepare(&mut self, ctx: &Context, scene: &GpuScene, camera: &Camera) -> Result<[u32; 4]> {
+        camera.validate()?;
+        let technique = self.settings.technique;
+        if scene.has_transparent_stencil_test() && !honours_stencil(technique) {
+            return Err(Error::Unsupported {
+                adapter: ctx.info.name.clone(),
+                technique: format!("{technique} with stencil-tested transparent meshes"),
+                missing: "a stencil test in this technique's transparent passes (linked-list, precalc, weighted-blended and unsorted have it; see docs/peers.md)".into(),
+            });
+        }
+        if self.settings.node_layout == crate::ppll::NodeLayout::Compact12
+            && technique == TechniqueKind::LinkedList
+            && scene.has_non_over_blend()
+        {
+            return Err(Error::InvalidSetting(
+                "the compact node layout (--nodes compact) has no room for a blend mode and \
+                 supports only `over`; this scene has additive or multiply transparent \
+                 materials: use --nodes full"
+                    .into(),
+            ));
+        }
+        let (width, height) = self.targets.size();
+        let uniforms = frame_uniforms(camera, scene, width, height, self.technique_capacity());
+        ctx.queue
+            .write_buffer(&self.frame_uniforms, 0, bytemuck::bytes_of(&uniforms));
+        self.timer.begin_frame();
+        let view_proj = camera.view_projection(width as f32 / height as f32);
+        Ok(scene.transparent_rect(&view_proj, width, height))
+    }
+
+    /// Records the passes that draw the scene into the HDR target: opaque, then transparency.
+    /// With `capture_opaque`, also a copy of the opaque image (for [`ListCapture`]).
+    fn encode_scene(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &GpuScene,
+        transparent_rect: [u32; 4],
+        capture_opaque: bool,
+    ) -> Option<TextureCopy> {
+        self.encode_opaque(ctx, encoder, scene);
+        let opaque_copy = capture_opaque.then(|| {
+            self.targets.resolve_samples(encoder);
+            TextureCopy::record(&ctx.device, encoder, &self.targets.hdr, 8)
+        });
+        let inputs = PassInputs {
+            scene,
+            frame_bind_group: &self.frame_bind_group,
+            targets: &self.targets,
+            occlusion: &self.occlusion,
+            timer: &self.timer,
+            transparent_rect,
+        };
+        self.technique.encode(ctx, encoder, &inputs);
+        opaque_copy
     }
 
     /// After a frame whose fragments did not all fit in the pool (blended or dropped), grows the

@@ -26,7 +26,10 @@ pub mod shader;
 pub mod soak;
 
 pub use error::{Error, Result};
-pub use frame::{DepthTest, FrameOutput, ListCapture, MsaaNodes, MsaaResolve, Renderer, Settings};
+pub use frame::{
+    DepthTest, FrameOutput, FrameReport, ListCapture, MsaaNodes, MsaaResolve, Renderer, Settings,
+    STATS_FRAMES_IN_FLIGHT,
+};
 pub use gpu_scene::GpuScene;
 pub use oit::sort::SortMethod;
 pub use oit::{TechniqueKind, TransparencyStats};

@@ -8,6 +8,7 @@ mod adapter;
 pub mod binding;
 pub mod profiler;
 pub mod readback;
+pub mod readback_ring;
 
 pub use adapter::{adapter_report, choose_adapter, enumerate, AdapterReport, ADAPTER_ENV};
 

@@ -88,6 +88,23 @@ impl PassTimer {
             })
     }
 
+    /// Records the resolve of this frame's timestamps (call at the end of the frame's last
+    /// encoder) and returns the buffer holding them, its byte count and the pass labels, for a
+    /// readback now ([`Self::resolve`]) or later ([`crate::gpu::readback_ring`]).
+    pub fn resolve_source(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Option<(&wgpu::Buffer, u64, Vec<&'static str>)> {
+        let (set, resolve) = self.queries.as_ref()?;
+        let labels = self.labels.borrow().clone();
+        let count = 2 * labels.len() as u32;
+        if count == 0 {
+            return None;
+        }
+        encoder.resolve_query_set(set, 0..count, resolve, 0);
+        Some((resolve, 8 * u64::from(count), labels))
+    }
+
     /// Records the copy of this frame's timestamps into a staging buffer (call at the end of the
     /// frame's last encoder).
     pub fn resolve(
@@ -95,30 +112,30 @@ impl PassTimer {
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
     ) -> Option<wgpu::Buffer> {
-        let (set, resolve) = self.queries.as_ref()?;
-        let count = 2 * self.labels.borrow().len() as u32;
-        if count == 0 {
-            return None;
-        }
-        encoder.resolve_query_set(set, 0..count, resolve, 0);
-        let staging =
-            readback::staging_buffer(device, "gpu.timestamps.readback", 8 * u64::from(count));
-        encoder.copy_buffer_to_buffer(resolve, 0, &staging, 0, 8 * u64::from(count));
+        let (resolve, bytes, _) = self.resolve_source(encoder)?;
+        let staging = readback::staging_buffer(device, "gpu.timestamps.readback", bytes);
+        encoder.copy_buffer_to_buffer(resolve, 0, &staging, 0, bytes);
         Some(staging)
     }
 
     /// Milliseconds per pass label, in first-use order, from the buffer [`Self::resolve`] made.
     pub fn read(&self, ctx: &Context, staging: &wgpu::Buffer) -> Result<Vec<(String, f64)>> {
         let bytes = readback::read_buffer(ctx, staging)?;
-        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+        Ok(self.decode(&bytes, &self.labels.borrow()))
+    }
+
+    /// Milliseconds per pass label, in first-use order, from resolved timestamp `bytes` of the
+    /// passes `labels` (passes that share a label are summed).
+    pub fn decode(&self, bytes: &[u8], labels: &[&'static str]) -> Vec<(String, f64)> {
+        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(bytes);
         let mut out: Vec<(String, f64)> = Vec::new();
-        for (pair, label) in ticks.chunks_exact(2).zip(self.labels.borrow().iter()) {
+        for (pair, label) in ticks.chunks_exact(2).zip(labels) {
             let ms = pair[1].saturating_sub(pair[0]) as f64 * f64::from(self.period_ns) * 1e-6;
             match out.iter_mut().find(|(l, _)| l == label) {
                 Some((_, total)) => *total += ms,
                 None => out.push(((*label).to_owned(), ms)),
             }
         }
-        Ok(out)
+        out
     }
 }

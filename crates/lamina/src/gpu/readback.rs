@@ -32,6 +32,17 @@ pub fn staging_buffer(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Bu
     })
 }
 
+/// A GPU-side buffer that a frame copies its counters into (`COPY_DST`) so they can be copied
+/// on to a staging buffer (`COPY_SRC`), at once or a few frames later.
+pub fn snapshot_buffer(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(4),
+        usage: wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
 /// Copies `source` into a new staging buffer and reads it back.
 pub fn copy_and_read_buffer(ctx: &Context, source: &wgpu::Buffer) -> Result<Vec<u8>> {
     let staging = staging_buffer(&ctx.device, "lamina.readback.buffer", source.size());

@@ -213,8 +213,16 @@ pub trait Transparency {
         inputs: &PassInputs<'_>,
     );
 
-    /// Reads back this frame's statistics, after the frame's commands were submitted.
-    fn read_stats(&mut self, ctx: &Context) -> Result<TransparencyStats>;
+    /// The buffer that holds this frame's GPU counters once its commands have run (usage
+    /// `COPY_SRC`), for techniques that count on the GPU; `None` for those whose statistics are
+    /// known on the CPU. The frame copies it into a staging buffer that it maps at once
+    /// ([`crate::frame::Renderer::render`]) or frames later ([`crate::frame::Renderer::submit`]).
+    fn stats_buffer(&self) -> Option<&wgpu::Buffer> {
+        None
+    }
+
+    /// This frame's statistics from the bytes of [`Self::stats_buffer`] (empty without one).
+    fn decode_stats(&mut self, counters: &[u8]) -> Result<TransparencyStats>;
 
     /// Node pool capacity in fragments; 0 for techniques without a pool.
     fn capacity(&self) -> u64 {

@@ -46,7 +46,7 @@
 use crate::frame::{
     fullscreen_pass, fullscreen_pipeline, PassInputs, ScenePipeline, Settings, Targets, HDR_FORMAT,
 };
-use crate::gpu::{binding, readback, Context};
+use crate::gpu::{binding, Context};
 use crate::gpu_scene::SceneLayouts;
 use crate::oit::dual_depth_peeling::{
     attachment, depth_texture_entry, float_texture_entry, max_blend, over_opaque_blend, target,
@@ -122,7 +122,6 @@ pub struct BucketDepthPeeling {
     resolve_pipeline: wgpu::RenderPipeline,
     resolve_bind_group: wgpu::BindGroup,
     stats: wgpu::Buffer,
-    stats_readback: wgpu::Buffer,
     memory_bytes: u64,
 }
 
@@ -200,11 +199,6 @@ impl BucketDepthPeeling {
                     | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let stats_readback = readback::staging_buffer(
-                device,
-                "oit.bucket_depth_peeling.stats.readback",
-                STATS_BYTES,
-            );
 
             let minmax_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.bucket_depth_peeling.minmax.layout"),
@@ -338,7 +332,6 @@ impl BucketDepthPeeling {
                 resolve_pipeline,
                 resolve_bind_group,
                 stats,
-                stats_readback,
                 memory_bytes,
             }
         })
@@ -427,12 +420,17 @@ impl Transparency for BucketDepthPeeling {
             &self.resolve_pipeline,
             &self.resolve_bind_group,
         );
-        encoder.copy_buffer_to_buffer(&self.stats, 0, &self.stats_readback, 0, STATS_BYTES);
     }
 
-    fn read_stats(&mut self, ctx: &Context) -> Result<TransparencyStats> {
-        let bytes = readback::read_buffer(ctx, &self.stats_readback)?;
-        let words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[..STATS_BYTES as usize]);
+    fn stats_buffer(&self) -> Option<&wgpu::Buffer> {
+        Some(&self.stats)
+    }
+
+    fn decode_stats(&mut self, bytes: &[u8]) -> Result<TransparencyStats> {
+        let bytes = bytes
+            .get(..STATS_BYTES as usize)
+            .ok_or_else(|| Error::Readback("short statistics buffer".into()))?;
+        let words: Vec<u32> = bytemuck::pod_collect_to_vec(bytes);
         let [fragments, stored, dropped, pixels_with_collisions, max_fragments, ..] = words[..]
         else {
             return Err(Error::Readback("short statistics buffer".into()));

@@ -348,7 +348,7 @@ impl Transparency for DepthPeeling {
         );
     }
 
-    fn read_stats(&mut self, _ctx: &Context) -> Result<TransparencyStats> {
+    fn decode_stats(&mut self, _counters: &[u8]) -> Result<TransparencyStats> {
         if let Some(e) = self.fault.take() {
             return Err(e);
         }

@@ -664,7 +664,7 @@ impl Transparency for DualDepthPeeling {
         );
     }
 
-    fn read_stats(&mut self, _ctx: &Context) -> Result<TransparencyStats> {
+    fn decode_stats(&mut self, _counters: &[u8]) -> Result<TransparencyStats> {
         match self.error.take() {
             Some(e) => Err(e),
             None => Ok(self.stats),

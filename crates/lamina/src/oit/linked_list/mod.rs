@@ -303,15 +303,15 @@ pub struct LinkedList {
     opaque_copy: Option<OpaqueCopy>,
     /// Where the fragments that find no room in the pool are blended.
     overflow: OverflowTargets,
-    stats_readback: wgpu::Buffer,
+    /// Each tile's [`ListStats`], then (paged) each tile's page counters.
+    stats_snapshot: wgpu::Buffer,
     uses_early_depth_test: bool,
     /// How the store pass takes nodes ([`Settings::alloc`]).
     alloc: ppll::Alloc,
     /// How the pool lays out nodes ([`Settings::node_layout`]).
     node_layout: ppll::NodeLayout,
-    /// For [`ppll::Alloc::Paged`]: the page counters (pages taken, fragments dropped) and their
-    /// readback.
-    page_counters: Option<(wgpu::Buffer, wgpu::Buffer)>,
+    /// For [`ppll::Alloc::Paged`]: the page counters (pages taken, fragments dropped).
+    page_counters: Option<wgpu::Buffer>,
     /// Horizontal screen strips the store and resolve run in ([`Settings::tiles`]).
     tiles: u32,
 }
@@ -390,20 +390,14 @@ impl LinkedList {
             let overflow = OverflowTargets::new(device, targets);
             let overflow_targets = OverflowTargets::color_targets();
             let page_counters = (settings.alloc == ppll::Alloc::Paged).then(|| {
-                let counters = device.create_buffer(&wgpu::BufferDescriptor {
+                device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("oit.ppll.page_counters"),
                     size: PAGE_COUNTER_BYTES,
                     usage: wgpu::BufferUsages::STORAGE
                         | wgpu::BufferUsages::COPY_SRC
                         | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
-                });
-                let readback = readback::staging_buffer(
-                    device,
-                    "oit.ppll.page_counters.readback",
-                    PAGE_COUNTER_BYTES * u64::from(tiles),
-                );
-                (counters, readback)
+                })
             });
             let mut store_entries = vec![
                 storage_entry(0, false),
@@ -451,7 +445,7 @@ impl LinkedList {
                     // The paged store counts pages and drops; its resolve counts what it stored.
                     resource: page_counters
                         .as_ref()
-                        .map_or(&lists.stats, |(counters, _)| counters)
+                        .map_or(&lists.stats, |counters| counters)
                         .as_entire_binding(),
                 },
             ];
@@ -584,11 +578,12 @@ impl LinkedList {
                 &resolve_pipeline_label,
                 samples,
             );
-            // One slot per tile: each tile clears and refills the stats.
-            let stats_readback = readback::staging_buffer(
+            // One slot per tile: each tile clears and refills the stats (and page counters).
+            let page_bytes = page_counters.as_ref().map_or(0, |_| PAGE_COUNTER_BYTES);
+            let stats_snapshot = readback::snapshot_buffer(
                 device,
-                "oit.linked_list.stats.readback",
-                lists.stats.size() * u64::from(tiles),
+                "oit.linked_list.stats.snapshot",
+                (lists.stats.size() + page_bytes) * u64::from(tiles),
             );
             Self {
                 lists,
@@ -599,7 +594,7 @@ impl LinkedList {
                 resolve,
                 opaque_copy,
                 overflow,
-                stats_readback,
+                stats_snapshot,
                 uses_early_depth_test,
                 alloc: settings.alloc,
                 node_layout: settings.node_layout,
@@ -628,7 +623,7 @@ impl LinkedList {
         // The renderer's occlusion query counts the first tile's store pass.
         let first = tile == 0;
         self.lists.clear(encoder);
-        if let Some((counters, _)) = &self.page_counters {
+        if let Some(counters) = &self.page_counters {
             encoder.clear_buffer(counters, 0, None);
         }
         {
@@ -691,17 +686,24 @@ impl LinkedList {
                 &self.resolve_bind_group,
             );
         }
-        let slot = u64::from(tile) * self.lists.stats.size();
+        let stats_bytes = self.lists.stats.size();
+        let slot = u64::from(tile) * stats_bytes;
         encoder.copy_buffer_to_buffer(
             &self.lists.stats,
             0,
-            &self.stats_readback,
+            &self.stats_snapshot,
             slot,
-            self.lists.stats.size(),
+            stats_bytes,
         );
-        if let Some((counters, readback)) = &self.page_counters {
-            let slot = u64::from(tile) * PAGE_COUNTER_BYTES;
-            encoder.copy_buffer_to_buffer(counters, 0, readback, slot, PAGE_COUNTER_BYTES);
+        if let Some(counters) = &self.page_counters {
+            let slot = u64::from(self.tiles) * stats_bytes + u64::from(tile) * PAGE_COUNTER_BYTES;
+            encoder.copy_buffer_to_buffer(
+                counters,
+                0,
+                &self.stats_snapshot,
+                slot,
+                PAGE_COUNTER_BYTES,
+            );
         }
     }
 }
@@ -727,13 +729,22 @@ impl Transparency for LinkedList {
         }
     }
 
-    fn read_stats(&mut self, ctx: &Context) -> Result<TransparencyStats> {
-        let bytes = readback::read_buffer(ctx, &self.stats_readback)?;
-        let page_counters = match &self.page_counters {
-            Some((_, readback)) => Some(readback::read_buffer(ctx, readback)?),
-            None => None,
-        };
+    fn stats_buffer(&self) -> Option<&wgpu::Buffer> {
+        Some(&self.stats_snapshot)
+    }
+
+    fn decode_stats(&mut self, bytes: &[u8]) -> Result<TransparencyStats> {
         let stats_bytes = std::mem::size_of::<ListStats>();
+        let tiles = self.tiles as usize;
+        let page_bytes = self
+            .page_counters
+            .as_ref()
+            .map_or(0, |_| PAGE_COUNTER_BYTES as usize);
+        if bytes.len() < tiles * (stats_bytes + page_bytes) {
+            return Err(crate::Error::Readback("short statistics buffer".into()));
+        }
+        let (bytes, page_counters) = bytes.split_at(tiles * stats_bytes);
+        let page_counters = self.page_counters.as_ref().map(|_| page_counters);
         let (mut requested, mut stored) = (0u64, 0u64);
         let mut stats = ListStats::default();
         // Each tile refilled the pool; its statistics are in slot `tile`.

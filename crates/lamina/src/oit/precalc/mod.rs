@@ -21,7 +21,7 @@ use crate::frame::{
     fullscreen_pass, fullscreen_pipeline, MeshPipelines, PassInputs, SceneDepth, ScenePipeline,
     Settings, Targets, HDR_FORMAT,
 };
-use crate::gpu::{binding, readback, Context};
+use crate::gpu::{binding, Context};
 use crate::gpu_scene::SceneLayouts;
 use crate::oit::linked_list::OpaqueCopy;
 use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
@@ -49,7 +49,6 @@ pub fn check_support(adapter: &wgpu::Adapter) -> std::result::Result<(), String>
 pub struct Precalc {
     counts: wgpu::Buffer,
     stats: wgpu::Buffer,
-    stats_readback: wgpu::Buffer,
     capacity: u64,
     blocks: u32,
     count_pipelines: MeshPipelines,
@@ -264,8 +263,6 @@ impl Precalc {
                 },
                 &resolve_pipeline_label,
             );
-            let stats_readback =
-                readback::staging_buffer(device, "oit.precalc.stats.readback", stats.size());
             let memory_bytes = counts.size()
                 + offsets.size()
                 + block_sums.size()
@@ -275,7 +272,6 @@ impl Precalc {
             Self {
                 counts,
                 stats,
-                stats_readback,
                 capacity,
                 blocks: blocks as u32,
                 count_pipelines,
@@ -369,13 +365,17 @@ impl Transparency for Precalc {
             &self.resolve_pipeline,
             &self.resolve_bind_group,
         );
-        encoder.copy_buffer_to_buffer(&self.stats, 0, &self.stats_readback, 0, self.stats.size());
     }
 
-    fn read_stats(&mut self, ctx: &Context) -> Result<TransparencyStats> {
-        let bytes = readback::read_buffer(ctx, &self.stats_readback)?;
-        let stats: ListStats =
-            bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<ListStats>()]);
+    fn stats_buffer(&self) -> Option<&wgpu::Buffer> {
+        Some(&self.stats)
+    }
+
+    fn decode_stats(&mut self, bytes: &[u8]) -> Result<TransparencyStats> {
+        let bytes = bytes
+            .get(..std::mem::size_of::<ListStats>())
+            .ok_or_else(|| crate::Error::Readback("short statistics buffer".into()))?;
+        let stats: ListStats = bytemuck::pod_read_unaligned(bytes);
         let requested = u64::from(stats.requested);
         let stored = requested.min(self.capacity);
         Ok(TransparencyStats {

@@ -69,7 +69,7 @@ impl Transparency for Unsorted {
         pass.end_occlusion_query();
     }
 
-    fn read_stats(&mut self, _ctx: &Context) -> Result<TransparencyStats> {
+    fn decode_stats(&mut self, _counters: &[u8]) -> Result<TransparencyStats> {
         Ok(TransparencyStats {
             geometry_passes: 1,
             ..TransparencyStats::default()

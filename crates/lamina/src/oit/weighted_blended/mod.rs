@@ -214,7 +214,7 @@ impl Transparency for WeightedBlended {
         );
     }
 
-    fn read_stats(&mut self, _ctx: &Context) -> Result<TransparencyStats> {
+    fn decode_stats(&mut self, _counters: &[u8]) -> Result<TransparencyStats> {
         Ok(TransparencyStats {
             memory_bytes: self.memory_bytes,
             geometry_passes: 1,
