@@ -6,6 +6,7 @@
 //!
 //! Everything here is deterministic: the same call always returns the same scene.
 
+mod mecha;
 mod teapot;
 mod teapot_data;
 
@@ -28,6 +29,10 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
         "quads",
         "a stack of 8 screen-covering unlit quads with fixed pseudo-random colours and alphas",
     ),
+    (
+        "mecha",
+        "a walking machine under seven energy shields: 838K triangles, 322K transparent, 9 layers, animated",
+    ),
 ];
 
 /// The names [`builtin_mesh`] accepts (and the `builtin` key of a scene TOML).
@@ -45,6 +50,7 @@ pub fn builtin(name: &str) -> Result<Scene> {
         "teapot" => Ok(teapot_scene()),
         "spheres" => Ok(spheres_scene()),
         "quads" => Ok(quad_stack(&random_quad_layers(8, QUADS_SEED))),
+        "mecha" => Ok(mecha::mecha(0.0)),
         _ => Err(Error::UnknownScene {
             name: name.to_owned(),
             available: BUILTIN_SCENES

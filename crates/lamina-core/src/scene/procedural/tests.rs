@@ -337,7 +337,7 @@ fn unknown_scene_lists_the_builtins() {
     match builtin("nope") {
         Err(Error::UnknownScene { name, available }) => {
             assert_eq!(name, "nope");
-            assert_eq!(available, "default, teapot, spheres, quads");
+            assert_eq!(available, "default, teapot, spheres, quads, mecha");
         }
         other => panic!("expected UnknownScene, got {other:?}"),
     }
