@@ -141,6 +141,8 @@ pub struct GpuScene {
     pub meshes: Vec<GpuMesh>,
     /// Lights in shader layout (at most [`MAX_LIGHTS`]).
     pub lights: Vec<GpuLight>,
+    /// The scene's lights as given (the GI passes project their RSMs from them).
+    pub light_sources: Vec<Light>,
     /// Linear background colour.
     pub background: [f32; 3],
 }
@@ -188,6 +190,7 @@ impl GpuScene {
         Ok(Self {
             meshes,
             lights: scene.lights.iter().map(gpu_light).collect(),
+            light_sources: scene.lights.clone(),
             background: scene.background,
         })
     }

@@ -41,9 +41,13 @@
 //! - `blocked` (written by the indirect shadow at `frame / shadow_divisor`): `Rgba16Float`, rgb
 //!   the blocked VPL sum without the receiver's albedo (see above), never negative.
 
+pub mod gbuffer;
+pub mod rsm;
+
 use lamina_core::gi::GiSettings;
 
 use crate::gpu::profiler::PassTimer;
+use crate::gpu_scene::GpuScene;
 
 /// The G-buffer position format.
 pub const GBUFFER_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -91,4 +95,18 @@ pub struct GiResources<'a> {
     pub height: u32,
     /// The frame's timestamp scopes.
     pub timer: &'a PassTimer,
+}
+
+/// The bounds `(min, max)` of the scene's opaque meshes (the RSM reflectors and the blockers),
+/// which every light projection is fitted to; `None` without opaque meshes.
+pub fn opaque_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
+    scene
+        .opaque()
+        .map(|m| m.bounds)
+        .reduce(|(a0, a1), (b0, b1)| {
+            (
+                std::array::from_fn(|k| a0[k].min(b0[k])),
+                std::array::from_fn(|k| a1[k].max(b1[k])),
+            )
+        })
 }

@@ -1,0 +1,352 @@
+//! Reflective shadow maps, one array layer per light (Dachsbacher & Stamminger, "Reflective
+//! Shadow Maps", I3D 2005; Yang & McKee, SIGGRAPH 2010): every texel is a virtual point light
+//! with a world position, a normal and a flux, and the depth layer is the light's direct shadow
+//! map.
+//!
+//! # Implementation details
+//!
+//! - Each light is projected by [`LightProjection::for_light`] over the bounds of the opaque
+//!   meshes ([`super::opaque_bounds`]), the same projection the CPU references use, so GPU and
+//!   CPU texels are the same texels.
+//! - The pass reuses `common.wgsl`'s vertex shader: its `frame.view_proj` is bound to a copy of
+//!   the frame uniforms holding the light's `view_proj`. The fragment shader computes
+//!   `Φ = albedo × E × A⊥` per texel (`rsm.wgsl`).
+//! - Opaque meshes only, unlit ones included (they reflect their base colour); invisible
+//!   stencil writers are left out; stencil tests do not apply (a light sees every surface).
+//! - A light without a projection (see [`LightProjection::for_light`]) gets an empty layer and
+//!   a zero `view_proj`, which every pass reads as "outside the map": no VPLs, no shadow.
+
+use super::{
+    opaque_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
+};
+use crate::frame::{SceneDepth, ScenePipeline};
+use crate::gpu::profiler::PassTimer;
+use crate::gpu::Context;
+use crate::gpu_scene::{GpuScene, SceneLayouts};
+use crate::shader::{Program, Requires, COMMON};
+use crate::Result;
+use lamina_core::gi::{LightProjection, ProjectionKind};
+use lamina_core::layout::{FrameUniforms, GpuLight, GpuRsmLight, MAX_LIGHTS};
+use lamina_core::scene::Stencil;
+use wgpu::util::DeviceExt;
+
+/// The RSM fragment shader.
+pub const RSM: &str = include_str!("rsm.wgsl");
+/// The RSM program.
+pub const RSM_PROGRAM: Program = Program {
+    label: "gi.rsm",
+    parts: &[COMMON, RSM],
+    requires: Requires::NONE,
+};
+
+/// `RsmParams` in `rsm.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct RsmParams {
+    /// x: 0 orthographic, 1 perspective; y: orthographic `A⊥` or `tan(fov/2)`; z: size; w: light.
+    shape: [f32; 4],
+}
+
+/// One light's projection as the GI passes use it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RsmLight {
+    /// The projection, or `None` for a light with nothing to project.
+    pub projection: Option<LightProjection>,
+    /// The world size of one texel at unit distance (perspective) or anywhere (orthographic):
+    /// the scale of the shadow map's normal offset.
+    pub texel_world: f32,
+}
+
+/// The RSM textures (`layers` layers of `size²`) and the per-light uniforms.
+pub struct Rsm {
+    size: u32,
+    layers: u32,
+    /// `rsm.position`.
+    pub position: wgpu::Texture,
+    /// `rsm.normal`.
+    pub normal: wgpu::Texture,
+    /// `rsm.flux`.
+    pub flux: wgpu::Texture,
+    /// `rsm.depth`.
+    pub depth: wgpu::Texture,
+    /// `D2Array` views of position, normal, flux and depth.
+    pub array_views: [wgpu::TextureView; 4],
+    /// `array<GpuRsmLight>`, [`MAX_LIGHTS`] entries.
+    pub lights: wgpu::Buffer,
+    /// The lights of the last [`Self::prepare`].
+    pub light_info: Vec<RsmLight>,
+    per_light: Vec<(wgpu::Buffer, wgpu::BindGroup, wgpu::Buffer, wgpu::BindGroup)>,
+    pipeline: wgpu::RenderPipeline,
+}
+
+impl Rsm {
+    /// Maps of `size²` with room for `layers` lights (at least one).
+    pub fn new(ctx: &Context, layouts: &SceneLayouts, size: u32, layers: u32) -> Result<Self> {
+        let module = RSM_PROGRAM.module(ctx)?;
+        let device = &ctx.device;
+        let layers = layers.clamp(1, MAX_LIGHTS as u32);
+        let params_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("gi.rsm.params.layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let targets = [RSM_POSITION_FORMAT, RSM_NORMAL_FORMAT, RSM_FLUX_FORMAT].map(|f| {
+            Some(wgpu::ColorTargetState {
+                format: f,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        });
+        let pipeline = ScenePipeline {
+            label: "gi.rsm.pipeline",
+            module: &module,
+            fragment_entry: "fs_rsm",
+            extra_layouts: &[&params_layout],
+            targets: &targets,
+            depth: Some(SceneDepth {
+                format: Some(RSM_DEPTH_FORMAT),
+                ..SceneDepth::TEST_AND_WRITE
+            }),
+            samples: 1,
+        }
+        .build(ctx, layouts);
+        let texture = |label: &str, format| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: size,
+                    height: size,
+                    depth_or_array_layers: layers,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            })
+        };
+        let position = texture("gi.rsm.position", RSM_POSITION_FORMAT);
+        let normal = texture("gi.rsm.normal", RSM_NORMAL_FORMAT);
+        let flux = texture("gi.rsm.flux", RSM_FLUX_FORMAT);
+        let depth = texture("gi.rsm.depth", RSM_DEPTH_FORMAT);
+        let array = |t: &wgpu::Texture| {
+            t.create_view(&wgpu::TextureViewDescriptor {
+                dimension: Some(wgpu::TextureViewDimension::D2Array),
+                ..Default::default()
+            })
+        };
+        let array_views = [
+            array(&position),
+            array(&normal),
+            array(&flux),
+            array(&depth),
+        ];
+        let lights = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gi.rsm.lights"),
+            size: (MAX_LIGHTS * std::mem::size_of::<GpuRsmLight>()) as u64,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::UNIFORM
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let per_light = (0..layers)
+            .map(|i| {
+                let frame = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&format!("gi.rsm.{i}.frame")),
+                    contents: bytemuck::bytes_of(&FrameUniforms::default()),
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                });
+                let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(&format!("gi.rsm.{i}.frame.bind_group")),
+                    layout: &layouts.frame,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: frame.as_entire_binding(),
+                    }],
+                });
+                let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&format!("gi.rsm.{i}.params")),
+                    contents: bytemuck::bytes_of(&RsmParams::default()),
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                });
+                let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some(&format!("gi.rsm.{i}.params.bind_group")),
+                    layout: &params_layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: params.as_entire_binding(),
+                    }],
+                });
+                (frame, frame_group, params, params_group)
+            })
+            .collect();
+        Ok(Self {
+            size,
+            layers,
+            position,
+            normal,
+            flux,
+            depth,
+            array_views,
+            lights,
+            light_info: Vec::new(),
+            per_light,
+            pipeline,
+        })
+    }
+
+    /// Map size in texels per axis.
+    pub fn size(&self) -> u32 {
+        self.size
+    }
+
+    /// Array layers (lights) the maps have room for.
+    pub fn layers(&self) -> u32 {
+        self.layers
+    }
+
+    /// Projects `scene`'s lights and writes every light's uniforms and the `lights` buffer.
+    pub fn prepare(&mut self, ctx: &Context, scene: &GpuScene) {
+        self.light_info = light_projections(scene, self.size);
+        let mut gpu_lights = [GpuLight::default(); MAX_LIGHTS];
+        for (slot, light) in gpu_lights.iter_mut().zip(&scene.lights) {
+            *slot = *light;
+        }
+        let rsm_lights: Vec<GpuRsmLight> = self
+            .light_info
+            .iter()
+            .map(|l| GpuRsmLight {
+                view_proj: l
+                    .projection
+                    .map_or([[0.0; 4]; 4], |p| p.view_proj.to_cols_array_2d()),
+            })
+            .collect();
+        if !rsm_lights.is_empty() {
+            ctx.queue
+                .write_buffer(&self.lights, 0, bytemuck::cast_slice(&rsm_lights));
+        }
+        let count = scene.lights.len().min(MAX_LIGHTS) as f32;
+        for (i, (info, (frame, _, params, _))) in
+            self.light_info.iter().zip(&self.per_light).enumerate()
+        {
+            let Some(projection) = info.projection else {
+                continue;
+            };
+            let uniforms = FrameUniforms {
+                view_proj: projection.view_proj.to_cols_array_2d(),
+                eye: [0.0, 0.0, 0.0, 1.0],
+                viewport: [self.size as f32, self.size as f32, count, 0.0],
+                ambient: [0.0; 4],
+                lights: gpu_lights,
+            };
+            ctx.queue
+                .write_buffer(frame, 0, bytemuck::bytes_of(&uniforms));
+            let size = self.size as f32;
+            let shape = match projection.kind {
+                ProjectionKind::Orthographic { width, height } => {
+                    [0.0, (width / size) * (height / size), size, i as f32]
+                }
+                ProjectionKind::Perspective { fov } => [1.0, (fov * 0.5).tan(), size, i as f32],
+            };
+            ctx.queue
+                .write_buffer(params, 0, bytemuck::bytes_of(&RsmParams { shape }));
+        }
+    }
+
+    /// Records one pass per light layer (timestamp scope `gi.rsm`): clears the layer (w = 0,
+    /// depth 1) and draws the opaque meshes from the light.
+    pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, timer: &PassTimer) {
+        for (layer, (info, (_, frame_group, _, params_group))) in
+            self.light_info.iter().zip(&self.per_light).enumerate()
+        {
+            let layer_view = |t: &wgpu::Texture| {
+                t.create_view(&wgpu::TextureViewDescriptor {
+                    label: Some("gi.rsm.layer"),
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer as u32,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            };
+            let views = [&self.position, &self.normal, &self.flux].map(layer_view);
+            let depth = layer_view(&self.depth);
+            let color = |view| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("gi.rsm"),
+                timestamp_writes: timer.render_pass("gi.rsm"),
+                color_attachments: &[color(&views[0]), color(&views[1]), color(&views[2])],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                ..Default::default()
+            });
+            if info.projection.is_none() {
+                continue;
+            }
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, frame_group, &[]);
+            pass.set_bind_group(2, params_group, &[]);
+            for mesh in scene.opaque() {
+                let invisible = matches!(
+                    mesh.stencil,
+                    Some(Stencil::Write {
+                        invisible: true,
+                        ..
+                    })
+                );
+                if !invisible {
+                    mesh.draw(&mut pass);
+                }
+            }
+        }
+    }
+}
+
+/// The RSM projection of each of `scene`'s lights (at most [`MAX_LIGHTS`]) over the opaque
+/// meshes' bounds, for maps of `size²`.
+pub fn light_projections(scene: &GpuScene, size: u32) -> Vec<RsmLight> {
+    let bounds = opaque_bounds(scene);
+    scene
+        .light_sources
+        .iter()
+        .take(MAX_LIGHTS)
+        .map(|light| {
+            let projection =
+                bounds.and_then(|(min, max)| LightProjection::for_light(light, min, max));
+            let texel_world = projection.map_or(0.0, |p| match p.kind {
+                ProjectionKind::Orthographic { width, height } => width.max(height) / size as f32,
+                ProjectionKind::Perspective { fov } => 2.0 * (fov * 0.5).tan() / size as f32,
+            });
+            RsmLight {
+                projection,
+                texel_world,
+            }
+        })
+        .collect()
+}
