@@ -8,6 +8,7 @@
 
 pub mod color;
 pub mod error;
+pub mod geometry;
 pub mod gi;
 pub mod layout;
 pub mod metrics;
