@@ -699,4 +699,9 @@ pub const PROGRAMS: &[Program] = &[
     LL_STORE_PER_SAMPLE_COMPACT_PROGRAM,
     LL_RESOLVE_SAMPLE_COMPACT_PROGRAM,
     LL_RESOLVE_SAMPLE_BLOCK_COMPACT_PROGRAM,
+    crate::gi::gbuffer::GBUFFER_PROGRAM,
+    crate::gi::rsm::RSM_PROGRAM,
+    crate::gi::gather::GATHER_PROGRAM,
+    crate::gi::upsample::UPSAMPLE_PROGRAM,
+    crate::gi::composite::COMPOSITE_PROGRAM,
 ];

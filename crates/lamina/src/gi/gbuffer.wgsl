@@ -13,13 +13,9 @@ fn fs_gbuffer(in: VertexOut) -> GbufferOut {
     if draw.flags.y > 0.0 && c.a < draw.flags.y {
         discard;
     }
-    var n = normalize(in.normal);
-    if dot(n, frame.eye.xyz - in.world) < 0.0 {
-        n = -n;
-    }
     var out: GbufferOut;
     out.position = vec4<f32>(in.world, 1.0);
-    out.normal = vec4<f32>(n, 0.0);
+    out.normal = vec4<f32>(eye_facing(in.normal, in.world), 0.0);
     out.albedo = vec4<f32>(c.rgb, select(1.0, 0.0, draw.flags.x > 0.5));
     return out;
 }

@@ -40,14 +40,23 @@
 //!   `i` is RSM layer `i`.
 //! - `blocked` (written by the indirect shadow at `frame / shadow_divisor`): `Rgba16Float`, rgb
 //!   the blocked VPL sum without the receiver's albedo (see above), never negative.
+//! - A low-resolution pass at `frame / divisor` has `ceil(width / divisor) × ceil(height /
+//!   divisor)` pixels ([`lowres_size`]); its pixel `g` stands for the full-resolution pixel
+//!   `min(g·divisor + divisor/2, size − 1)` (`lowres.wgsl`, [`gather::LOWRES`]), whose
+//!   G-buffer texels are its receiver, and its dither position is `g`.
 
+pub mod composite;
+pub mod gather;
 pub mod gbuffer;
 pub mod rsm;
+pub mod upsample;
 
-use lamina_core::gi::GiSettings;
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
 
 use crate::gpu::profiler::PassTimer;
-use crate::gpu_scene::GpuScene;
+use crate::gpu::Context;
+use crate::gpu_scene::{GpuScene, SceneLayouts};
+use crate::{Error, Result};
 
 /// The G-buffer position format.
 pub const GBUFFER_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -109,4 +118,253 @@ pub fn opaque_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
                 std::array::from_fn(|k| a1[k].max(b1[k])),
             )
         })
+}
+
+/// The size of a pass run at `width × height` divided by `divisor` (rounded up).
+pub fn lowres_size(width: u32, height: u32, divisor: u32) -> (u32, u32) {
+    let d = divisor.max(1);
+    (width.div_ceil(d), height.div_ceil(d))
+}
+
+/// Bind group layout entries of the GI compute passes.
+pub mod compute_layout_entry {
+    fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
+        wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty,
+            count: None,
+        }
+    }
+
+    /// A uniform buffer.
+    pub fn uniform(binding: u32) -> wgpu::BindGroupLayoutEntry {
+        crate::gpu::binding::uniform(binding, wgpu::ShaderStages::COMPUTE)
+    }
+
+    /// A read-only storage buffer.
+    pub fn storage(binding: u32) -> wgpu::BindGroupLayoutEntry {
+        crate::gpu::binding::buffer(
+            binding,
+            wgpu::ShaderStages::COMPUTE,
+            wgpu::BufferBindingType::Storage { read_only: true },
+        )
+    }
+
+    /// An unfilterable float texture read with `textureLoad`.
+    pub fn texture(
+        binding: u32,
+        dimension: wgpu::TextureViewDimension,
+    ) -> wgpu::BindGroupLayoutEntry {
+        entry(
+            binding,
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: dimension,
+                multisampled: false,
+            },
+        )
+    }
+
+    /// A write-only 2D storage texture.
+    pub fn storage_texture(
+        binding: u32,
+        format: wgpu::TextureFormat,
+    ) -> wgpu::BindGroupLayoutEntry {
+        entry(
+            binding,
+            wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format,
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+        )
+    }
+}
+
+/// A compute pipeline of one bind group, from `ctx`'s cache when built before under `label`.
+pub fn compute_pipeline(
+    ctx: &Context,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    layout: &wgpu::BindGroupLayout,
+    label: &str,
+) -> wgpu::ComputePipeline {
+    ctx.compute_pipeline(format!("{label}|{entry}"), || {
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(layout)],
+                immediate_size: 0,
+            });
+        ctx.device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pipeline_layout),
+                module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+    })
+}
+
+/// Every GI pass of one frame size, in frame order, and the bind group of the GI opaque pass.
+///
+/// The indirect shadow (blocker grid and trace) is not wired in yet: in mode `shadowed` the
+/// blocked light is zero, so `shadowed` shows the same image as `indirect`.
+pub struct GiFrame {
+    settings: GiSettings,
+    view: OutputView,
+    layouts: SceneLayouts,
+    /// The G-buffer.
+    pub gbuffer: gbuffer::GBuffer,
+    /// The reflective shadow maps.
+    pub rsm: rsm::Rsm,
+    /// The gather at `frame / gather_divisor`.
+    pub gather: gather::Gather,
+    /// The gather upsampled to the frame size.
+    pub indirect: upsample::Upsample,
+    /// The blocked light upsampled to the frame size (zero until the indirect shadow runs).
+    pub blocked: upsample::Upsample,
+    /// The GI opaque pipelines.
+    pub composite: composite::Composite,
+    opaque_group: Option<wgpu::BindGroup>,
+}
+
+impl GiFrame {
+    /// The passes for `width × height` frames with `samples` MSAA samples. `settings` must
+    /// have a mode other than [`GiMode::Off`].
+    pub fn new(
+        ctx: &Context,
+        layouts: &SceneLayouts,
+        settings: &GiSettings,
+        view: OutputView,
+        (width, height): (u32, u32),
+        samples: u32,
+    ) -> Result<Self> {
+        settings.validate().map_err(Error::InvalidSetting)?;
+        if settings.mode == GiMode::Off {
+            return Err(Error::InvalidSetting(
+                "the GI passes need a GI mode other than off".into(),
+            ));
+        }
+        let max = ctx.limits().max_texture_dimension_2d;
+        if settings.rsm_size > max {
+            return Err(Error::InvalidSetting(format!(
+                "--rsm-size {} exceeds the adapter's max_texture_dimension_2d {max}",
+                settings.rsm_size
+            )));
+        }
+        let layouts = SceneLayouts {
+            frame: layouts.frame.clone(),
+            draw: layouts.draw.clone(),
+        };
+        Ok(Self {
+            gbuffer: gbuffer::GBuffer::new(ctx, &layouts, width, height)?,
+            rsm: rsm::Rsm::new(ctx, &layouts, settings.rsm_size, 1)?,
+            gather: gather::Gather::new(ctx, settings, width, height)?,
+            indirect: upsample::Upsample::new(
+                ctx,
+                "indirect",
+                width,
+                height,
+                settings.gather_divisor,
+                settings.dither,
+            )?,
+            blocked: upsample::Upsample::new(
+                ctx,
+                "blocked",
+                width,
+                height,
+                settings.shadow_divisor,
+                settings.dither,
+            )?,
+            composite: composite::Composite::new(ctx, &layouts, samples)?,
+            settings: *settings,
+            view,
+            layouts,
+            opaque_group: None,
+        })
+    }
+
+    /// The settings the passes were built with.
+    pub fn settings(&self) -> &GiSettings {
+        &self.settings
+    }
+
+    /// What the passes hand the indirect shadow.
+    pub fn resources<'a>(&'a self, scene: &GpuScene, timer: &'a PassTimer) -> GiResources<'a> {
+        let [position, normal, flux, depth] = &self.rsm.array_views;
+        let (width, height) = (
+            self.gbuffer.position.width(),
+            self.gbuffer.position.height(),
+        );
+        GiResources {
+            gbuffer_position: &self.gbuffer.position_view,
+            gbuffer_normal: &self.gbuffer.normal_view,
+            gbuffer_albedo: &self.gbuffer.albedo_view,
+            rsm_position: position,
+            rsm_normal: normal,
+            rsm_flux: flux,
+            rsm_depth: depth,
+            lights: &self.rsm.lights,
+            light_count: scene
+                .light_sources
+                .len()
+                .min(lamina_core::layout::MAX_LIGHTS) as u32,
+            settings: &self.settings,
+            width,
+            height,
+            timer,
+        }
+    }
+
+    /// Records the G-buffer, the RSMs, the gather and the upsample for one frame of `scene`
+    /// seen from `eye` (the frame uniforms in `frame_bind_group` must already hold the
+    /// camera), and prepares the GI opaque pass's bind group ([`Self::opaque_bind_group`]).
+    pub fn encode(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &GpuScene,
+        frame_bind_group: &wgpu::BindGroup,
+        eye: [f32; 3],
+        timer: &PassTimer,
+    ) -> Result<()> {
+        let lights = scene
+            .light_sources
+            .len()
+            .min(lamina_core::layout::MAX_LIGHTS) as u32;
+        if lights > self.rsm.layers() {
+            self.rsm = rsm::Rsm::new(ctx, &self.layouts, self.settings.rsm_size, lights)?;
+        }
+        self.rsm.prepare(ctx, scene);
+        self.gbuffer
+            .encode(ctx, encoder, scene, frame_bind_group, timer);
+        self.rsm.encode(encoder, scene, timer);
+        let res = self.resources(scene, timer);
+        self.gather.encode(ctx, encoder, &res);
+        self.indirect
+            .encode(ctx, encoder, &res, &self.gather.view, eye);
+        let shade = composite::GiShade::new(
+            &self.rsm.light_info,
+            self.view,
+            self.settings.mode == GiMode::Shadowed,
+        );
+        self.opaque_group = Some(self.composite.bind_group(
+            ctx,
+            &shade,
+            &self.indirect.view,
+            &self.blocked.view,
+            &self.rsm.array_views[3],
+        ));
+        Ok(())
+    }
+
+    /// The GI opaque pass's `@group(2)`, once [`Self::encode`] has run.
+    pub fn opaque_bind_group(&self) -> Option<&wgpu::BindGroup> {
+        self.opaque_group.as_ref()
+    }
 }

@@ -11,8 +11,8 @@
 //! - The pass reuses `common.wgsl`'s vertex shader: its `frame.view_proj` is bound to a copy of
 //!   the frame uniforms holding the light's `view_proj`. The fragment shader computes
 //!   `Φ = albedo × E × A⊥` per texel (`rsm.wgsl`).
-//! - Opaque meshes only, unlit ones included (they reflect their base colour); invisible
-//!   stencil writers are left out; stencil tests do not apply (a light sees every surface).
+//! - Every non-transparent mesh, as for the blockers: unlit ones reflect their base colour;
+//!   stencil use does not apply (a light sees every surface).
 //! - A light without a projection (see [`LightProjection::for_light`]) gets an empty layer and
 //!   a zero `view_proj`, which every pass reads as "outside the map": no VPLs, no shadow.
 
@@ -27,7 +27,6 @@ use crate::shader::{Program, Requires, COMMON};
 use crate::Result;
 use lamina_core::gi::{LightProjection, ProjectionKind};
 use lamina_core::layout::{FrameUniforms, GpuLight, GpuRsmLight, MAX_LIGHTS};
-use lamina_core::scene::Stencil;
 use wgpu::util::DeviceExt;
 
 /// The RSM fragment shader.
@@ -313,16 +312,7 @@ impl Rsm {
             pass.set_bind_group(0, frame_group, &[]);
             pass.set_bind_group(2, params_group, &[]);
             for mesh in scene.opaque() {
-                let invisible = matches!(
-                    mesh.stencil,
-                    Some(Stencil::Write {
-                        invisible: true,
-                        ..
-                    })
-                );
-                if !invisible {
-                    mesh.draw(&mut pass);
-                }
+                mesh.draw(&mut pass);
             }
         }
     }

@@ -25,18 +25,11 @@ fn fs_rsm(in: VertexOut) -> RsmOut {
         discard;
     }
     let l = frame.lights[u32(rsm.shape.w)];
-    var to_light = -l.direction_cos.xyz;
-    var radiance = l.radiance.rgb;
+    let light = sample_light(l, in.world);
     var dist2 = 1.0;
     if l.position_kind.w != LIGHT_DIRECTIONAL {
         let d = l.position_kind.xyz - in.world;
         dist2 = max(dot(d, d), 1e-8);
-        to_light = d * inverseSqrt(dist2);
-        radiance = radiance / dist2;
-        if l.position_kind.w != LIGHT_POINT {
-            let cos_axis = dot(-to_light, l.direction_cos.xyz);
-            radiance = radiance * smoothstep(l.direction_cos.w - 0.02, l.direction_cos.w, cos_axis);
-        }
     }
     var area = rsm.shape.y;
     if rsm.shape.x > 0.5 {
@@ -49,12 +42,12 @@ fn fs_rsm(in: VertexOut) -> RsmOut {
         area = dist2 * step * step * cos_alpha * cos_alpha * cos_alpha;
     }
     var n = normalize(in.normal);
-    if dot(n, to_light) < 0.0 {
+    if dot(n, light.to_light) < 0.0 {
         n = -n;
     }
     var out: RsmOut;
     out.position = vec4<f32>(in.world, 1.0);
     out.normal = vec4<f32>(n, 0.0);
-    out.flux = vec4<f32>(c.rgb * radiance * area, 1.0);
+    out.flux = vec4<f32>(c.rgb * light.radiance * area, 1.0);
     return out;
 }

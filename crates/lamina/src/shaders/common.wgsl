@@ -64,35 +64,52 @@ fn base_color(uv: vec2<f32>) -> vec4<f32> {
     return c;
 }
 
+// The radiance scale light `l` delivers at `world` (before the receiving surface's cos θ) and
+// the unit direction toward it: colour × intensity, over d² for point and spot lights, and for
+// spot lights times a short smooth edge outside the cone.
+struct LightSample {
+    to_light: vec3<f32>,
+    radiance: vec3<f32>,
+}
+
+fn sample_light(l: Light, world: vec3<f32>) -> LightSample {
+    var to_light = -l.direction_cos.xyz;
+    var radiance = l.radiance.rgb;
+    if l.position_kind.w != LIGHT_DIRECTIONAL {
+        let d = l.position_kind.xyz - world;
+        let dist2 = max(dot(d, d), 1e-8);
+        to_light = d * inverseSqrt(dist2);
+        radiance = radiance / dist2;
+        if l.position_kind.w != LIGHT_POINT {
+            // Spot: full inside the cone, a short smooth edge outside it.
+            let c = dot(-to_light, l.direction_cos.xyz);
+            radiance = radiance * smoothstep(l.direction_cos.w - 0.02, l.direction_cos.w, c);
+        }
+    }
+    return LightSample(to_light, radiance);
+}
+
+// The unit normal flipped to face the eye.
+fn eye_facing(normal_in: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
+    let n = normalize(normal_in);
+    if dot(n, frame.eye.xyz - world) < 0.0 {
+        return -n;
+    }
+    return n;
+}
+
 // Lambertian shading from the frame's lights plus ambient; two-sided, since transparent
 // surfaces show their back faces.
 fn shade(albedo: vec3<f32>, world: vec3<f32>, normal_in: vec3<f32>) -> vec3<f32> {
     if draw.flags.x > 0.5 {
         return albedo;
     }
-    var n = normalize(normal_in);
-    let to_eye = frame.eye.xyz - world;
-    if dot(n, to_eye) < 0.0 {
-        n = -n;
-    }
+    let n = eye_facing(normal_in, world);
     var light = frame.ambient.rgb;
     let count = min(u32(frame.viewport.z), MAX_LIGHTS);
     for (var i = 0u; i < count; i++) {
-        let l = frame.lights[i];
-        var to_light = -l.direction_cos.xyz;
-        var radiance = l.radiance.rgb;
-        if l.position_kind.w != LIGHT_DIRECTIONAL {
-            let d = l.position_kind.xyz - world;
-            let dist2 = max(dot(d, d), 1e-8);
-            to_light = d * inverseSqrt(dist2);
-            radiance = radiance / dist2;
-            if l.position_kind.w != LIGHT_POINT {
-                // Spot: full inside the cone, a short smooth edge outside it.
-                let c = dot(-to_light, l.direction_cos.xyz);
-                radiance = radiance * smoothstep(l.direction_cos.w - 0.02, l.direction_cos.w, c);
-            }
-        }
-        light += radiance * max(dot(n, to_light), 0.0);
+        let s = sample_light(frame.lights[i], world);
+        light += s.radiance * max(dot(n, s.to_light), 0.0);
     }
     return albedo * light;
 }

@@ -1,0 +1,178 @@
+//! The GI composite: a variant of the frame's opaque pass that shades direct light with
+//! shadows from each light's RSM depth (the RSM doubles as the shadow map, Dachsbacher &
+//! Stamminger, I3D 2005) and adds the upsampled indirect light minus the blocked light, clamped
+//! at zero, times the albedo at the fragment's pixel (Yang & McKee, SIGGRAPH 2010). Drawing the
+//! opaque meshes again, rather than compositing full-screen, keeps MSAA, depth and stencil
+//! exactly as without GI, and the transparency technique runs over it unchanged.
+//!
+//! # Implementation details
+//!
+//! - No ambient term: the indirect light replaces it.
+//! - The shadow test offsets the point along its normal by 1.5 shadow-map texels (measured at
+//!   the point's distance for perspective maps) and compares depth without further bias.
+//! - Unlit meshes show their base colour in the final and direct views and nothing in the
+//!   indirect and blocked views.
+
+use super::rsm::RsmLight;
+use crate::frame::{MeshPipelines, SceneDepth, ScenePipeline, HDR_FORMAT};
+use crate::gpu::{binding, Context};
+use crate::gpu_scene::SceneLayouts;
+use crate::shader::{Program, Requires, COMMON};
+use crate::Result;
+use lamina_core::gi::{OutputView, ProjectionKind};
+use lamina_core::layout::MAX_LIGHTS;
+
+/// The GI opaque fragment shader.
+pub const COMPOSITE: &str = include_str!("composite.wgsl");
+/// The GI opaque program.
+pub const COMPOSITE_PROGRAM: Program = Program {
+    label: "gi.composite",
+    parts: &[COMMON, COMPOSITE],
+    requires: Requires::NONE,
+};
+
+/// `GiShade` in `composite.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GiShade {
+    /// World → clip of each light's RSM.
+    pub light_view_proj: [[[f32; 4]; 4]; MAX_LIGHTS],
+    /// x: texel world size; y: 1 for perspective.
+    pub shadow: [[f32; 4]; MAX_LIGHTS],
+    /// x: output view; y: 1 when blocked light is subtracted.
+    pub view: [u32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_LIGHTS + 16 * MAX_LIGHTS + 16);
+
+impl GiShade {
+    /// The uniforms for `lights` (see [`super::rsm::light_projections`]), `view` and whether
+    /// the blocked light is subtracted.
+    pub fn new(lights: &[RsmLight], view: OutputView, subtract_blocked: bool) -> Self {
+        let mut shade = Self {
+            light_view_proj: [[[0.0; 4]; 4]; MAX_LIGHTS],
+            shadow: [[0.0; 4]; MAX_LIGHTS],
+            view: [view_code(view), u32::from(subtract_blocked), 0, 0],
+        };
+        for (i, light) in lights.iter().take(MAX_LIGHTS).enumerate() {
+            if let Some(p) = light.projection {
+                shade.light_view_proj[i] = p.view_proj.to_cols_array_2d();
+                let perspective = matches!(p.kind, ProjectionKind::Perspective { .. });
+                shade.shadow[i] = [
+                    light.texel_world,
+                    f32::from(u8::from(perspective)),
+                    0.0,
+                    0.0,
+                ];
+            }
+        }
+        shade
+    }
+}
+
+/// The view codes of `composite.wgsl` (the grid view is drawn by the indirect shadow).
+fn view_code(view: OutputView) -> u32 {
+    match view {
+        OutputView::Final | OutputView::Grid => 0,
+        OutputView::Direct => 1,
+        OutputView::Indirect => 2,
+        OutputView::Blocked => 3,
+    }
+}
+
+/// The GI opaque pipelines (in every stencil variant) and their `@group(2)` uniforms.
+pub struct Composite {
+    /// The opaque pipelines with `fs_opaque_gi`.
+    pub pipelines: MeshPipelines,
+    uniforms: wgpu::Buffer,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+}
+
+impl Composite {
+    /// The pipelines for an HDR target of `samples` samples.
+    pub fn new(ctx: &Context, layouts: &SceneLayouts, samples: u32) -> Result<Self> {
+        let module = COMPOSITE_PROGRAM.module(ctx)?;
+        let device = &ctx.device;
+        let fragment = |b, ty| wgpu::BindGroupLayoutEntry {
+            binding: b,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty,
+            count: None,
+        };
+        let layout = binding::layout(
+            device,
+            "gi.composite.layout",
+            &[
+                binding::uniform(0, wgpu::ShaderStages::FRAGMENT),
+                binding::color_texture(1),
+                binding::color_texture(2),
+                fragment(
+                    3,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                ),
+                fragment(
+                    4,
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                ),
+            ],
+        );
+        let pipelines = ScenePipeline {
+            label: "gi.composite.pipeline",
+            module: &module,
+            fragment_entry: "fs_opaque_gi",
+            extra_layouts: &[&layout],
+            targets: &[Some(HDR_FORMAT.into())],
+            depth: Some(SceneDepth::TEST_AND_WRITE),
+            samples,
+        }
+        .variants(ctx, layouts);
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gi.composite.uniforms"),
+            size: std::mem::size_of::<GiShade>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("gi.composite.shadow_sampler"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        Ok(Self {
+            pipelines,
+            uniforms,
+            layout,
+            sampler,
+        })
+    }
+
+    /// Writes `shade` and returns the `@group(2)` bind group over the upsampled `indirect`
+    /// and `blocked` light and the RSM depth array.
+    pub fn bind_group(
+        &self,
+        ctx: &Context,
+        shade: &GiShade,
+        indirect: &wgpu::TextureView,
+        blocked: &wgpu::TextureView,
+        shadow_map: &wgpu::TextureView,
+    ) -> wgpu::BindGroup {
+        ctx.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(shade));
+        use wgpu::BindingResource as R;
+        binding::group(
+            &ctx.device,
+            "gi.composite.bind_group",
+            &self.layout,
+            &[
+                (0, self.uniforms.as_entire_binding()),
+                (1, R::TextureView(indirect)),
+                (2, R::TextureView(blocked)),
+                (3, R::TextureView(shadow_map)),
+                (4, R::Sampler(&self.sampler)),
+            ],
+        )
+    }
+}

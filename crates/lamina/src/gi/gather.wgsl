@@ -1,0 +1,108 @@
+// The indirect gather (Yang & McKee, SIGGRAPH 2010; Dachsbacher & Stamminger, I3D 2005),
+// composed after lowres.wgsl: each low-resolution pixel sums, over every light, the VPLs of the
+// dithered 1-in-N² subset of its K×K RSM kernel (offsets congruent to the pixel's position
+// modulo N), scaled by N²:
+//   (N² / π) Σ Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)
+// without the receiver's albedo, which the composite applies at full resolution.
+
+struct GatherParams {
+    // x, y: this pass's size; z, w: the frame's size.
+    size: vec4<u32>,
+    // x: divisor; y: kernel K; z: dither N; w: RSM size.
+    kernel: vec4<u32>,
+    // x: light count.
+    counts: vec4<u32>,
+    // x: r_min.
+    guard: vec4<f32>,
+}
+
+struct RsmLight {
+    view_proj: mat4x4<f32>,
+}
+
+const PI: f32 = 3.14159265358979;
+
+@group(0) @binding(0) var<uniform> params: GatherParams;
+@group(0) @binding(1) var g_position: texture_2d<f32>;
+@group(0) @binding(2) var g_normal: texture_2d<f32>;
+@group(0) @binding(3) var rsm_position: texture_2d_array<f32>;
+@group(0) @binding(4) var rsm_normal: texture_2d_array<f32>;
+@group(0) @binding(5) var rsm_flux: texture_2d_array<f32>;
+@group(0) @binding(6) var<storage, read> lights: array<RsmLight>;
+@group(0) @binding(7) var gathered: texture_storage_2d<rgba16float, write>;
+
+// x mod n for n > 0, in 0..n.
+fn positive_mod(x: i32, n: i32) -> i32 {
+    return ((x % n) + n) % n;
+}
+
+// The VPL sum of light `layer`'s dithered kernel at a receiver.
+fn gather_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32>) -> vec3<f32> {
+    let clip = lights[layer].view_proj * vec4<f32>(p, 1.0);
+    if !(clip.w > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let ndc = clip.xy / clip.w;
+    if any(abs(ndc) > vec2<f32>(1.0)) {
+        return vec3<f32>(0.0);
+    }
+    let size = i32(params.kernel.w);
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    let centre = min(vec2<i32>(floor(uv * f32(size))), vec2<i32>(size - 1));
+    let k = i32(params.kernel.y);
+    let step = i32(params.kernel.z);
+    let lo = -(k / 2);
+    let hi = k - k / 2 - 1;
+    let first = vec2<i32>(
+        lo + positive_mod(dither.x - lo, step),
+        lo + positive_mod(dither.y - lo, step),
+    );
+    let r2 = params.guard.x * params.guard.x;
+    var sum = vec3<f32>(0.0);
+    for (var oy = first.y; oy <= hi; oy += step) {
+        let ty = centre.y + oy;
+        if ty < 0 || ty >= size {
+            continue;
+        }
+        for (var ox = first.x; ox <= hi; ox += step) {
+            let tx = centre.x + ox;
+            if tx < 0 || tx >= size {
+                continue;
+            }
+            let t = vec2<i32>(tx, ty);
+            let vpl = textureLoad(rsm_position, t, layer, 0);
+            if vpl.w < 0.5 {
+                continue;
+            }
+            let d = vpl.xyz - p;
+            let d2 = dot(d, d);
+            if !(d2 > 0.0) {
+                continue;
+            }
+            let dir = d * inverseSqrt(d2);
+            let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
+            let flux = textureLoad(rsm_flux, t, layer, 0).rgb;
+            sum += flux * (max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0) / max(d2, r2));
+        }
+    }
+    return sum;
+}
+
+@compute @workgroup_size(8, 8)
+fn cs_gather(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.x >= params.size.x || id.y >= params.size.y {
+        return;
+    }
+    let pixel = lowres_pixel(id.xy, params.kernel.x, params.size.zw);
+    let position = textureLoad(g_position, pixel, 0);
+    var sum = vec3<f32>(0.0);
+    if position.w > 0.5 {
+        let n = textureLoad(g_normal, pixel, 0).xyz;
+        for (var layer = 0u; layer < params.counts.x; layer++) {
+            sum += gather_light(layer, position.xyz, n, vec2<i32>(id.xy));
+        }
+        let step = f32(params.kernel.z);
+        sum *= step * step / PI;
+    }
+    textureStore(gathered, id.xy, vec4<f32>(sum, 1.0));
+}

@@ -1,0 +1,68 @@
+// Joint bilateral upsample (Kopf et al. 2007, as in Yang & McKee, SIGGRAPH 2010), composed
+// after lowres.wgsl: each full-resolution pixel averages the N×N low-resolution pixels around
+// its own, so every dither subset of the gather (and every ray pattern of the indirect shadow)
+// enters once, weighted by how well each sample's surface matches the pixel's: its normal
+// (cos^16) and its distance from the pixel's tangent plane relative to the eye distance.
+
+struct UpsampleParams {
+    // x: divisor of the low-resolution input; y: dither N; z, w: the frame's size.
+    shape: vec4<u32>,
+    // xyz: the eye; w: the plane tolerance as a fraction of the eye distance.
+    eye: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> params: UpsampleParams;
+@group(0) @binding(1) var g_position: texture_2d<f32>;
+@group(0) @binding(2) var g_normal: texture_2d<f32>;
+@group(0) @binding(3) var low: texture_2d<f32>;
+@group(0) @binding(4) var upsampled: texture_storage_2d<rgba16float, write>;
+
+@compute @workgroup_size(8, 8)
+fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {
+    let frame_size = params.shape.zw;
+    if id.x >= frame_size.x || id.y >= frame_size.y {
+        return;
+    }
+    let position = textureLoad(g_position, id.xy, 0);
+    if position.w < 0.5 {
+        textureStore(upsampled, id.xy, vec4<f32>(0.0, 0.0, 0.0, 1.0));
+        return;
+    }
+    let n = textureLoad(g_normal, id.xy, 0).xyz;
+    let divisor = params.shape.x;
+    let dither = i32(params.shape.y);
+    let low_size = vec2<i32>(textureDimensions(low));
+    let own = min(vec2<i32>(id.xy / divisor), low_size - vec2<i32>(1));
+    let tolerance = max(params.eye.w * distance(position.xyz, params.eye.xyz), 1e-6);
+    var sum = vec3<f32>(0.0);
+    var weight = 0.0;
+    for (var dy = -(dither / 2); dy < dither - dither / 2; dy++) {
+        for (var dx = -(dither / 2); dx < dither - dither / 2; dx++) {
+            let g = own + vec2<i32>(dx, dy);
+            if any(g < vec2<i32>(0)) || any(g >= low_size) {
+                continue;
+            }
+            let q = lowres_pixel(vec2<u32>(g), divisor, frame_size);
+            let qp = textureLoad(g_position, q, 0);
+            if qp.w < 0.5 {
+                continue;
+            }
+            let qn = textureLoad(g_normal, q, 0).xyz;
+            let c = max(dot(n, qn), 0.0);
+            let c2 = c * c;
+            let c4 = c2 * c2;
+            let c8 = c4 * c4;
+            let plane = dot(n, qp.xyz - position.xyz) / tolerance;
+            let w = c8 * c8 * exp(-plane * plane);
+            sum += w * textureLoad(low, g, 0).rgb;
+            weight += w;
+        }
+    }
+    var result = vec3<f32>(0.0);
+    if weight > 1e-6 {
+        result = sum / weight;
+    } else {
+        result = textureLoad(low, own, 0).rgb;
+    }
+    textureStore(upsampled, id.xy, vec4<f32>(result, 1.0));
+}
