@@ -189,13 +189,21 @@ impl LightProjection {
     }
 
     /// The world-space ray through the centre of `texel` of a `size × size` map: the point on
-    /// the near plane and the unit direction toward the far plane. The CPU RSM casts it.
+    /// the near plane and the unit direction toward the far plane.
     pub fn texel_ray(&self, texel: [u32; 2], size: u32) -> (Vec3, Vec3) {
+        let (near, far) = self.texel_segment(texel, size);
+        (near, (far - near).normalize_or_zero())
+    }
+
+    /// The segment through the centre of `texel` of a `size × size` map from the near plane to
+    /// the far plane, in world space: what the light's rasterizer sees at that texel.
+    pub fn texel_segment(&self, texel: [u32; 2], size: u32) -> (Vec3, Vec3) {
         let [x, y] = texel_ndc(texel, size);
         let inverse = self.view_proj.inverse();
-        let near = inverse.project_point3(Vec3::new(x, y, 0.0));
-        let far = inverse.project_point3(Vec3::new(x, y, 1.0));
-        (near, (far - near).normalize_or_zero())
+        (
+            inverse.project_point3(Vec3::new(x, y, 0.0)),
+            inverse.project_point3(Vec3::new(x, y, 1.0)),
+        )
     }
 }
 

@@ -5,6 +5,8 @@
 //! ([`BlendMode::blend`]): "over" `C = α·c + (1 − α)·C_behind`, "additive" `C = C_behind + α·c`,
 //! "multiply" `C = C_behind · (1 − α + α·c)`. [`composite`] is the all-"over" case.
 
+pub mod indirect;
+
 use crate::layout::{Node, END_OF_LIST};
 use crate::scene::BlendMode;
 
