@@ -45,10 +45,13 @@
 //!   `min(g·divisor + divisor/2, size − 1)` (`lowres.wgsl`, [`gather::LOWRES`]), whose
 //!   G-buffer texels are its receiver, and its dither position is `g`.
 
+pub mod blockers;
 pub mod composite;
 pub mod gather;
 pub mod gbuffer;
+pub mod grid;
 pub mod rsm;
+pub mod trace;
 pub mod upsample;
 
 use lamina_core::gi::{GiMode, GiSettings, OutputView};

@@ -1,0 +1,152 @@
+//! The opaque blocker triangles of a scene in one storage buffer, in world space: what the
+//! blocker grid ([`super::grid`]) bins and the indirect shadow rays ([`super::trace`]) test
+//! (Yang & McKee, SIGGRAPH 2010 course, "indirect shadows"; Gruen, GPU Pro 2).
+//!
+//! Every mesh that the opaque pass draws blocks light: opaque and alpha-masked meshes (a
+//! masked mesh blocks with its whole triangles; the grid has no texture to test), and unlit
+//! ones. Transparent meshes (`AlphaMode::Blend`, [`Mesh::is_transparent`]) do not. Triangles
+//! keep the scene's order, mesh after mesh, so triangle `i` here is triangle `i` of
+//! [`blocker_triangles`] on the CPU.
+//!
+//! The buffer is built at upload; a scene that moves calls [`BlockerTriangles::update`] each
+//! frame, which rewrites the buffer in place (and reallocates only when it must grow).
+
+use crate::gpu::Context;
+use crate::{Error, Result};
+use lamina_core::geometry::{grid_bounds, Triangle};
+use lamina_core::scene::{Mesh, Scene};
+
+/// One blocker triangle as the shaders read it (`BlockerTriangle` in `grid_common.wgsl`): three
+/// world-space corners, `w` unused.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuTriangle {
+    /// Corner 0 (xyz).
+    pub a: [f32; 4],
+    /// Corner 1 (xyz).
+    pub b: [f32; 4],
+    /// Corner 2 (xyz).
+    pub c: [f32; 4],
+}
+const _: () = assert!(std::mem::size_of::<GpuTriangle>() == 48);
+
+impl GpuTriangle {
+    /// The shader layout of a triangle's corners.
+    pub fn new([a, b, c]: Triangle) -> Self {
+        let w = |p: glam::Vec3| [p.x, p.y, p.z, 0.0];
+        Self {
+            a: w(a),
+            b: w(b),
+            c: w(c),
+        }
+    }
+}
+
+/// True when `mesh` blocks indirect light (it is drawn by the opaque pass).
+pub fn is_blocker(mesh: &Mesh) -> bool {
+    !mesh.is_transparent()
+}
+
+/// The blocker triangles of `scene` in world space, mesh after mesh in scene order.
+pub fn blocker_triangles(scene: &Scene) -> Vec<Triangle> {
+    scene
+        .meshes
+        .iter()
+        .filter(|m| is_blocker(m))
+        .flat_map(|m| {
+            m.indices.chunks_exact(3).filter_map(|t| {
+                let corner = |i: u32| m.positions.get(i as usize).map(|&p| glam::Vec3::from(p));
+                Some([corner(t[0])?, corner(t[1])?, corner(t[2])?])
+            })
+        })
+        .collect()
+}
+
+/// The blocker triangles of a scene on the GPU.
+pub struct BlockerTriangles {
+    /// `array<BlockerTriangle>` (storage, read-only in the shaders); at least one triangle long.
+    pub buffer: wgpu::Buffer,
+    /// Triangles in use (the first `count` of `buffer`).
+    pub count: u32,
+    /// The blocker grid's bounds for these triangles ([`grid_bounds`]: their bounds padded by
+    /// 1e-3 of the diagonal); `None` when there are none.
+    pub grid_bounds: Option<([f32; 3], [f32; 3])>,
+}
+
+impl BlockerTriangles {
+    /// Uploads the blocker triangles of `scene`.
+    pub fn from_scene(ctx: &Context, scene: &Scene) -> Result<Self> {
+        Self::from_triangles(ctx, &blocker_triangles(scene))
+    }
+
+    /// Uploads `triangles` (world space).
+    pub fn from_triangles(ctx: &Context, triangles: &[Triangle]) -> Result<Self> {
+        let (buffer, count) = Self::allocate(ctx, triangles.len())?;
+        let mut out = Self {
+            buffer,
+            count,
+            grid_bounds: None,
+        };
+        out.write(ctx, triangles);
+        Ok(out)
+    }
+
+    /// Replaces the triangles (a moving scene, once per frame): rewrites the buffer in place,
+    /// reallocating it only when `triangles` no longer fit.
+    pub fn update(&mut self, ctx: &Context, triangles: &[Triangle]) -> Result<()> {
+        if triangles.len() as u64 * TRIANGLE_BYTES > self.buffer.size() {
+            self.buffer = Self::allocate(ctx, triangles.len())?.0;
+        }
+        self.write(ctx, triangles);
+        Ok(())
+    }
+
+    /// Bytes the buffer holds.
+    pub fn memory_bytes(&self) -> u64 {
+        self.buffer.size()
+    }
+
+    fn allocate(ctx: &Context, triangles: usize) -> Result<(wgpu::Buffer, u32)> {
+        let count = u32::try_from(triangles).map_err(|_| too_many(triangles as u64, ctx))?;
+        let bytes = u64::from(count.max(1)) * TRIANGLE_BYTES;
+        if bytes > binding_limit(ctx) {
+            return Err(too_many(u64::from(count), ctx));
+        }
+        let buffer = ctx.scoped("allocating the blocker triangles", || {
+            ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("gi.blockers.triangles"),
+                size: bytes,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        })?;
+        Ok((buffer, count))
+    }
+
+    fn write(&mut self, ctx: &Context, triangles: &[Triangle]) {
+        let gpu: Vec<GpuTriangle> = triangles.iter().copied().map(GpuTriangle::new).collect();
+        if !gpu.is_empty() {
+            ctx.queue
+                .write_buffer(&self.buffer, 0, bytemuck::cast_slice(&gpu));
+        }
+        self.count = gpu.len() as u32;
+        self.grid_bounds = grid_bounds(triangles).map(|(lo, hi)| (lo.into(), hi.into()));
+    }
+}
+
+/// Bytes per triangle in the buffer.
+const TRIANGLE_BYTES: u64 = std::mem::size_of::<GpuTriangle>() as u64;
+
+fn binding_limit(ctx: &Context) -> u64 {
+    let limits = ctx.limits();
+    limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size)
+}
+
+fn too_many(count: u64, ctx: &Context) -> Error {
+    Error::PoolTooLarge {
+        needed: count.saturating_mul(TRIANGLE_BYTES),
+        limit: binding_limit(ctx),
+    }
+}

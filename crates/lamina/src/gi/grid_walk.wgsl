@@ -1,0 +1,160 @@
+// Walking the blocker grid along a segment: a 3D DDA over the cells (Amanatides & Woo, "A Fast
+// Voxel Traversal Algorithm for Ray Tracing", Eurographics 1987), Möller–Trumbore ray–triangle
+// tests ("Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997) on each cell's list, and a
+// mailbox: a ring of the last MAILBOX triangles tested, so a triangle listed in several cells
+// the segment crosses is tested once. Composed after grid_types.wgsl, lists_types.wgsl and
+// lists_read.wgsl.
+
+// Slots in the per-ray ring of recently tested triangles.
+const MAILBOX: u32 = 8u;
+// Stands for "never" in the DDA's crossing distances.
+const NEVER: f32 = 3.0e38;
+
+// The state of a walk: the current cell, the step per axis, the segment parameter at which the
+// next boundary of each axis is crossed, the parameter one cell spans per axis, and where the
+// segment leaves the grid. `live` is false once the walk is over (or never entered the grid).
+struct Dda {
+    cell: vec3<i32>,
+    step: vec3<i32>,
+    t_max: vec3<f32>,
+    t_delta: vec3<f32>,
+    t_end: f32,
+    live: bool,
+}
+
+// Starts a walk along p0 + t (p1 − p0), t in [0, 1], at the first cell of the grid it enters.
+fn dda_begin(p0: vec3<f32>, p1: vec3<f32>) -> Dda {
+    let d = p1 - p0;
+    let lo = grid.origin.xyz;
+    let hi = lo + grid.cell.xyz * f32(grid.res);
+    // Clip the segment to the grid's box (slabs).
+    var t0 = 0.0;
+    var t1 = 1.0;
+    var inside = true;
+    for (var k = 0; k < 3; k++) {
+        if d[k] == 0.0 {
+            inside = inside && p0[k] >= lo[k] && p0[k] <= hi[k];
+        } else {
+            let ta = (lo[k] - p0[k]) / d[k];
+            let tb = (hi[k] - p0[k]) / d[k];
+            t0 = max(t0, min(ta, tb));
+            t1 = min(t1, max(ta, tb));
+        }
+    }
+    var w: Dda;
+    w.live = inside && t0 <= t1;
+    let cell = grid_cell_of(p0 + d * t0);
+    let positive = d > vec3<f32>(0.0);
+    let negative = d < vec3<f32>(0.0);
+    let still = d == vec3<f32>(0.0);
+    w.cell = cell;
+    w.step = select(select(vec3<i32>(0), vec3<i32>(-1), negative), vec3<i32>(1), positive);
+    let boundary = lo + (vec3<f32>(cell) + select(vec3<f32>(0.0), vec3<f32>(1.0), positive)) * grid.cell.xyz;
+    let safe = select(d, vec3<f32>(1.0), still);
+    w.t_max = select((boundary - p0) / safe, vec3<f32>(NEVER), still);
+    w.t_delta = select(grid.cell.xyz / abs(safe), vec3<f32>(NEVER), still);
+    w.t_end = t1;
+    return w;
+}
+
+// Moves to the next cell along the segment (the axis whose boundary comes first; x before y
+// before z on ties); false, and the walk over, when the segment ends or leaves the grid first.
+fn dda_next(w: ptr<function, Dda>) -> bool {
+    let t = (*w).t_max;
+    var axis = 0;
+    if t.y < t[axis] {
+        axis = 1;
+    }
+    if t.z < t[axis] {
+        axis = 2;
+    }
+    let g = i32(grid.res);
+    let next = (*w).cell[axis] + (*w).step[axis];
+    if t[axis] > (*w).t_end || next < 0 || next >= g {
+        (*w).live = false;
+        return false;
+    }
+    (*w).cell[axis] = next;
+    (*w).t_max[axis] = t[axis] + (*w).t_delta[axis];
+    return true;
+}
+
+// True when the segment o + t d, 0 < t < 1, crosses triangle (a, b, c) (Möller–Trumbore; both
+// faces; edges count; a triangle edge-on to the segment is never hit), as
+// lamina_core::geometry::ray_triangle decides it.
+fn segment_hits_triangle(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> bool {
+    let e1 = b - a;
+    let e2 = c - a;
+    let p = cross(d, e2);
+    let det = dot(e1, p);
+    // Parallel or degenerate: the determinant vanishes relative to the lengths involved.
+    if abs(det) <= 1e-9 * length(e1) * length(e2) * length(d) {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let s = o - a;
+    let u = dot(s, p) * inv;
+    if u < 0.0 || u > 1.0 {
+        return false;
+    }
+    let q = cross(s, e1);
+    let v = dot(d, q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    let t = dot(e2, q) * inv;
+    return t > 0.0 && t < 1.0;
+}
+
+// What a walk found: whether a triangle blocks the segment, how many ray–triangle tests it
+// made and how many cells it visited.
+struct SegmentResult {
+    blocked: bool,
+    tests: u32,
+    cells: u32,
+}
+
+// Walks the grid from p0 to p1 and stops at the first blocker triangle the segment crosses.
+fn grid_segment_blocked(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
+    var r = SegmentResult(false, 0u, 0u);
+    var w = dda_begin(p0, p1);
+    if !w.live {
+        return r;
+    }
+    let d = p1 - p0;
+    var mailbox: array<u32, MAILBOX>;
+    for (var i = 0u; i < MAILBOX; i++) {
+        mailbox[i] = 0xffffffffu;
+    }
+    var slot = 0u;
+    // A walk crosses at most 3 G cells; the bound only guards against a broken state.
+    let most = 3u * grid.res + 3u;
+    loop {
+        r.cells += 1u;
+        var pointer = list_first(grid_cell_index(w.cell));
+        while pointer != LIST_END {
+            let node = list_node(pointer);
+            pointer = node.next;
+            let id = node.payload.triangle;
+            var seen = false;
+            for (var i = 0u; i < MAILBOX; i++) {
+                seen = seen || mailbox[i] == id;
+            }
+            if seen {
+                continue;
+            }
+            mailbox[slot] = id;
+            slot = (slot + 1u) % MAILBOX;
+            r.tests += 1u;
+            let t = blockers[id];
+            if segment_hits_triangle(p0, d, t.a.xyz, t.b.xyz, t.c.xyz) {
+                r.blocked = true;
+                return r;
+            }
+        }
+        if r.cells >= most || !dda_next(&w) {
+            break;
+        }
+    }
+    return r;
+}
