@@ -3,6 +3,7 @@
 use anyhow::{bail, Context as _, Result};
 use clap::{Args, ValueEnum};
 use lamina::{DepthTest, Settings, TechniqueKind};
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
 use lamina_core::scene::procedural::BUILTIN_SCENES;
 use std::path::PathBuf;
 
@@ -67,9 +68,44 @@ pub struct RenderArgs {
     /// (12 bytes: rgb9e5 colour, 8-bit alpha; `over` only, at most 2^24 - 1 nodes).
     #[arg(long, default_value = "full", value_parser = parse_node_layout, value_name = "LAYOUT")]
     nodes: lamina::NodeLayout,
+    /// One-bounce indirect illumination: off, indirect (without indirect shadows) or shadowed
+    /// (minus the light the blocker grid finds blocked) [default: shadowed when the scene has
+    /// lights, else off].
+    #[arg(long, value_parser = parse_gi_mode, value_name = "MODE")]
+    gi: Option<GiMode>,
+    /// What to write: final, or a GI view on black: direct (direct light with shadows),
+    /// indirect (the indirect light the mode adds), blocked (the indirect light subtracted) or
+    /// grid (blocker triangles per grid cell); the GI views show opaque geometry only.
+    #[arg(long, default_value = "final", value_parser = parse_output_view, value_name = "VIEW")]
+    output_view: OutputView,
+    /// Reflective shadow map width and height in texels, per light.
+    #[arg(long, default_value_t = GiSettings::default().rsm_size, value_name = "N")]
+    rsm_size: u32,
+    /// Gather kernel width K: each pixel's VPLs are the K×K RSM texels around its projection.
+    #[arg(long, default_value_t = GiSettings::default().kernel, value_name = "K")]
+    kernel: u32,
+    /// Dither N: the gather visits one kernel texel in N×N (by screen position) and scales by N².
+    #[arg(long, default_value_t = GiSettings::default().dither, value_name = "N")]
+    dither: u32,
+    /// Indirect shadow rays per pixel toward kernel texels.
+    #[arg(long, default_value_t = GiSettings::default().rays, value_name = "N")]
+    rays: u32,
+    /// Blocker grid cells per axis (G of G³).
+    #[arg(long, default_value_t = GiSettings::default().grid, value_name = "G")]
+    grid: u32,
     /// Print the built-in scenes and exit.
     #[arg(long)]
     list_scenes: bool,
+}
+
+/// Parses `--gi`.
+fn parse_gi_mode(name: &str) -> Result<GiMode, String> {
+    GiMode::from_name(name)
+}
+
+/// Parses `--output-view`.
+fn parse_output_view(name: &str) -> Result<OutputView, String> {
+    OutputView::from_name(name)
 }
 
 /// Parses `--alloc`.
@@ -183,6 +219,27 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             args.technique
         );
     }
+    let default_mode = if scene.lights.is_empty() {
+        GiMode::Off
+    } else {
+        GiMode::Shadowed
+    };
+    let gi = GiSettings {
+        mode: args.gi.unwrap_or(default_mode),
+        rsm_size: args.rsm_size,
+        kernel: args.kernel,
+        dither: args.dither,
+        rays: args.rays,
+        grid: args.grid,
+        ..GiSettings::default()
+    };
+    gi.validate().map_err(anyhow::Error::msg)?;
+    if gi.mode == GiMode::Off && args.output_view != OutputView::Final {
+        bail!(
+            "--output-view {} shows GI light: it needs --gi indirect or shadowed",
+            args.output_view
+        );
+    }
     let settings = Settings {
         width: args.width,
         height: args.height,
@@ -200,6 +257,8 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
         sort: args.sort,
         alloc: args.alloc,
         node_layout: args.nodes,
+        gi,
+        output: args.output_view,
     };
     let mut renderer = lamina::Renderer::new(&ctx, settings)?;
     let gpu_scene = renderer.upload(&ctx, &scene)?;
@@ -221,6 +280,22 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
         frame = renderer.render(&ctx, &gpu_scene, &scene.camera)?;
     }
     lamina::image::write_png(&args.output, frame.width, frame.height, &frame.rgba8)?;
+    if gi.mode != GiMode::Off {
+        eprintln!(
+            "GI {}: RSM {}² per light, kernel {}×{}, dither {}×{}, {} rays, grid {}³, view {}",
+            gi.mode,
+            gi.rsm_size,
+            gi.kernel,
+            gi.kernel,
+            gi.dither,
+            gi.dither,
+            gi.rays,
+            gi.grid,
+            args.output_view
+        );
+    } else {
+        eprintln!("GI off");
+    }
     let s = frame.stats;
     let mut technique = args.technique.to_string();
     if args.technique == TechniqueKind::LinkedList && args.alloc != lamina::Alloc::Atomic {

@@ -16,6 +16,7 @@ use crate::gpu_scene::{GpuScene, SceneLayouts};
 use crate::oit::{self, TechniqueKind, Transparency, TransparencyStats};
 use crate::shader;
 use crate::{Error, Result};
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
 use lamina_core::layout::{FrameUniforms, GpuLight, Node, MAX_LIGHTS};
 use lamina_core::scene::{Camera, Stencil, StencilTest};
 use wgpu::util::DeviceExt;
@@ -103,6 +104,11 @@ pub struct Settings {
     /// How linked-list OIT lays out its nodes (see [`crate::ppll::NodeLayout`]); other
     /// techniques accept only the default.
     pub node_layout: crate::ppll::NodeLayout,
+    /// One-bounce indirect illumination ([`crate::gi`]); [`GiMode::Off`] (the default)
+    /// leaves the frame exactly as without it.
+    pub gi: GiSettings,
+    /// What the frame shows: the final image or a GI debug view (those need a GI mode).
+    pub output: OutputView,
 }
 
 /// What one linked-list node stands for under MSAA.
@@ -147,6 +153,8 @@ impl Default for Settings {
             sort: crate::oit::sort::SortMethod::Insertion,
             alloc: crate::ppll::Alloc::Atomic,
             node_layout: crate::ppll::NodeLayout::Full16,
+            gi: GiSettings::default(),
+            output: OutputView::Final,
         }
     }
 }
@@ -450,6 +458,8 @@ pub struct Renderer {
     frames_submitted: u64,
     /// Incremented each time the technique is rebuilt (pool or tile growth).
     technique_generation: u64,
+    /// The GI passes, when [`Settings::gi`] has a mode other than off.
+    gi: Option<crate::gi::GiFrame>,
 }
 
 impl Renderer {
@@ -568,6 +578,7 @@ impl Renderer {
                 occlusion_resolve,
             )| {
                 let technique = oit::create(ctx, &layouts, &targets, &settings)?;
+                let gi = gi_frame(ctx, &layouts, &settings)?;
                 Ok(Self {
                     settings,
                     layouts,
@@ -585,6 +596,7 @@ impl Renderer {
                     readbacks: ReadbackRing::new("frame.stats.readback", STATS_FRAMES_IN_FLIGHT),
                     frames_submitted: 0,
                     technique_generation: 0,
+                    gi,
                 })
             },
         )
@@ -803,6 +815,9 @@ impl Renderer {
         let uniforms = frame_uniforms(camera, scene, width, height, self.technique_capacity());
         ctx.queue
             .write_buffer(&self.frame_uniforms, 0, bytemuck::bytes_of(&uniforms));
+        if let Some(gi) = &mut self.gi {
+            gi.prepare(ctx, scene, camera.eye)?;
+        }
         self.timer.begin_frame();
         let view_proj = camera.view_projection(width as f32 / height as f32);
         Ok(scene.transparent_rect(&view_proj, width, height))
@@ -818,6 +833,9 @@ impl Renderer {
         transparent_rect: [u32; 4],
         capture_opaque: bool,
     ) -> Option<TextureCopy> {
+        if let Some(gi) = &mut self.gi {
+            gi.encode(ctx, encoder, scene, &self.frame_bind_group, &self.timer);
+        }
         self.encode_opaque(ctx, encoder, scene);
         let opaque_copy = capture_opaque.then(|| {
             self.targets.resolve_samples(encoder);
@@ -831,7 +849,10 @@ impl Renderer {
             timer: &self.timer,
             transparent_rect,
         };
-        self.technique.encode(ctx, encoder, &inputs);
+        // The GI debug views show opaque geometry only.
+        if self.settings.output == OutputView::Final {
+            self.technique.encode(ctx, encoder, &inputs);
+        }
         opaque_copy
     }
 
@@ -911,7 +932,12 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         scene: &GpuScene,
     ) {
-        let [r, g, b] = scene.background.map(f64::from);
+        // The GI debug views show their light on black.
+        let background = match self.settings.output {
+            OutputView::Final => scene.background,
+            _ => [0.0; 3],
+        };
+        let [r, g, b] = background.map(f64::from);
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame.opaque"),
             timestamp_writes: self.timer.render_pass("frame.opaque"),
@@ -938,28 +964,22 @@ impl Renderer {
             ..Default::default()
         });
         pass.set_bind_group(0, &self.frame_bind_group, &[]);
-        let mut bound = None;
-        for mesh in scene.opaque_stencil_order() {
-            let invisible = matches!(
-                mesh.stencil,
-                Some(Stencil::Write {
-                    invisible: true,
-                    ..
-                })
-            );
-            let (stencil, reference) = SceneStencil::of(mesh.stencil);
-            if bound != Some((invisible, stencil)) {
-                let set = if invisible {
-                    &mut self.stencil_mask_pipelines
-                } else {
-                    &mut self.opaque_pipelines
-                };
-                pass.set_pipeline(set.get(ctx, stencil));
-                bound = Some((invisible, stencil));
+        let visible = match &mut self.gi {
+            Some(gi) => {
+                if let Some(group) = gi.opaque_bind_group() {
+                    pass.set_bind_group(2, group, &[]);
+                }
+                &mut gi.composite.pipelines
             }
-            pass.set_stencil_reference(reference);
-            mesh.draw(&mut pass);
-        }
+            None => &mut self.opaque_pipelines,
+        };
+        draw_opaque_meshes(
+            ctx,
+            &mut pass,
+            scene,
+            visible,
+            &mut self.stencil_mask_pipelines,
+        );
     }
 
     fn encode_output(&self, encoder: &mut wgpu::CommandEncoder) {
@@ -981,6 +1001,62 @@ impl Renderer {
         pass.set_bind_group(0, &self.encode_bind_group, &[]);
         pass.draw(0..3, 0..1);
     }
+}
+
+/// Draws `scene`'s opaque meshes in the opaque pass's order: stencil writers first (so every
+/// stencil test sees the finished mask), then the rest; invisible stencil writers with `mask`
+/// (no colour), the others with `visible`. The caller has set every bind group but group 1.
+pub fn draw_opaque_meshes(
+    ctx: &Context,
+    pass: &mut wgpu::RenderPass<'_>,
+    scene: &GpuScene,
+    visible: &mut MeshPipelines,
+    mask: &mut MeshPipelines,
+) {
+    let mut bound = None;
+    for mesh in scene.opaque_stencil_order() {
+        let invisible = matches!(
+            mesh.stencil,
+            Some(Stencil::Write {
+                invisible: true,
+                ..
+            })
+        );
+        let (stencil, reference) = SceneStencil::of(mesh.stencil);
+        if bound != Some((invisible, stencil)) {
+            let set = if invisible { &mut *mask } else { &mut *visible };
+            pass.set_pipeline(set.get(ctx, stencil));
+            bound = Some((invisible, stencil));
+        }
+        pass.set_stencil_reference(reference);
+        mesh.draw(pass);
+    }
+}
+
+/// The GI passes `settings` ask for: `None` with GI off (then only the final view exists).
+fn gi_frame(
+    ctx: &Context,
+    layouts: &SceneLayouts,
+    settings: &Settings,
+) -> Result<Option<crate::gi::GiFrame>> {
+    if settings.gi.mode == GiMode::Off {
+        if settings.output != OutputView::Final {
+            return Err(Error::InvalidSetting(format!(
+                "the {} view shows GI light: it needs a GI mode other than off (indirect or shadowed)",
+                settings.output
+            )));
+        }
+        return Ok(None);
+    }
+    crate::gi::GiFrame::new(
+        ctx,
+        layouts,
+        &settings.gi,
+        settings.output,
+        (settings.width, settings.height),
+        settings.msaa,
+    )
+    .map(Some)
 }
 
 /// Checks the MSAA sample count against the formats and the technique.

@@ -10,13 +10,14 @@
 //! Transparent meshes are not in it. Formats: see [`crate::gi`].
 
 use super::{GBUFFER_ALBEDO_FORMAT, GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
-use crate::frame::{depth_stencil_format, MeshPipelines, SceneDepth, ScenePipeline, SceneStencil};
+use crate::frame::{
+    depth_stencil_format, draw_opaque_meshes, MeshPipelines, SceneDepth, ScenePipeline,
+};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::Context;
 use crate::gpu_scene::{GpuScene, SceneLayouts};
 use crate::shader::{Program, Requires, COMMON};
 use crate::Result;
-use lamina_core::scene::Stencil;
 
 /// The G-buffer fragment shader.
 pub const GBUFFER: &str = include_str!("gbuffer.wgsl");
@@ -165,27 +166,12 @@ impl GBuffer {
             ..Default::default()
         });
         pass.set_bind_group(0, frame_bind_group, &[]);
-        let mut bound = None;
-        for mesh in scene.opaque_stencil_order() {
-            let invisible = matches!(
-                mesh.stencil,
-                Some(Stencil::Write {
-                    invisible: true,
-                    ..
-                })
-            );
-            let (stencil, reference) = SceneStencil::of(mesh.stencil);
-            if bound != Some((invisible, stencil)) {
-                let set = if invisible {
-                    &mut self.mask_pipelines
-                } else {
-                    &mut self.pipelines
-                };
-                pass.set_pipeline(set.get(ctx, stencil));
-                bound = Some((invisible, stencil));
-            }
-            pass.set_stencil_reference(reference);
-            mesh.draw(&mut pass);
-        }
+        draw_opaque_meshes(
+            ctx,
+            &mut pass,
+            scene,
+            &mut self.pipelines,
+            &mut self.mask_pipelines,
+        );
     }
 }

@@ -234,6 +234,7 @@ pub struct GiFrame {
     /// The GI opaque pipelines.
     pub composite: composite::Composite,
     opaque_group: Option<wgpu::BindGroup>,
+    eye: [f32; 3],
 }
 
 impl GiFrame {
@@ -289,6 +290,7 @@ impl GiFrame {
             view,
             layouts,
             opaque_group: None,
+            eye: [0.0; 3],
         })
     }
 
@@ -324,18 +326,10 @@ impl GiFrame {
         }
     }
 
-    /// Records the G-buffer, the RSMs, the gather and the upsample for one frame of `scene`
-    /// seen from `eye` (the frame uniforms in `frame_bind_group` must already hold the
-    /// camera), and prepares the GI opaque pass's bind group ([`Self::opaque_bind_group`]).
-    pub fn encode(
-        &mut self,
-        ctx: &Context,
-        encoder: &mut wgpu::CommandEncoder,
-        scene: &GpuScene,
-        frame_bind_group: &wgpu::BindGroup,
-        eye: [f32; 3],
-        timer: &PassTimer,
-    ) -> Result<()> {
+    /// Projects `scene`'s lights (growing the RSM array when the scene has more lights than
+    /// it has layers), writes the passes' uniforms for a camera at `eye`, and prepares the GI
+    /// opaque pass's bind group ([`Self::opaque_bind_group`]).
+    pub fn prepare(&mut self, ctx: &Context, scene: &GpuScene, eye: [f32; 3]) -> Result<()> {
         let lights = scene
             .light_sources
             .len()
@@ -344,13 +338,7 @@ impl GiFrame {
             self.rsm = rsm::Rsm::new(ctx, &self.layouts, self.settings.rsm_size, lights)?;
         }
         self.rsm.prepare(ctx, scene);
-        self.gbuffer
-            .encode(ctx, encoder, scene, frame_bind_group, timer);
-        self.rsm.encode(encoder, scene, timer);
-        let res = self.resources(scene, timer);
-        self.gather.encode(ctx, encoder, &res);
-        self.indirect
-            .encode(ctx, encoder, &res, &self.gather.view, eye);
+        self.eye = eye;
         let shade = composite::GiShade::new(
             &self.rsm.light_info,
             self.view,
@@ -366,8 +354,40 @@ impl GiFrame {
         Ok(())
     }
 
-    /// The GI opaque pass's `@group(2)`, once [`Self::encode`] has run.
+    /// Records the G-buffer, the RSMs, the gather and the upsample for one frame of `scene`
+    /// after [`Self::prepare`] (the frame uniforms in `frame_bind_group` must hold the camera).
+    pub fn encode(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        scene: &GpuScene,
+        frame_bind_group: &wgpu::BindGroup,
+        timer: &PassTimer,
+    ) {
+        self.gbuffer
+            .encode(ctx, encoder, scene, frame_bind_group, timer);
+        self.rsm.encode(encoder, scene, timer);
+        let res = self.resources(scene, timer);
+        self.gather.encode(ctx, encoder, &res);
+        self.indirect
+            .encode(ctx, encoder, &res, &self.gather.view, self.eye);
+    }
+
+    /// The GI opaque pass's `@group(2)`, once [`Self::prepare`] has run.
     pub fn opaque_bind_group(&self) -> Option<&wgpu::BindGroup> {
         self.opaque_group.as_ref()
     }
+}
+
+/// True when `mesh` is a surface the G-buffer and the RSM see: drawn by the opaque pass into
+/// colour and depth (invisible stencil writers are masks, not surfaces; they still block).
+pub fn is_surface(mesh: &crate::gpu_scene::GpuMesh) -> bool {
+    !mesh.transparent
+        && !matches!(
+            mesh.stencil,
+            Some(lamina_core::scene::Stencil::Write {
+                invisible: true,
+                ..
+            })
+        )
 }

@@ -11,8 +11,9 @@
 //! - The pass reuses `common.wgsl`'s vertex shader: its `frame.view_proj` is bound to a copy of
 //!   the frame uniforms holding the light's `view_proj`. The fragment shader computes
 //!   `Φ = albedo × E × A⊥` per texel (`rsm.wgsl`).
-//! - Every non-transparent mesh, as for the blockers: unlit ones reflect their base colour;
-//!   stencil use does not apply (a light sees every surface).
+//! - The surfaces of [`super::is_surface`]: unlit ones reflect their base colour; invisible
+//!   stencil writers are masks, not surfaces; stencil tests do not apply (a light sees every
+//!   surface).
 //! - A light without a projection (see [`LightProjection::for_light`]) gets an empty layer and
 //!   a zero `view_proj`, which every pass reads as "outside the map": no VPLs, no shadow.
 
@@ -311,7 +312,7 @@ impl Rsm {
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, frame_group, &[]);
             pass.set_bind_group(2, params_group, &[]);
-            for mesh in scene.opaque() {
+            for mesh in scene.opaque().filter(|m| super::is_surface(m)) {
                 mesh.draw(&mut pass);
             }
         }
