@@ -69,13 +69,14 @@ pub struct RenderArgs {
     #[arg(long, default_value = "full", value_parser = parse_node_layout, value_name = "LAYOUT")]
     nodes: lamina::NodeLayout,
     /// One-bounce indirect illumination: off, indirect (without indirect shadows) or shadowed
-    /// (minus the light the blocker grid finds blocked) [default: shadowed when the scene has
+    /// (minus the light the blocker grid finds blocked; the indirect shadow is not wired into
+    /// the frame yet, so it equals indirect for now) [default: shadowed when the scene has
     /// lights, else off].
     #[arg(long, value_parser = parse_gi_mode, value_name = "MODE")]
     gi: Option<GiMode>,
     /// What to write: final, or a GI view on black: direct (direct light with shadows),
-    /// indirect (the indirect light the mode adds), blocked (the indirect light subtracted) or
-    /// grid (blocker triangles per grid cell); the GI views show opaque geometry only.
+    /// indirect (the indirect light the mode adds) or blocked (the indirect light subtracted);
+    /// the GI views show opaque geometry only (grid, the blocker heat map, is not wired yet).
     #[arg(long, default_value = "final", value_parser = parse_output_view, value_name = "VIEW")]
     output_view: OutputView,
     /// Reflective shadow map width and height in texels, per light.

@@ -1048,6 +1048,11 @@ fn gi_frame(
         }
         return Ok(None);
     }
+    if settings.output == OutputView::Grid {
+        return Err(Error::InvalidSetting(
+            "the grid view (the blocker heat map) is not wired into the frame yet".into(),
+        ));
+    }
     crate::gi::GiFrame::new(
         ctx,
         layouts,

@@ -92,6 +92,7 @@ pub fn mecha(time_seconds: f32) -> Scene {
             },
         ],
         background: [0.03, 0.035, 0.05],
+        gi: None,
     }
 }
 
