@@ -42,6 +42,7 @@ fn corner() -> Scene {
             intensity: 2.0,
         }],
         background: [0.1, 0.1, 0.1],
+        gi: None,
     }
 }
 

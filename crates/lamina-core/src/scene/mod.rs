@@ -66,6 +66,9 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// Linear RGB colour behind everything.
     pub background: [f32; 3],
+    /// The scene's own indirect illumination settings (a scene TOML's `[gi]` table, or a
+    /// built-in GI scene's choice); `None` leaves them to the caller.
+    pub gi: Option<crate::gi::GiSettings>,
 }
 
 impl Scene {
@@ -248,6 +251,7 @@ pub fn framed(meshes: Vec<Mesh>) -> Scene {
         meshes,
         lights: vec![default_light()],
         background: DEFAULT_BACKGROUND,
+        gi: None,
     }
 }
 

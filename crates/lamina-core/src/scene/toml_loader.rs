@@ -255,6 +255,7 @@ fn build(file: SceneFile, base: &Path, budget: &mut Budget) -> Result<Scene> {
         meshes,
         lights,
         background,
+        gi: None,
     })
 }
 

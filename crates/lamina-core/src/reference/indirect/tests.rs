@@ -9,6 +9,7 @@ fn scene_of(meshes: Vec<Mesh>, lights: Vec<Light>) -> Scene {
         meshes,
         lights,
         background: DEFAULT_BACKGROUND,
+        gi: None,
     }
 }
 

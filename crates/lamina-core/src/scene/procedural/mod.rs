@@ -264,6 +264,7 @@ pub fn quad_stack(layers: &[QuadLayer]) -> Scene {
         meshes,
         lights: Vec::new(),
         background: DEFAULT_BACKGROUND,
+        gi: None,
     }
 }
 
@@ -379,6 +380,7 @@ fn default_scene() -> Scene {
             intensity: 1.4,
         }],
         background: DEFAULT_BACKGROUND,
+        gi: None,
     }
 }
 
