@@ -4,6 +4,7 @@
 mod bench;
 mod info;
 mod render;
+mod view;
 
 use clap::{Parser, Subcommand};
 
@@ -28,6 +29,9 @@ enum Command {
     /// Measure every technique on the same scenes: times, fragments, memory, error against
     /// linked-list; prints tables, writes JSON, a chart and heat maps.
     Bench(bench::BenchArgs),
+    /// Open an interactive window on a scene: orbit/fly camera, a settings panel, live
+    /// statistics. Needs a display (X11 or Wayland); without one, use `render`.
+    View(view::ViewArgs),
     /// List adapters, the features and limits Lamina uses, and the techniques each supports.
     Info,
 }
@@ -66,6 +70,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Render(args) => render::run(&args, cli.adapter.as_deref()),
         Command::Bench(args) => bench::run(&args, cli.adapter.as_deref()),
+        Command::View(args) => view::run(&args, cli.adapter.as_deref()),
         Command::Info => info::run(cli.adapter.as_deref()),
     };
     match result {

@@ -13,8 +13,8 @@
 //! The results go to stdout as markdown tables, to `--json` (schema in `docs/bench.md`), to a
 //! chart PNG (`--chart`) and to depth-complexity heat maps (`--heatmap`).
 
-mod chart;
-mod measure;
+pub(crate) mod chart;
+pub(crate) mod measure;
 mod report;
 mod soak;
 

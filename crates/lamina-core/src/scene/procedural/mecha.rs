@@ -48,7 +48,8 @@ const SHIELD_CENTER_Y: f32 = 2.0;
 /// The centre of the cockpit canopy, which the camera looks at.
 const CANOPY_CENTER: [f32; 3] = [0.0, 2.15, 0.42];
 
-/// The `mecha` scene at `time_seconds` (see the module docs).
+/// The `mecha` scene at `time_seconds`: a walking machine under seven turning energy shields
+/// (see the `mecha` module docs for what it holds and why).
 pub fn mecha(time_seconds: f32) -> Scene {
     let t = if time_seconds.is_finite() {
         time_seconds

@@ -10,6 +10,8 @@ mod mecha;
 mod teapot;
 mod teapot_data;
 
+pub use mecha::mecha;
+
 use super::{Camera, Light, Material, Mesh, Scene, Texture, DEFAULT_BACKGROUND};
 use crate::{Error, Result};
 use std::f32::consts::PI;
