@@ -50,6 +50,8 @@ pub mod composite;
 pub mod gather;
 pub mod gbuffer;
 pub mod grid;
+pub mod grid_view;
+pub mod reference;
 pub mod rsm;
 pub mod trace;
 pub mod upsample;
