@@ -702,6 +702,7 @@ pub const PROGRAMS: &[Program] = &[
     crate::gi::grid::BUILD_PROGRAM,
     crate::gi::grid::PROBE_PROGRAM,
     crate::gi::trace::TRACE_PROGRAM,
+    crate::gi::grid_view::GRID_VIEW_PROGRAM,
     crate::gi::gbuffer::GBUFFER_PROGRAM,
     crate::gi::rsm::RSM_PROGRAM,
     crate::gi::gather::GATHER_PROGRAM,

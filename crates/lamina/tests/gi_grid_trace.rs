@@ -378,3 +378,93 @@ fn half_a_plate_blocks_what_exact_visibility_blocks() {
     eprintln!("blocked: {part:.3} of {full:.3} (full plate)");
     assert!(part > 0.2 * full && part < 0.8 * full, "{part} of {full}");
 }
+
+#[test]
+fn the_grid_view_counts_the_triangles_of_the_cells_along_each_view_ray() {
+    use lamina::gi::grid_view::{heat_colour, GridView};
+    let ctx = common::context();
+    // The plates of the other tests and a tilted triangle, seen from above and to the side.
+    let mut blockers: Vec<Triangle> = plate(0.5, -1.0, 0.47).to_vec();
+    blockers.extend(plate(-0.5, -1.0, 2.0));
+    blockers.push([
+        Vec3::new(0.6, 0.3, 0.6),
+        Vec3::new(0.9, 0.35, 0.62),
+        Vec3::new(0.7, 0.4, 0.9),
+    ]);
+    let eye = Vec3::new(0.3, 2.0, -1.5);
+    let view_proj = Mat4::perspective_rh(1.0, 1.0, 0.1, 20.0)
+        * Mat4::look_at_rh(eye, Vec3::new(0.5, 0.0, 0.5), Vec3::Y);
+    // Surfaces on the floor y = 0 (the frame's receivers); the bottom-right quarter is
+    // background.
+    let background = |p: [u32; 2]| p[0] >= FRAME / 2 && p[1] >= FRAME / 2;
+    let g_position = texture(
+        &ctx,
+        "test.g.position",
+        wgpu::TextureFormat::Rgba32Float,
+        FRAME,
+    );
+    upload(
+        &ctx,
+        &g_position,
+        &f32_texels(FRAME, |p| {
+            let r = receiver(p);
+            [r.x, r.y, r.z, if background(p) { 0.0 } else { 1.0 }]
+        }),
+        16,
+    );
+    let s = settings();
+    let tris = BlockerTriangles::from_triangles(&ctx, &blockers).expect("blockers");
+    let grid = BlockerGrid::new(&ctx, &s, blockers.len() as u64).expect("grid");
+    let heat = GridView::new(&ctx, FRAME, FRAME).expect("grid view");
+    let timer = PassTimer::new(&ctx);
+    let bounds = tris.grid_bounds.expect("bounds");
+    let copy = ctx
+        .scoped("grid view", || {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            grid.encode(&ctx, &mut encoder, &tris, bounds, &timer);
+            heat.encode(
+                &ctx,
+                &mut encoder,
+                &grid,
+                &view(&g_position, false),
+                (eye.into(), view_proj),
+                &timer,
+            )
+            .expect("a built grid");
+            let copy = TextureCopy::record(&ctx.device, &mut encoder, &heat.texture, 8);
+            ctx.queue.submit([encoder.finish()]);
+            copy
+        })
+        .expect("no GPU error");
+    let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&copy.read(&ctx).expect("read back"));
+    let cells = grid.read(&ctx).expect("read the grid").cells;
+    let cpu = lamina_core::geometry::Grid::new(bounds.0.into(), bounds.1.into(), s.grid);
+    let mut counted = 0.0;
+    for (i, px) in halves.chunks_exact(4).enumerate() {
+        let p = [i as u32 % FRAME, i as u32 / FRAME];
+        let got = [px[0], px[1], px[2], px[3]].map(f16_to_f32);
+        if background(p) {
+            // Looking down past the floor, every background ray crosses the lower plate.
+            assert!(got[3] >= 1.0, "background pixel {p:?}: {got:?}");
+            continue;
+        }
+        let expected: usize = cpu
+            .cells_on_segment(eye, receiver(p))
+            .into_iter()
+            .map(|c| cells[cpu.cell_index(c)].len())
+            .sum();
+        assert_eq!(got[3], expected as f32, "pixel {p:?}");
+        let colour = heat_colour(expected as f32);
+        for k in 0..3 {
+            assert!(
+                (got[k] - colour[k]).abs() < 2e-3,
+                "pixel {p:?}: {got:?} vs {colour:?}"
+            );
+        }
+        counted += got[3];
+    }
+    assert!(counted > 0.0);
+    assert_eq!(heat_colour(0.0), [0.0; 3]);
+    assert_eq!(heat_colour(256.0), [1.0; 3]);
+    assert_eq!(heat_colour(1e6), [1.0; 3]);
+}
