@@ -95,9 +95,15 @@ impl Scene {
 /// Resolves a `--scene` argument: a built-in name (see [`procedural::BUILTIN_SCENES`]), or a path
 /// to a `.toml` scene or a bare `.obj`, `.gltf` or `.glb` model.
 pub fn resolve(spec: &str) -> Result<Scene> {
+    resolve_at(spec, 0.0)
+}
+
+/// [`resolve`] at `time_seconds`: an animated built-in scene is built at that time (see
+/// [`procedural::builtin_at`]); files do not move.
+pub fn resolve_at(spec: &str, time_seconds: f32) -> Result<Scene> {
     let looks_like_path = spec.contains('.') || spec.contains('/') || spec.contains('\\');
     if !looks_like_path {
-        return procedural::builtin(spec);
+        return procedural::builtin_at(spec, time_seconds);
     }
     load(Path::new(spec))
 }

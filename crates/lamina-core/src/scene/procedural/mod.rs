@@ -2,15 +2,23 @@
 //!
 //! The scenes exist to exercise order-independent transparency: overlapping transparent
 //! surfaces in front of opaque ones ([`BUILTIN_SCENES`]), and stacks of screen-covering quads
-//! with known colours and alphas whose composite has a closed form ([`quad_stack`]).
+//! with known colours and alphas whose composite has a closed form ([`quad_stack`]). The GI
+//! scenes exercise indirect light: the Cornell box ([`cornell`]), the light-leak test
+//! ([`thin_wall`]) and an animated one ([`moving`]); they set [`Scene::gi`].
 //!
 //! Everything here is deterministic: the same call always returns the same scene.
 
+mod animated;
+mod cornell;
 mod mecha;
 mod teapot;
 mod teapot_data;
+mod thin_wall;
 
+pub use animated::moving;
+pub use cornell::{cornell, CORNELL_LIGHT_POSITION};
 pub use mecha::mecha;
+pub use thin_wall::{thin_wall, thin_wall_shadow_region, THIN_WALL_SHADOW_BOX};
 
 use super::{Camera, Light, Material, Mesh, Scene, Texture, DEFAULT_BACKGROUND};
 use crate::{Error, Result};
@@ -35,6 +43,18 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
         "mecha",
         "a walking machine under seven energy shields: 838K triangles, 322K transparent, 9 layers, animated",
     ),
+    (
+        "cornell",
+        "the Cornell box from its published data, lit by a spot light under the ceiling; GI on",
+    ),
+    (
+        "thin-wall",
+        "a bright wall, a 5 mm black plate and a floor: the indirect light-leak test; GI on",
+    ),
+    (
+        "moving",
+        "a circling spot light and a sliding block between two coloured walls, animated; GI on",
+    ),
 ];
 
 /// The names [`builtin_mesh`] accepts (and the `builtin` key of a scene TOML).
@@ -43,16 +63,27 @@ pub const BUILTIN_MESHES: &[&str] = &["teapot", "sphere", "quad", "cube"];
 /// The subdivision count the built-in scenes use for the teapot (8 × 8 quads per patch).
 pub const TEAPOT_DEFAULT_SUBDIVISIONS: u32 = 8;
 
-/// Builds the built-in scene `name` (see [`BUILTIN_SCENES`]).
+/// Builds the built-in scene `name` (see [`BUILTIN_SCENES`]) at time 0: [`builtin_at`]`(name, 0.0)`.
 ///
 /// An unknown name gives [`Error::UnknownScene`] listing the names that exist.
 pub fn builtin(name: &str) -> Result<Scene> {
+    builtin_at(name, 0.0)
+}
+
+/// Builds the built-in scene `name` at `time_seconds`: animated scenes (`mecha`, `moving`)
+/// move with time, static ones ignore it.
+///
+/// An unknown name gives [`Error::UnknownScene`] listing the names that exist.
+pub fn builtin_at(name: &str, time_seconds: f32) -> Result<Scene> {
     match name {
         "default" => Ok(default_scene()),
         "teapot" => Ok(teapot_scene()),
         "spheres" => Ok(spheres_scene()),
         "quads" => Ok(quad_stack(&random_quad_layers(8, QUADS_SEED))),
-        "mecha" => Ok(mecha::mecha(0.0)),
+        "mecha" => Ok(mecha::mecha(time_seconds)),
+        "cornell" => Ok(cornell()),
+        "thin-wall" => Ok(thin_wall()),
+        "moving" => Ok(moving(time_seconds)),
         _ => Err(Error::UnknownScene {
             name: name.to_owned(),
             available: BUILTIN_SCENES

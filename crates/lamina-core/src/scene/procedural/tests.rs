@@ -314,9 +314,12 @@ fn every_builtin_scene_builds_and_validates() {
         assert!(!description.is_empty());
         let scene = builtin(name).unwrap();
         scene.validate().unwrap();
-        assert!(
+        // The GI scenes are opaque; every other built-in exercises transparency.
+        let gi_scene = scene.gi.is_some();
+        assert_eq!(
             scene.meshes.iter().any(Mesh::is_transparent),
-            "{name} has transparency"
+            !gi_scene,
+            "{name}: transparency"
         );
         if *name != "quads" {
             assert!(!scene.lights.is_empty(), "{name} is lit");
@@ -337,7 +340,10 @@ fn unknown_scene_lists_the_builtins() {
     match builtin("nope") {
         Err(Error::UnknownScene { name, available }) => {
             assert_eq!(name, "nope");
-            assert_eq!(available, "default, teapot, spheres, quads, mecha");
+            assert_eq!(
+                available,
+                "default, teapot, spheres, quads, mecha, cornell, thin-wall, moving"
+            );
         }
         other => panic!("expected UnknownScene, got {other:?}"),
     }
