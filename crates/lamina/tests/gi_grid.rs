@@ -334,6 +334,10 @@ fn a_pool_forced_tiny_grows_and_the_next_frame_is_complete() {
     let stats = grid.read_stats(&ctx).expect("stats");
     assert!(stats.overflowed(), "{stats:?}");
     assert_eq!(stats.capacity, 16);
+    assert_eq!(stats.stored(), 16);
+    let counter =
+        lamina::gpu::readback::copy_and_read_buffer(&ctx, grid.counter_buffer()).expect("counter");
+    assert_eq!(grid.decode_stats(&counter), stats);
     let stored: usize = grid
         .read(&ctx)
         .expect("read")

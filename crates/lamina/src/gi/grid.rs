@@ -341,16 +341,29 @@ impl BlockerGrid {
             .map(|b| (b.group.clone(), self.read_group.clone()))
     }
 
-    /// Reads the counter after a frame was submitted: how many overlaps it asked for.
-    pub fn read_stats(&self, ctx: &Context) -> Result<GridStats> {
-        let bytes = readback::copy_and_read_buffer(ctx, &self.lists.counter)?;
-        let requested = bytes
+    /// The 16-byte counter a frame's binning counts its overlaps in, for callers that bring it
+    /// back asynchronously (a `ReadbackRing`); decode its bytes with [`Self::decode_stats`].
+    pub fn counter_buffer(&self) -> &wgpu::Buffer {
+        &self.lists.counter
+    }
+
+    /// The statistics in the bytes of [`Self::counter_buffer`] (read back from a frame of this
+    /// pool; short input reads as no overlaps).
+    pub fn decode_stats(&self, counter: &[u8]) -> GridStats {
+        let requested = counter
             .get(..4)
             .map_or(0, |b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
-        Ok(GridStats {
+        GridStats {
             requested: u64::from(requested),
             capacity: self.lists.capacity,
-        })
+        }
+    }
+
+    /// Reads the counter after a frame was submitted (blocking): how many overlaps it asked
+    /// for.
+    pub fn read_stats(&self, ctx: &Context) -> Result<GridStats> {
+        let bytes = readback::copy_and_read_buffer(ctx, &self.lists.counter)?;
+        Ok(self.decode_stats(&bytes))
     }
 
     /// After a frame that overflowed (`stats`), doubles the pool until it holds what the frame
