@@ -5,6 +5,7 @@ use super::{
     default_light, procedural, BlendMode, Budget, Camera, Light, Material, Mesh, Scene, Stencil,
     StencilTest, DEFAULT_BACKGROUND,
 };
+use crate::gi::{GiMode, GiSettings};
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,28 @@ struct SceneFile {
     mesh: Vec<MeshEntry>,
     #[serde(default)]
     light: Vec<LightEntry>,
+    gi: Option<GiEntry>,
+}
+
+/// `[gi]`: the scene's indirect illumination settings, one key per CLI flag (snake_case, or
+/// kebab-case as the flags spell them). Keys left out keep [`GiSettings::default`]'s values;
+/// `mode` defaults to `"shadowed"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GiEntry {
+    mode: Option<String>,
+    #[serde(alias = "rsm-size")]
+    rsm_size: Option<u32>,
+    kernel: Option<u32>,
+    dither: Option<u32>,
+    rays: Option<u32>,
+    grid: Option<u32>,
+    #[serde(alias = "gather-divisor")]
+    gather_divisor: Option<u32>,
+    #[serde(alias = "shadow-divisor")]
+    shadow_divisor: Option<u32>,
+    #[serde(alias = "distance-guard")]
+    distance_guard: Option<f32>,
 }
 
 /// `[camera]`.
@@ -250,13 +273,40 @@ fn build(file: SceneFile, base: &Path, budget: &mut Budget) -> Result<Scene> {
     };
 
     let (camera, background) = camera(file.camera.as_ref(), &meshes)?;
+    let gi = file
+        .gi
+        .as_ref()
+        .map(gi_settings)
+        .transpose()
+        .map_err(|why| Error::InvalidScene(format!("[gi]: {why}")))?;
     Ok(Scene {
         camera,
         meshes,
         lights,
         background,
-        gi: None,
+        gi,
     })
+}
+
+/// The settings of a `[gi]` table, checked by [`GiSettings::validate`].
+fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
+    let d = GiSettings::default();
+    let settings = GiSettings {
+        mode: match &entry.mode {
+            Some(name) => GiMode::from_name(name)?,
+            None => GiMode::Shadowed,
+        },
+        rsm_size: entry.rsm_size.unwrap_or(d.rsm_size),
+        kernel: entry.kernel.unwrap_or(d.kernel),
+        dither: entry.dither.unwrap_or(d.dither),
+        rays: entry.rays.unwrap_or(d.rays),
+        grid: entry.grid.unwrap_or(d.grid),
+        gather_divisor: entry.gather_divisor.unwrap_or(d.gather_divisor),
+        shadow_divisor: entry.shadow_divisor.unwrap_or(d.shadow_divisor),
+        distance_guard: entry.distance_guard.unwrap_or(d.distance_guard),
+    };
+    settings.validate()?;
+    Ok(settings)
 }
 
 fn finite(values: &[f32]) -> bool {

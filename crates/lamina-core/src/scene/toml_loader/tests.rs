@@ -413,3 +413,61 @@ fn an_unknown_blend_mode_is_a_clear_error() {
         .to_string();
     assert!(message.contains("blend"), "{message}");
 }
+
+#[test]
+fn a_gi_table_sets_the_scene_settings() {
+    let mesh = "[[mesh]]\nbuiltin = \"cube\"\n";
+    let base = Path::new(".");
+    // No table: no settings.
+    assert_eq!(parse(mesh, base, None).unwrap().gi, None);
+    // An empty table: the defaults, mode shadowed.
+    let scene = parse(&format!("{mesh}[gi]\n"), base, None).unwrap();
+    assert_eq!(
+        scene.gi,
+        Some(GiSettings {
+            mode: GiMode::Shadowed,
+            ..GiSettings::default()
+        })
+    );
+    // Every key, in both spellings.
+    let text = format!(
+        "{mesh}[gi]\nmode = \"indirect\"\nrsm_size = 64\nkernel = 32\ndither = 2\nrays = 4\n\
+         grid = 16\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n"
+    );
+    let gi = parse(&text, base, None).unwrap().gi.unwrap();
+    assert_eq!(
+        gi,
+        GiSettings {
+            mode: GiMode::Indirect,
+            rsm_size: 64,
+            kernel: 32,
+            dither: 2,
+            rays: 4,
+            grid: 16,
+            gather_divisor: 1,
+            shadow_divisor: 4,
+            distance_guard: 0.25,
+        }
+    );
+}
+
+#[test]
+fn bad_gi_tables_are_clear_errors() {
+    let mesh = "[[mesh]]\nbuiltin = \"cube\"\n";
+    let base = Path::new(".");
+    let cases: &[(&str, &[&str])] = &[
+        ("mode = \"on\"", &["[gi]", "unknown GI mode `on`"]),
+        ("kernel = 9999", &["[gi]", "kernel = 9999", "out of range"]),
+        ("rsm_size = 0", &["[gi]", "rsm-size = 0"]),
+        ("distance_guard = -1.0", &["[gi]", "distance-guard"]),
+        ("rays = -3", &["rays"]),
+        ("bounces = 2", &["unknown field `bounces`"]),
+    ];
+    for (line, needles) in cases {
+        let text = format!("{mesh}[gi]\n{line}\n");
+        let message = parse(&text, base, None).unwrap_err().to_string();
+        for needle in *needles {
+            assert!(message.contains(needle), "{line}: {message}");
+        }
+    }
+}
