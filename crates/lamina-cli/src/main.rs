@@ -2,6 +2,7 @@
 //! what the GPU adapters can do.
 
 mod bench;
+mod gi_args;
 mod info;
 mod render;
 mod view;

@@ -38,7 +38,7 @@ pub const FONT_CANDIDATES: &[&str] = &[
 ];
 
 /// The family name charts ask plotters for.
-const FAMILY: &str = "sans-serif";
+pub(super) const FAMILY: &str = "sans-serif";
 
 /// Registers a TrueType font with plotters, once per process. Fails with an install hint when
 /// none is found, so a run that wants pictures fails before it spends time measuring.
@@ -91,7 +91,7 @@ pub fn technique_color(t: TechniqueKind) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
-fn draw_error(e: impl std::fmt::Display) -> anyhow::Error {
+pub(super) fn draw_error(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!("drawing the chart: {e}")
 }
 

@@ -14,6 +14,7 @@
 //! chart PNG (`--chart`) and to depth-complexity heat maps (`--heatmap`).
 
 pub(crate) mod chart;
+mod gi;
 pub(crate) mod measure;
 mod report;
 mod soak;
@@ -99,6 +100,24 @@ pub struct BenchArgs {
     /// (1, then --msaa or 4); prints host RSS and GPU allocations at each cycle and the end.
     #[arg(long, value_name = "N", conflicts_with = "sweep")]
     soak: Option<u64>,
+    /// Instead of the transparency comparison: time each indirect illumination pass (gbuffer,
+    /// rsm, grid, gather, shadow, upsample) against the rest of the frame, in this mode
+    /// (indirect or shadowed), and measure the indirect light's RMSE against R1, the exact
+    /// CPU reference, for the base GI settings or each value of --gi-sweep. Scenes are used
+    /// as they are (not made transparent) [default scene: cornell]; --json and --chart
+    /// (quality against cost) apply.
+    #[arg(long, value_parser = gi::parse_mode, value_name = "MODE", conflicts_with_all = ["sweep", "soak"])]
+    gi: Option<lamina_core::gi::GiMode>,
+    /// With --gi: one GI setting and its values, e.g. kernel=16,32,80 (rsm-size, kernel,
+    /// dither, rays or grid); every other setting stays at its base value.
+    #[arg(long, value_parser = gi::parse_sweep, value_name = "NAME=V1,V2,...", requires = "gi")]
+    gi_sweep: Option<gi::GiSweep>,
+    /// With --gi: the frame size of the quality runs, whose exact reference is computed on the
+    /// CPU (every kernel texel, BVH visibility).
+    #[arg(long, value_parser = gi::parse_size, default_value = "96x60", value_name = "WxH")]
+    gi_quality_size: (u32, u32),
+    #[command(flatten)]
+    gi_flags: crate::gi_args::GiArgs,
 }
 
 /// What `--sweep` varies.
@@ -411,6 +430,81 @@ fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
+/// Runs `lamina bench --gi MODE` (see [`gi`]).
+fn run_gi(args: &BenchArgs, mode: lamina_core::gi::GiMode, adapter: Option<&str>) -> Result<()> {
+    if mode == lamina_core::gi::GiMode::Off {
+        bail!("--gi off has no GI passes to measure: give --gi indirect or --gi shadowed");
+    }
+    if args.chart.is_some() {
+        chart::load_font()?;
+    }
+    let specs: Vec<String> = if args.scenes.is_empty() {
+        vec!["cornell".into()]
+    } else {
+        args.scenes.clone()
+    };
+    let ctx = lamina::gpu::Context::new(adapter)?;
+    ctx.check_size(args.width, args.height)?;
+    let adapter_json = AdapterJson::new(&ctx);
+    let bench = gi::GiBench {
+        mode,
+        flags: &args.gi_flags,
+        sweep: args.gi_sweep.as_ref(),
+        size: (args.width, args.height),
+        quality_size: args.gi_quality_size,
+        warmup: args.warmup,
+        frames: args.frames,
+    };
+    let settings_per_scene = args.gi_sweep.as_ref().map_or(1, |s| s.values.len()) as u64;
+    let per_run = u64::from(args.warmup + args.frames);
+    let progress = progress_bar(specs.len() as u64 * (settings_per_scene + 1) * per_run);
+    eprintln!(
+        "benchmarking GI ({mode}) on {} scene(s) at {}×{} on {} ({:?})",
+        specs.len(),
+        args.width,
+        args.height,
+        ctx.info.name,
+        ctx.info.backend
+    );
+    let mut runs = Vec::new();
+    for spec in &specs {
+        let scene =
+            lamina_core::scene::resolve(spec).with_context(|| format!("loading scene '{spec}'"))?;
+        let label = scene_label(spec);
+        let run = gi::measure_scene(&ctx, &bench, &label, &scene, |what| {
+            progress.set_message(format!("{label}: {what}"));
+            if what.ends_with("quality against R1") || what == "GI off" {
+                progress.inc(per_run);
+            }
+        })?;
+        runs.push(run);
+    }
+    progress.finish_and_clear();
+    println!(
+        "GI benchmark on {} ({:?}, {}){}\n",
+        adapter_json.name,
+        ctx.info.backend,
+        adapter_json.driver,
+        if adapter_json.is_cpu() {
+            " — a CPU implementation: compare ratios only"
+        } else {
+            ""
+        }
+    );
+    for run in &runs {
+        println!("{}", gi::table(run, &bench));
+    }
+    if let Some(path) = &args.json {
+        gi::write_json(path, &adapter_json, &bench, &runs)?;
+        eprintln!("wrote {}", path.display());
+    }
+    if let Some(path) = &args.chart {
+        gi::chart(path, &adapter_json, &runs)?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
 /// Runs `lamina bench`.
 pub fn run(args: &BenchArgs, adapter: Option<&str>) -> Result<()> {
     validate(args)?;
@@ -426,6 +520,9 @@ pub fn run(args: &BenchArgs, adapter: Option<&str>) -> Result<()> {
     }
     if let Some(frames) = args.soak {
         return soak::run(args, frames, &techniques, adapter);
+    }
+    if let Some(mode) = args.gi {
+        return run_gi(args, mode, adapter);
     }
     if args.chart.is_some() || args.heatmap.is_some() {
         chart::load_font()?;

@@ -1,0 +1,494 @@
+//! `lamina bench --gi MODE`: the cost of each indirect illumination pass and the quality it
+//! buys, per setting (Yang & McKee 2010; Gruen, GPU Pro 2).
+//!
+//! For each scene and each setting of the sweep (`--gi-sweep NAME=V1,V2,...`, or just the
+//! base settings), the bench renders `--warmup` untimed and `--frames` timed frames at
+//! `--width × --height` and takes the median GPU time of every pass: the GI passes (`gi.gbuffer`,
+//! `gi.rsm`, `gi.grid`, `gi.gather`, `gi.shadow`, `gi.upsample`) and the rest of the frame (the
+//! opaque composite, transparency, encode). A frame with GI off is measured first, for
+//! comparison. Quality is the RMSE (sRGB8 steps) of the frame's `indirect` view against R1, the
+//! exact reference (every kernel texel, exact visibility through a BVH:
+//! [`lamina::gi::reference::r1_indirect`]), rendered at `--gi-quality-size` because R1 runs on the
+//! CPU. Mode `indirect` is measured against the same exact R1, so its error includes the
+//! missing indirect shadows.
+
+use super::chart::{draw_error, write_rgb_png, CHART_SIZE, FAMILY};
+use super::report::{ms, AdapterJson};
+use crate::gi_args::GiArgs;
+use anyhow::{anyhow, bail, Context as _, Result};
+use lamina::gpu::Context;
+use lamina::{Renderer, Settings};
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::metrics::compare_rgba8;
+use lamina_core::scene::Scene;
+use plotters::prelude::*;
+use serde::Serialize;
+use std::path::Path;
+
+/// The GI passes, in frame order, as the bench reports them.
+pub const GI_PASSES: [&str; 6] = [
+    "gi.gbuffer",
+    "gi.rsm",
+    "gi.grid",
+    "gi.gather",
+    "gi.shadow",
+    "gi.upsample",
+];
+
+/// What `--gi-sweep` varies, and its values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GiSweep {
+    /// The flag name: rsm-size, kernel, dither, rays or grid.
+    pub name: String,
+    /// The values, in order.
+    pub values: Vec<u32>,
+}
+
+/// Parses `--gi`.
+pub fn parse_mode(name: &str) -> std::result::Result<GiMode, String> {
+    GiMode::from_name(name)
+}
+
+/// Parses `--gi-sweep NAME=V1,V2,...`.
+pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
+    let (name, values) = spec
+        .split_once('=')
+        .ok_or_else(|| format!("`{spec}`: expected NAME=V1,V2,... (e.g. kernel=16,32,80)"))?;
+    let name = name.trim();
+    if !["rsm-size", "kernel", "dither", "rays", "grid"].contains(&name) {
+        return Err(format!(
+            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays or grid)"
+        ));
+    }
+    let values = values
+        .split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<u32>()
+                .map_err(|e| format!("{name}: `{v}` is not a count: {e}"))
+        })
+        .collect::<std::result::Result<Vec<u32>, String>>()?;
+    if values.is_empty() {
+        return Err(format!("{name}: no values"));
+    }
+    Ok(GiSweep {
+        name: name.to_owned(),
+        values,
+    })
+}
+
+/// Parses `--gi-quality-size WxH`.
+pub fn parse_size(spec: &str) -> std::result::Result<(u32, u32), String> {
+    let (w, h) = spec
+        .split_once(['x', '×'])
+        .ok_or_else(|| format!("`{spec}`: expected WIDTHxHEIGHT, e.g. 96x60"))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| n > 0)
+            .ok_or_else(|| format!("`{spec}`: sizes are positive integers"))
+    };
+    Ok((parse(w)?, parse(h)?))
+}
+
+impl GiSweep {
+    /// `base` with the swept setting at `value`.
+    fn apply(&self, base: GiSettings, value: u32) -> GiSettings {
+        let mut s = base;
+        match self.name.as_str() {
+            "rsm-size" => s.rsm_size = value,
+            "kernel" => s.kernel = value,
+            "dither" => s.dither = value,
+            "rays" => s.rays = value,
+            _ => s.grid = value,
+        }
+        s
+    }
+}
+
+/// What the GI bench measures, from the command line.
+pub struct GiBench<'a> {
+    /// The mode every setting runs in (indirect or shadowed).
+    pub mode: GiMode,
+    /// Flags over the scene's GI settings.
+    pub flags: &'a GiArgs,
+    /// The sweep, if any.
+    pub sweep: Option<&'a GiSweep>,
+    /// Frame size of the timed runs.
+    pub size: (u32, u32),
+    /// Frame size of the quality runs (R1 is computed on the CPU).
+    pub quality_size: (u32, u32),
+    /// Untimed frames per setting.
+    pub warmup: u32,
+    /// Timed frames per setting.
+    pub frames: u32,
+}
+
+/// One setting's measurements.
+#[derive(Clone, Debug, Serialize)]
+pub struct GiRow {
+    /// `name=value` of the swept setting, or `base`.
+    pub label: String,
+    /// The settings as run.
+    pub rsm_size: u32,
+    /// Kernel width K.
+    pub kernel: u32,
+    /// Dither N.
+    pub dither: u32,
+    /// Rays per pixel.
+    pub rays: u32,
+    /// Grid cells per axis.
+    pub grid: u32,
+    /// Median ms per GI pass, in [`GI_PASSES`] order (NaN where the pass did not run).
+    pub pass_ms: Vec<(String, f64)>,
+    /// Sum of the GI passes' medians.
+    pub gi_ms: f64,
+    /// Sum of the other passes' medians.
+    pub rest_ms: f64,
+    /// RMSE (sRGB8 steps) of the `indirect` view against R1 with exact visibility.
+    pub rmse_vs_r1: f64,
+    /// Largest per-channel difference against R1.
+    pub max_vs_r1: u8,
+}
+
+/// One scene's results.
+#[derive(Clone, Debug, Serialize)]
+pub struct GiSceneRun {
+    /// The scene's label.
+    pub label: String,
+    /// Triangles in the scene.
+    pub triangles: usize,
+    /// Median frame ms with GI off (every pass).
+    pub off_ms: f64,
+    /// One row per setting.
+    pub rows: Vec<GiRow>,
+}
+
+/// The JSON document of a GI run.
+#[derive(Serialize)]
+struct GiJson<'a> {
+    kind: &'static str,
+    adapter: &'a AdapterJson,
+    width: u32,
+    height: u32,
+    quality_width: u32,
+    quality_height: u32,
+    mode: String,
+    frames: u32,
+    scenes: &'a [GiSceneRun],
+}
+
+/// Median of each pass label over `frames` frames (after `warmup`), in first-seen order.
+fn median_passes(
+    ctx: &Context,
+    settings: Settings,
+    scene: &Scene,
+    warmup: u32,
+    frames: u32,
+) -> Result<Vec<(String, f64)>> {
+    let mut renderer = Renderer::new(ctx, settings)?;
+    let gpu_scene = renderer.upload(ctx, scene)?;
+    for _ in 0..warmup {
+        renderer.render(ctx, &gpu_scene, &scene.camera)?;
+    }
+    let mut samples: Vec<(String, Vec<f64>)> = Vec::new();
+    for _ in 0..frames {
+        let frame = renderer.render(ctx, &gpu_scene, &scene.camera)?;
+        if frame.pass_ms.is_empty() {
+            bail!("this adapter has no timestamp queries, so GI passes cannot be timed one by one");
+        }
+        for (label, t) in frame.pass_ms {
+            match samples.iter_mut().find(|(l, _)| *l == label) {
+                Some((_, v)) => v.push(t),
+                None => samples.push((label, vec![t])),
+            }
+        }
+    }
+    Ok(samples
+        .into_iter()
+        .map(|(label, mut v)| {
+            v.sort_by(f64::total_cmp);
+            let median = v[v.len() / 2];
+            (label, median)
+        })
+        .collect())
+}
+
+/// The RMSE and max error of the `indirect` view against R1 with exact visibility.
+fn quality(
+    ctx: &Context,
+    scene: &Scene,
+    gi: GiSettings,
+    (width, height): (u32, u32),
+) -> Result<(f64, u8)> {
+    let settings = Settings {
+        width,
+        height,
+        gi,
+        output: OutputView::Indirect,
+        ..Settings::default()
+    };
+    let mut renderer = Renderer::new(ctx, settings)?;
+    let gpu_scene = renderer.upload(ctx, scene)?;
+    let frame = renderer.render(ctx, &gpu_scene, &scene.camera)?;
+    let r1 = lamina::gi::reference::r1_indirect(
+        scene,
+        &gpu_scene,
+        &scene.camera,
+        width,
+        height,
+        &gi,
+        true,
+    );
+    let expected = lamina_core::color::linear_rgb_to_srgb8_image(&r1);
+    let err = compare_rgba8(&frame.rgba8, &expected)
+        .ok_or_else(|| anyhow!("the indirect view and R1 differ in size"))?;
+    Ok((err.rmse, err.max_abs))
+}
+
+/// Measures one scene at every setting.
+pub fn measure_scene(
+    ctx: &Context,
+    bench: &GiBench<'_>,
+    label: &str,
+    scene: &Scene,
+    mut progress: impl FnMut(&str),
+) -> Result<GiSceneRun> {
+    let base = bench
+        .flags
+        .apply(scene.gi.unwrap_or_default(), Some(bench.mode))
+        .map_err(|e| anyhow!("{label}: {e}"))?;
+    let (width, height) = bench.size;
+    let frame_settings = |gi| Settings {
+        width,
+        height,
+        gi,
+        ..Settings::default()
+    };
+    progress("GI off");
+    let off = GiSettings {
+        mode: GiMode::Off,
+        ..base
+    };
+    let off_ms = median_passes(ctx, frame_settings(off), scene, bench.warmup, bench.frames)?
+        .iter()
+        .map(|(_, t)| t)
+        .sum();
+    let settings: Vec<(String, GiSettings)> = match bench.sweep {
+        Some(sweep) => sweep
+            .values
+            .iter()
+            .map(|&v| (format!("{}={v}", sweep.name), sweep.apply(base, v)))
+            .collect(),
+        None => vec![("base".to_owned(), base)],
+    };
+    let mut rows = Vec::new();
+    for (row_label, gi) in settings {
+        gi.validate()
+            .map_err(|e| anyhow!("{label} {row_label}: {e}"))?;
+        progress(&format!("{row_label}: timing"));
+        let passes = median_passes(ctx, frame_settings(gi), scene, bench.warmup, bench.frames)
+            .with_context(|| format!("{label} {row_label}"))?;
+        let is_gi = |l: &str| GI_PASSES.contains(&l);
+        let pass_ms: Vec<(String, f64)> = GI_PASSES
+            .iter()
+            .map(|&p| {
+                let t = passes
+                    .iter()
+                    .find(|(l, _)| l == p)
+                    .map_or(f64::NAN, |x| x.1);
+                (p.to_owned(), t)
+            })
+            .collect();
+        let gi_ms = passes.iter().filter(|(l, _)| is_gi(l)).map(|x| x.1).sum();
+        let rest_ms = passes.iter().filter(|(l, _)| !is_gi(l)).map(|x| x.1).sum();
+        progress(&format!("{row_label}: quality against R1"));
+        let (rmse_vs_r1, max_vs_r1) = quality(ctx, scene, gi, bench.quality_size)
+            .with_context(|| format!("{label} {row_label}: quality"))?;
+        rows.push(GiRow {
+            label: row_label,
+            rsm_size: gi.rsm_size,
+            kernel: gi.kernel,
+            dither: gi.dither,
+            rays: gi.rays,
+            grid: gi.grid,
+            pass_ms,
+            gi_ms,
+            rest_ms,
+            rmse_vs_r1,
+            max_vs_r1,
+        });
+    }
+    Ok(GiSceneRun {
+        label: label.to_owned(),
+        triangles: scene.triangle_count(),
+        off_ms,
+        rows,
+    })
+}
+
+/// The markdown table of one scene.
+pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
+    let mut out = format!(
+        "### {} — GI {} at {}×{} ({} triangles; GI off: {} ms per frame)\n\n",
+        run.label,
+        bench.mode,
+        bench.size.0,
+        bench.size.1,
+        run.triangles,
+        ms(run.off_ms)
+    );
+    out.push_str("| setting | RSM | K | N | rays | G |");
+    for p in GI_PASSES {
+        out.push_str(&format!(" {} |", p.trim_start_matches("gi.")));
+    }
+    out.push_str(" GI total | rest of frame | GI / rest | RMSE vs R1 | max vs R1 |\n");
+    out.push_str(&"|---".repeat(6 + GI_PASSES.len() + 5));
+    out.push_str("|\n");
+    for r in &run.rows {
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |",
+            r.label, r.rsm_size, r.kernel, r.dither, r.rays, r.grid
+        ));
+        for (_, t) in &r.pass_ms {
+            out.push_str(&format!(" {} |", ms(*t)));
+        }
+        out.push_str(&format!(
+            " {} | {} | {:.2} | {:.2} | {} |\n",
+            ms(r.gi_ms),
+            ms(r.rest_ms),
+            r.gi_ms / r.rest_ms,
+            r.rmse_vs_r1,
+            r.max_vs_r1
+        ));
+    }
+    out.push_str(&format!(
+        "\nQuality at {}×{} (R1: every kernel texel, exact BVH visibility). Times are medians of {} frames.\n",
+        bench.quality_size.0, bench.quality_size.1, bench.frames
+    ));
+    out
+}
+
+/// Writes the JSON document.
+pub fn write_json(
+    path: &Path,
+    adapter: &AdapterJson,
+    bench: &GiBench<'_>,
+    scenes: &[GiSceneRun],
+) -> Result<()> {
+    let doc = GiJson {
+        kind: "gi",
+        adapter,
+        width: bench.size.0,
+        height: bench.size.1,
+        quality_width: bench.quality_size.0,
+        quality_height: bench.quality_size.1,
+        mode: bench.mode.to_string(),
+        frames: bench.frames,
+        scenes,
+    };
+    let text = serde_json::to_string_pretty(&doc)?;
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Quality against cost: one point per setting (GI ms, RMSE against R1), one colour per scene,
+/// each point labelled with its setting.
+pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Result<()> {
+    let (w, h) = CHART_SIZE;
+    let points = || scenes.iter().flat_map(|s| s.rows.iter());
+    if points().next().is_none() {
+        bail!("no GI setting ran, so there is nothing to chart");
+    }
+    let x_max = points().map(|r| r.gi_ms).fold(0.0f64, f64::max).max(1e-3) * 1.2;
+    let y_max = points()
+        .map(|r| r.rmse_vs_r1)
+        .fold(0.0f64, f64::max)
+        .max(0.1)
+        * 1.2;
+    let cpu = if adapter.is_cpu() {
+        " (CPU implementation: ratios only)"
+    } else {
+        ""
+    };
+    let colors = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+    ];
+    let mut buf = vec![0u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "lamina bench --gi: quality against cost on {} / {}{cpu}",
+                    adapter.name, adapter.backend
+                ),
+                (FAMILY, 18),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..x_max, 0.0..y_max)
+            .map_err(draw_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("GI passes, median ms per frame")
+            .y_desc("RMSE of the indirect light against R1 (sRGB8 steps)")
+            .label_style((FAMILY, 14))
+            .axis_desc_style((FAMILY, 14))
+            .draw()
+            .map_err(draw_error)?;
+        for (i, scene) in scenes.iter().enumerate() {
+            let color = colors[i % colors.len()];
+            let xy: Vec<(f64, f64)> = scene.rows.iter().map(|r| (r.gi_ms, r.rmse_vs_r1)).collect();
+            chart
+                .draw_series(LineSeries::new(xy.clone(), color.stroke_width(2)))
+                .map_err(draw_error)?
+                .label(scene.label.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+                });
+            chart
+                .draw_series(scene.rows.iter().map(|r| {
+                    EmptyElement::at((r.gi_ms, r.rmse_vs_r1))
+                        + Circle::new((0, 0), 4, color.filled())
+                        + Text::new(r.label.clone(), (6, -14), (FAMILY, 13))
+                }))
+                .map_err(draw_error)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FAMILY, 14))
+            .draw()
+            .map_err(draw_error)?;
+        root.present().map_err(draw_error)?;
+    }
+    write_rgb_png(path, w, h, &buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweeps_and_sizes_parse_or_say_why_not() {
+        let s = parse_sweep("kernel=16, 32,80").expect("valid");
+        assert_eq!(s.values, vec![16, 32, 80]);
+        assert_eq!(s.apply(GiSettings::default(), 16).kernel, 16);
+        assert!(parse_sweep("colour=1")
+            .unwrap_err()
+            .contains("not a GI setting"));
+        assert!(parse_sweep("rays").unwrap_err().contains("NAME=V1"));
+        assert!(parse_sweep("rays=a").unwrap_err().contains("not a count"));
+        assert_eq!(parse_size("96x60"), Ok((96, 60)));
+        assert!(parse_size("0x60").is_err());
+    }
+}

@@ -1,0 +1,68 @@
+//! The GI flags `lamina bench` shares with `lamina render`: each one overrides the scene's
+//! `[gi]` table, which overrides [`GiSettings::default`].
+
+use clap::Args;
+use lamina_core::gi::{GiMode, GiSettings};
+
+/// GI settings given on the command line; unset flags keep the base value.
+#[derive(Args, Debug, Clone, Default)]
+pub struct GiArgs {
+    /// RSM width and height in texels, per light [default: 512, or the scene's].
+    #[arg(long, value_name = "N")]
+    pub rsm_size: Option<u32>,
+    /// RSM kernel width K: each pixel gathers the K×K texels around its projection
+    /// [default: 80, or the scene's].
+    #[arg(long, value_name = "K")]
+    pub kernel: Option<u32>,
+    /// Dither N: the gather visits 1 kernel texel in N×N, by screen position mod N, scaled by
+    /// N² [default: 4, or the scene's].
+    #[arg(long, value_name = "N")]
+    pub dither: Option<u32>,
+    /// Indirect shadow rays per pixel toward kernel texels [default: 9, or the scene's].
+    #[arg(long, value_name = "N")]
+    pub rays: Option<u32>,
+    /// Blocker grid cells per axis (G of G³) [default: 32, or the scene's].
+    #[arg(long, value_name = "G")]
+    pub grid: Option<u32>,
+}
+
+impl GiArgs {
+    /// `base` with every given flag applied, and `mode` when given; validated.
+    pub fn apply(&self, base: GiSettings, mode: Option<GiMode>) -> Result<GiSettings, String> {
+        let settings = GiSettings {
+            mode: mode.unwrap_or(base.mode),
+            rsm_size: self.rsm_size.unwrap_or(base.rsm_size),
+            kernel: self.kernel.unwrap_or(base.kernel),
+            dither: self.dither.unwrap_or(base.dither),
+            rays: self.rays.unwrap_or(base.rays),
+            grid: self.grid.unwrap_or(base.grid),
+            ..base
+        };
+        settings.validate()?;
+        Ok(settings)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flags_override_the_base_and_are_validated() {
+        let args = GiArgs {
+            kernel: Some(40),
+            ..GiArgs::default()
+        };
+        let base = GiSettings {
+            rays: 4,
+            ..GiSettings::default()
+        };
+        let s = args.apply(base, Some(GiMode::Shadowed)).expect("valid");
+        assert_eq!((s.kernel, s.rays, s.mode), (40, 4, GiMode::Shadowed));
+        let bad = GiArgs {
+            grid: Some(0),
+            ..GiArgs::default()
+        };
+        assert!(bad.apply(base, None).unwrap_err().contains("grid"));
+    }
+}
