@@ -1,6 +1,6 @@
 //! WGSL sources and the one mechanism that composes them: a program is the concatenation of
 //! named parts, shared parts first (camera and lighting in `common.wgsl`, the list layout in
-//! `ppll.wgsl`). Every program is listed in [`PROGRAMS`], so one unit test validates them all
+//! `ppll.wgsl`). Every program is listed by [`all_programs`], so one unit test validates them all
 //! with naga without a GPU.
 
 use crate::gpu::Context;
@@ -158,18 +158,6 @@ pub const ENCODE_PROGRAM: Program = Program {
     parts: &[FULLSCREEN, ENCODE],
     requires: Requires::NONE,
 };
-/// Linked-list store with `@early_depth_test(force)`.
-pub const LL_STORE_EARLY_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.early",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE, LL_STORE_EARLY],
-    requires: Requires::EARLY_DEPTH_TEST,
-};
-/// Linked-list store with an explicit depth compare.
-pub const LL_STORE_EXPLICIT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.explicit",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE, LL_STORE_EXPLICIT],
-    requires: Requires::NONE,
-};
 /// Linked-list resolve, insertion sort.
 pub const LL_RESOLVE_PROGRAM: Program = Program {
     label: "oit.linked_list.resolve",
@@ -305,16 +293,6 @@ pub const PRECALC_RESOLVE_BLOCK_PROGRAM: Program = Program {
     requires: Requires::NONE,
 };
 
-/// Linked-list store with one node per MSAA sample.
-pub const LL_STORE_PER_SAMPLE_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.per_sample",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE, LL_STORE_PER_SAMPLE],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: true,
-        subgroups: false,
-    },
-};
 /// Linked-list per-sample MSAA resolve, insertion sort.
 pub const LL_RESOLVE_SAMPLE_PROGRAM: Program = Program {
     label: "oit.linked_list.resolve.sample",
@@ -373,71 +351,6 @@ pub fn precalc_resolve_program(sort: SortMethod) -> Program {
     }
 }
 
-/// Subgroup-allocating linked-list store with `@early_depth_test(force)`.
-pub const LL_STORE_SUBGROUP_EARLY_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.subgroup.early",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE_SUBGROUP, LL_STORE_EARLY],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: false,
-        subgroups: true,
-    },
-};
-/// Subgroup-allocating linked-list store with an explicit depth compare.
-pub const LL_STORE_SUBGROUP_EXPLICIT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.subgroup.explicit",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_FULL,
-        LL_STORE_SUBGROUP,
-        LL_STORE_EXPLICIT,
-    ],
-    requires: Requires {
-        early_depth_test: false,
-        sample_rate_shading: false,
-        subgroups: true,
-    },
-};
-/// Subgroup-allocating linked-list store with one node per MSAA sample.
-pub const LL_STORE_SUBGROUP_PER_SAMPLE_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.subgroup.per_sample",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_FULL,
-        LL_STORE_SUBGROUP,
-        LL_STORE_PER_SAMPLE,
-    ],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: true,
-        subgroups: true,
-    },
-};
-/// Paged linked-list store with `@early_depth_test(force)`.
-pub const LL_STORE_PAGED_EARLY_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.paged.early",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE_PAGED, LL_STORE_EARLY],
-    requires: Requires::EARLY_DEPTH_TEST,
-};
-/// Paged linked-list store with an explicit depth compare.
-pub const LL_STORE_PAGED_EXPLICIT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.paged.explicit",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE_PAGED, LL_STORE_EXPLICIT],
-    requires: Requires::NONE,
-};
-/// Paged linked-list store with one node per MSAA sample.
-pub const LL_STORE_PAGED_PER_SAMPLE_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.paged.per_sample",
-    parts: &[COMMON, PPLL, NODE_FULL, LL_STORE_PAGED, LL_STORE_PER_SAMPLE],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: true,
-        subgroups: false,
-    },
-};
-
 /// The linked-list store program for `alloc`: with `@early_depth_test(force)` when `early`
 /// (else the explicit depth compare), one node per sample when `per_sample` (which needs
 /// `early`; without it the explicit program is returned).
@@ -453,138 +366,83 @@ pub fn ll_store_program_for(
     nodes: NodeLayout,
 ) -> Program {
     use crate::ppll::Alloc;
-    let full = nodes == NodeLayout::Full16;
-    match (alloc, early, per_sample) {
-        (Alloc::Atomic, true, true) if full => LL_STORE_PER_SAMPLE_PROGRAM,
-        (Alloc::Atomic, true, false) if full => LL_STORE_EARLY_PROGRAM,
-        (Alloc::Atomic, false, _) if full => LL_STORE_EXPLICIT_PROGRAM,
-        (Alloc::Subgroup, true, true) if full => LL_STORE_SUBGROUP_PER_SAMPLE_PROGRAM,
-        (Alloc::Subgroup, true, false) if full => LL_STORE_SUBGROUP_EARLY_PROGRAM,
-        (Alloc::Subgroup, false, _) if full => LL_STORE_SUBGROUP_EXPLICIT_PROGRAM,
-        (Alloc::Paged, true, true) if full => LL_STORE_PAGED_PER_SAMPLE_PROGRAM,
-        (Alloc::Paged, true, false) if full => LL_STORE_PAGED_EARLY_PROGRAM,
-        (Alloc::Paged, false, _) if full => LL_STORE_PAGED_EXPLICIT_PROGRAM,
-        (Alloc::Atomic, true, true) => LL_STORE_PER_SAMPLE_COMPACT_PROGRAM,
-        (Alloc::Atomic, true, false) => LL_STORE_EARLY_COMPACT_PROGRAM,
-        (Alloc::Atomic, false, _) => LL_STORE_EXPLICIT_COMPACT_PROGRAM,
-        (Alloc::Subgroup, true, true) => LL_STORE_SUBGROUP_PER_SAMPLE_COMPACT_PROGRAM,
-        (Alloc::Subgroup, true, false) => LL_STORE_SUBGROUP_EARLY_COMPACT_PROGRAM,
-        (Alloc::Subgroup, false, _) => LL_STORE_SUBGROUP_EXPLICIT_COMPACT_PROGRAM,
-        (Alloc::Paged, true, true) => LL_STORE_PAGED_PER_SAMPLE_COMPACT_PROGRAM,
-        (Alloc::Paged, true, false) => LL_STORE_PAGED_EARLY_COMPACT_PROGRAM,
-        (Alloc::Paged, false, _) => LL_STORE_PAGED_EXPLICIT_COMPACT_PROGRAM,
-    }
+    let layout = match nodes {
+        NodeLayout::Full16 => 0,
+        NodeLayout::Compact12 => 1,
+    };
+    let allocation = match alloc {
+        Alloc::Atomic => 0,
+        Alloc::Subgroup => 1,
+        Alloc::Paged => 2,
+    };
+    let depth = match (early, per_sample) {
+        (true, false) => 0,
+        (false, _) => 1,
+        (true, true) => 2,
+    };
+    LL_STORE_PROGRAMS[layout][allocation][depth]
 }
 
-/// Linked-list store with `@early_depth_test(force)`.
-/// With compact 12-byte nodes.
-pub const LL_STORE_EARLY_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.early.compact",
-    parts: &[COMMON, PPLL, NODE_COMPACT, LL_STORE, LL_STORE_EARLY],
-    requires: Requires::EARLY_DEPTH_TEST,
-};
+/// One linked-list store program: a node layout, an allocation part and a depth-test part; the
+/// label names each choice (the shader-module and pipeline caches are keyed by it).
+macro_rules! ll_store {
+    ($nodes:ident $nodes_label:literal, $alloc:ident $alloc_label:literal $subgroups:literal,
+     $depth:ident $depth_label:literal $early:literal $per_sample:literal) => {
+        Program {
+            label: concat!(
+                "oit.linked_list.store",
+                $alloc_label,
+                ".",
+                $depth_label,
+                $nodes_label
+            ),
+            parts: &[COMMON, PPLL, $nodes, $alloc, $depth],
+            requires: Requires {
+                early_depth_test: $early,
+                sample_rate_shading: $per_sample,
+                subgroups: $subgroups,
+            },
+        }
+    };
+}
 
-/// Linked-list store with an explicit depth compare.
-/// With compact 12-byte nodes.
-pub const LL_STORE_EXPLICIT_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.explicit.compact",
-    parts: &[COMMON, PPLL, NODE_COMPACT, LL_STORE, LL_STORE_EXPLICIT],
-    requires: Requires::NONE,
-};
+/// The three depth tests of one layout and allocation: early, explicit, per-sample.
+macro_rules! ll_store_depths {
+    ($nodes:ident $nodes_label:literal, $alloc:ident $alloc_label:literal $subgroups:literal) => {
+        [
+            ll_store!($nodes $nodes_label, $alloc $alloc_label $subgroups, LL_STORE_EARLY "early" true false),
+            ll_store!($nodes $nodes_label, $alloc $alloc_label $subgroups, LL_STORE_EXPLICIT "explicit" false false),
+            ll_store!($nodes $nodes_label, $alloc $alloc_label $subgroups, LL_STORE_PER_SAMPLE "per_sample" true true),
+        ]
+    };
+}
 
-/// Subgroup-allocating linked-list store with `@early_depth_test(force)`.
-/// With compact 12-byte nodes.
-pub const LL_STORE_SUBGROUP_EARLY_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.subgroup.early.compact",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_COMPACT,
-        LL_STORE_SUBGROUP,
-        LL_STORE_EARLY,
-    ],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: false,
-        subgroups: true,
-    },
-};
+/// The three allocations of one node layout: atomic, subgroup, paged.
+macro_rules! ll_store_allocations {
+    ($nodes:ident $nodes_label:literal) => {
+        [
+            ll_store_depths!($nodes $nodes_label, LL_STORE "" false),
+            ll_store_depths!($nodes $nodes_label, LL_STORE_SUBGROUP ".subgroup" true),
+            ll_store_depths!($nodes $nodes_label, LL_STORE_PAGED ".paged" false),
+        ]
+    };
+}
 
-/// Subgroup-allocating linked-list store with an explicit depth compare.
-/// With compact 12-byte nodes.
-pub const LL_STORE_SUBGROUP_EXPLICIT_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.subgroup.explicit.compact",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_COMPACT,
-        LL_STORE_SUBGROUP,
-        LL_STORE_EXPLICIT,
-    ],
-    requires: Requires {
-        early_depth_test: false,
-        sample_rate_shading: false,
-        subgroups: true,
-    },
-};
+/// Every linked-list store program, indexed by node layout (full, compact), allocation
+/// (atomic, subgroup, paged) and depth test (`@early_depth_test(force)`, an explicit compare,
+/// one node per MSAA sample): see [`ll_store_program_for`].
+pub const LL_STORE_PROGRAMS: [[[Program; 3]; 3]; 2] = [
+    ll_store_allocations!(NODE_FULL ""),
+    ll_store_allocations!(NODE_COMPACT ".compact"),
+];
 
-/// Subgroup-allocating linked-list store with one node per MSAA sample.
-/// With compact 12-byte nodes.
-pub const LL_STORE_SUBGROUP_PER_SAMPLE_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.subgroup.per_sample.compact",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_COMPACT,
-        LL_STORE_SUBGROUP,
-        LL_STORE_PER_SAMPLE,
-    ],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: true,
-        subgroups: true,
-    },
-};
-
-/// Paged linked-list store with `@early_depth_test(force)`.
-/// With compact 12-byte nodes.
-pub const LL_STORE_PAGED_EARLY_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.paged.early.compact",
-    parts: &[COMMON, PPLL, NODE_COMPACT, LL_STORE_PAGED, LL_STORE_EARLY],
-    requires: Requires::EARLY_DEPTH_TEST,
-};
-
-/// Paged linked-list store with an explicit depth compare.
-/// With compact 12-byte nodes.
-pub const LL_STORE_PAGED_EXPLICIT_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.paged.explicit.compact",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_COMPACT,
-        LL_STORE_PAGED,
-        LL_STORE_EXPLICIT,
-    ],
-    requires: Requires::NONE,
-};
-
-/// Paged linked-list store with one node per MSAA sample.
-/// With compact 12-byte nodes.
-pub const LL_STORE_PAGED_PER_SAMPLE_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.paged.per_sample.compact",
-    parts: &[
-        COMMON,
-        PPLL,
-        NODE_COMPACT,
-        LL_STORE_PAGED,
-        LL_STORE_PER_SAMPLE,
-    ],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: true,
-        subgroups: false,
-    },
-};
+/// Every program Lamina compiles: [`PROGRAMS`] and [`LL_STORE_PROGRAMS`].
+pub fn all_programs() -> impl Iterator<Item = Program> {
+    PROGRAMS
+        .iter()
+        .copied()
+        .chain(LL_STORE_PROGRAMS.into_iter().flatten().flatten())
+}
 
 /// Linked-list resolve, insertion sort.
 /// With compact 12-byte nodes.
@@ -607,18 +465,6 @@ pub const LL_RESOLVE_BLOCK_COMPACT_PROGRAM: Program = Program {
     label: "oit.linked_list.resolve.block_merge.compact",
     parts: &[FULLSCREEN, PPLL, NODE_COMPACT, LL_RESOLVE, SORT, SORT_BLOCK],
     requires: Requires::NONE,
-};
-
-/// Linked-list store with one node per MSAA sample.
-/// With compact 12-byte nodes.
-pub const LL_STORE_PER_SAMPLE_COMPACT_PROGRAM: Program = Program {
-    label: "oit.linked_list.store.per_sample.compact",
-    parts: &[COMMON, PPLL, NODE_COMPACT, LL_STORE, LL_STORE_PER_SAMPLE],
-    requires: Requires {
-        early_depth_test: true,
-        sample_rate_shading: true,
-        subgroups: false,
-    },
 };
 
 /// Linked-list per-sample MSAA resolve, insertion sort.
@@ -657,17 +503,8 @@ pub const LL_RESOLVE_SAMPLE_BLOCK_COMPACT_PROGRAM: Program = Program {
 pub const PROGRAMS: &[Program] = &[
     OPAQUE_PROGRAM,
     ENCODE_PROGRAM,
-    LL_STORE_EARLY_PROGRAM,
-    LL_STORE_EXPLICIT_PROGRAM,
-    LL_STORE_SUBGROUP_EARLY_PROGRAM,
-    LL_STORE_SUBGROUP_EXPLICIT_PROGRAM,
-    LL_STORE_SUBGROUP_PER_SAMPLE_PROGRAM,
-    LL_STORE_PAGED_EARLY_PROGRAM,
-    LL_STORE_PAGED_EXPLICIT_PROGRAM,
-    LL_STORE_PAGED_PER_SAMPLE_PROGRAM,
     LL_RESOLVE_PROGRAM,
     LL_RESOLVE_BLOCK_PROGRAM,
-    LL_STORE_PER_SAMPLE_PROGRAM,
     LL_RESOLVE_SAMPLE_PROGRAM,
     LL_RESOLVE_SAMPLE_BLOCK_PROGRAM,
     UNSORTED_PROGRAM,
@@ -686,17 +523,8 @@ pub const PROGRAMS: &[Program] = &[
     PRECALC_SCAN_PROGRAM,
     PRECALC_RESOLVE_PROGRAM,
     PRECALC_RESOLVE_BLOCK_PROGRAM,
-    LL_STORE_EARLY_COMPACT_PROGRAM,
-    LL_STORE_EXPLICIT_COMPACT_PROGRAM,
-    LL_STORE_SUBGROUP_EARLY_COMPACT_PROGRAM,
-    LL_STORE_SUBGROUP_EXPLICIT_COMPACT_PROGRAM,
-    LL_STORE_SUBGROUP_PER_SAMPLE_COMPACT_PROGRAM,
-    LL_STORE_PAGED_EARLY_COMPACT_PROGRAM,
-    LL_STORE_PAGED_EXPLICIT_COMPACT_PROGRAM,
-    LL_STORE_PAGED_PER_SAMPLE_COMPACT_PROGRAM,
     LL_RESOLVE_COMPACT_PROGRAM,
     LL_RESOLVE_BLOCK_COMPACT_PROGRAM,
-    LL_STORE_PER_SAMPLE_COMPACT_PROGRAM,
     LL_RESOLVE_SAMPLE_COMPACT_PROGRAM,
     LL_RESOLVE_SAMPLE_BLOCK_COMPACT_PROGRAM,
     crate::gi::grid::BUILD_PROGRAM,
@@ -708,4 +536,5 @@ pub const PROGRAMS: &[Program] = &[
     crate::gi::gather::GATHER_PROGRAM,
     crate::gi::upsample::UPSAMPLE_PROGRAM,
     crate::gi::composite::COMPOSITE_PROGRAM,
+    crate::gi::composite::GRID_BLIT_PROGRAM,
 ];

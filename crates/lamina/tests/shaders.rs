@@ -1,7 +1,8 @@
 //! Every WGSL program parses and validates with naga, and the structs shared with the host have
 //! the sizes `lamina_core::layout` declares. No GPU is needed.
 
-use lamina::shader::PROGRAMS;
+use lamina::ppll::{Alloc, NodeLayout};
+use lamina::shader::{all_programs, ll_store_program_for};
 use lamina_core::layout::{
     CompactNode, DrawUniforms, FrameUniforms, GpuLight, ListStats, Node, Vertex,
 };
@@ -46,8 +47,10 @@ fn baseline_caps() -> naga::valid::Capabilities {
 
 #[test]
 fn every_program_parses_and_validates() {
-    assert!(PROGRAMS.len() >= 6, "the program list lost entries");
-    for program in PROGRAMS {
+    let programs: Vec<_> = all_programs().collect();
+    // 18 linked-list stores (2 layouts × 3 allocations × 3 depth tests) and the rest.
+    assert!(programs.len() >= 18 + 6, "the program list lost entries");
+    for program in programs {
         let module = parse(program.label, &program.source());
         validate(program.label, &module, program.requires);
         assert!(
@@ -84,7 +87,7 @@ fn subgroup_programs_declare_their_need() {
 
 #[test]
 fn early_depth_program_is_rejected_without_the_capability() {
-    let program = lamina::shader::LL_STORE_EARLY_PROGRAM;
+    let program = ll_store_program_for(Alloc::Atomic, true, false, NodeLayout::Full16);
     let module = parse(program.label, &program.source());
     let result = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), baseline_caps())
         .validate(&module);
@@ -109,7 +112,7 @@ fn struct_size(module: &naga::Module, name: &str) -> u32 {
 #[test]
 fn sample_rate_programs_declare_their_need() {
     for program in [
-        lamina::shader::LL_STORE_PER_SAMPLE_PROGRAM,
+        ll_store_program_for(Alloc::Atomic, true, true, NodeLayout::Full16),
         lamina::shader::LL_RESOLVE_SAMPLE_PROGRAM,
     ] {
         let module = parse(program.label, &program.source());
@@ -126,14 +129,14 @@ fn sample_rate_programs_declare_their_need() {
 
 #[test]
 fn compact_node_layout_matches_and_labels_are_unique() {
-    let store = lamina::shader::LL_STORE_EXPLICIT_COMPACT_PROGRAM;
+    let store = ll_store_program_for(Alloc::Atomic, false, false, NodeLayout::Compact12);
     let module = parse(store.label, &store.source());
     assert_eq!(
         struct_size(&module, "Node"),
         std::mem::size_of::<CompactNode>() as u32
     );
     // The shader-module and pipeline caches are keyed by label.
-    let mut labels: Vec<&str> = lamina::shader::PROGRAMS.iter().map(|p| p.label).collect();
+    let mut labels: Vec<&str> = all_programs().map(|p| p.label).collect();
     labels.sort_unstable();
     let before = labels.len();
     labels.dedup();
@@ -142,7 +145,7 @@ fn compact_node_layout_matches_and_labels_are_unique() {
 
 #[test]
 fn host_layouts_match_the_shaders() {
-    let store = lamina::shader::LL_STORE_EXPLICIT_PROGRAM;
+    let store = ll_store_program_for(Alloc::Atomic, false, false, NodeLayout::Full16);
     let module = parse(store.label, &store.source());
     let size = |t: usize| t as u32;
     assert_eq!(
