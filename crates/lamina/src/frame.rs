@@ -384,6 +384,10 @@ pub struct FrameOutput {
     /// When this frame overflowed a pool already at its limit: the number of screen tiles the
     /// next frame's linked-list work is split into (see [`Settings::tiles`]).
     pub tiles_grown_to: Option<u32>,
+    /// When this frame's blocker grid (GI mode shadowed or the grid view) asked for more cell
+    /// overlaps than its pool holds: the capacity the pool was grown to for the next frame
+    /// (this frame's indirect shadow missed the overlaps that did not fit).
+    pub gi_grid_grown_to: Option<u64>,
 }
 
 impl FrameOutput {
@@ -612,9 +616,17 @@ impl Renderer {
         &self.layouts
     }
 
-    /// Uploads `scene` for this renderer.
+    /// Uploads `scene` for this renderer, with its blocker triangles when this renderer's GI
+    /// traces them (mode shadowed or the grid view). A scene that moves is uploaded anew for
+    /// each frame.
     pub fn upload(&self, ctx: &Context, scene: &lamina_core::scene::Scene) -> Result<GpuScene> {
-        GpuScene::upload(ctx, &self.layouts, scene)
+        let mut gpu_scene = GpuScene::upload(ctx, &self.layouts, scene)?;
+        if self.gi.as_ref().is_some_and(|gi| gi.needs_blockers()) {
+            gpu_scene.blockers = Some(crate::gi::blockers::BlockerTriangles::from_scene(
+                ctx, scene,
+            )?);
+        }
+        Ok(gpu_scene)
     }
 
     /// Renders one frame and reads back the image and statistics (waiting for the GPU).
@@ -634,7 +646,7 @@ impl Renderer {
                     label: Some("frame"),
                 });
                 let opaque_copy =
-                    self.encode_scene(ctx, &mut encoder, scene, transparent_rect, capture_lists);
+                    self.encode_scene(ctx, &mut encoder, scene, transparent_rect, capture_lists)?;
                 encoder.resolve_query_set(&self.occlusion, 0..1, &self.occlusion_resolve, 0);
                 let occlusion_copy =
                     crate::gpu::readback::staging_buffer(device, "frame.occlusion.readback", 8);
@@ -652,14 +664,14 @@ impl Renderer {
                 let image_copy = TextureCopy::record(device, &mut encoder, &self.targets.output, 4);
                 let timestamps = self.timer.resolve(device, &mut encoder);
                 ctx.queue.submit([encoder.finish()]);
-                (
+                Ok::<_, Error>((
                     image_copy,
                     opaque_copy,
                     occlusion_copy,
                     stats_copy,
                     timestamps,
-                )
-            })?;
+                ))
+            })??;
         let rgba8 = image_copy.read(ctx)?;
         let pass_ms = match &timestamps {
             Some(staging) => self.timer.read(ctx, staging)?,
@@ -693,6 +705,10 @@ impl Renderer {
             None => None,
         };
         let (pool_grown_to, tiles_grown_to) = self.grow_pool(ctx, &stats)?;
+        let gi_grid_grown_to = match &mut self.gi {
+            Some(gi) => gi.grow_grid(ctx)?,
+            None => None,
+        };
         Ok(FrameOutput {
             width,
             height,
@@ -703,6 +719,7 @@ impl Renderer {
             pass_ms,
             pool_grown_to,
             tiles_grown_to,
+            gi_grid_grown_to,
         })
     }
 
@@ -720,7 +737,7 @@ impl Renderer {
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("frame"),
             });
-            self.encode_scene(ctx, &mut encoder, scene, transparent_rect, false);
+            self.encode_scene(ctx, &mut encoder, scene, transparent_rect, false)?;
             self.encode_output(&mut encoder);
             let counters = self.technique.stats_buffer().map(|b| (b, b.size()));
             let timestamps = self.timer.resolve_source(&mut encoder);
@@ -738,7 +755,8 @@ impl Renderer {
                 .record(device, &mut encoder, &sources, pending);
             ctx.queue.submit([encoder.finish()]);
             self.readbacks.start_maps();
-        })?;
+            Ok::<_, Error>(())
+        })??;
         self.frames_submitted += 1;
         ctx.check_faults()?;
         Ok(frame)
@@ -816,7 +834,7 @@ impl Renderer {
         ctx.queue
             .write_buffer(&self.frame_uniforms, 0, bytemuck::bytes_of(&uniforms));
         if let Some(gi) = &mut self.gi {
-            gi.prepare(ctx, scene, camera.eye)?;
+            gi.prepare(ctx, scene, camera)?;
         }
         self.timer.begin_frame();
         let view_proj = camera.view_projection(width as f32 / height as f32);
@@ -832,9 +850,9 @@ impl Renderer {
         scene: &GpuScene,
         transparent_rect: [u32; 4],
         capture_opaque: bool,
-    ) -> Option<TextureCopy> {
+    ) -> Result<Option<TextureCopy>> {
         if let Some(gi) = &mut self.gi {
-            gi.encode(ctx, encoder, scene, &self.frame_bind_group, &self.timer);
+            gi.encode(ctx, encoder, scene, &self.frame_bind_group, &self.timer)?;
         }
         self.encode_opaque(ctx, encoder, scene);
         let opaque_copy = capture_opaque.then(|| {
@@ -849,11 +867,16 @@ impl Renderer {
             timer: &self.timer,
             transparent_rect,
         };
-        // The GI debug views show opaque geometry only.
+        // The GI debug views show opaque geometry only (the grid view the heat map alone);
+        // under MSAA they resolve here, as the technique would have.
         if self.settings.output == OutputView::Final {
             self.technique.encode(ctx, encoder, &inputs);
+        } else if !self.gi.as_ref().is_some_and(|gi| {
+            gi.encode_overlay(encoder, self.targets.scene_color_attachment(), &self.timer)
+        }) {
+            self.targets.resolve_samples(encoder);
         }
-        opaque_copy
+        Ok(opaque_copy)
     }
 
     /// After a frame whose fragments did not all fit in the pool (blended or dropped), grows the
@@ -1047,11 +1070,6 @@ fn gi_frame(
             )));
         }
         return Ok(None);
-    }
-    if settings.output == OutputView::Grid {
-        return Err(Error::InvalidSetting(
-            "the grid view (the blocker heat map) is not wired into the frame yet".into(),
-        ));
     }
     crate::gi::GiFrame::new(
         ctx,

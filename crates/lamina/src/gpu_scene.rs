@@ -145,6 +145,11 @@ pub struct GpuScene {
     pub light_sources: Vec<Light>,
     /// Linear background colour.
     pub background: [f32; 3],
+    /// The opaque blocker triangles of the indirect shadow and the blocker grid
+    /// ([`crate::gi::blockers`]): uploaded by [`crate::Renderer::upload`] when the renderer's
+    /// GI needs them (mode shadowed or the grid view), `None` otherwise. They belong to this
+    /// upload, so a scene that moves (uploaded anew each frame) never leaves stale blockers.
+    pub blockers: Option<crate::gi::blockers::BlockerTriangles>,
 }
 
 impl GpuScene {
@@ -192,6 +197,7 @@ impl GpuScene {
             lights: scene.lights.iter().map(gpu_light).collect(),
             light_sources: scene.lights.clone(),
             background: scene.background,
+            blockers: None,
         })
     }
 

@@ -12,12 +12,15 @@
 //!   the point's distance for perspective maps) and compares depth without further bias.
 //! - Unlit meshes show their base colour in the final and direct views and nothing in the
 //!   indirect and blocked views.
+//! - The grid view replaces the whole frame with the blocker heat map ([`GridBlit`]) after
+//!   this pass.
 
 use super::rsm::RsmLight;
 use crate::frame::{MeshPipelines, SceneDepth, ScenePipeline, HDR_FORMAT};
+use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::gpu_scene::SceneLayouts;
-use crate::shader::{Program, Requires, COMMON};
+use crate::shader::{Program, Requires, COMMON, FULLSCREEN};
 use crate::Result;
 use lamina_core::gi::{OutputView, ProjectionKind};
 use lamina_core::layout::MAX_LIGHTS;
@@ -28,6 +31,15 @@ pub const COMPOSITE: &str = include_str!("composite.wgsl");
 pub const COMPOSITE_PROGRAM: Program = Program {
     label: "gi.composite",
     parts: &[COMMON, COMPOSITE],
+    requires: Requires::NONE,
+};
+
+/// The grid view's copy of the heat map into the frame.
+pub const GRID_BLIT: &str = include_str!("grid_blit.wgsl");
+/// The grid view's copy program: `vs_fullscreen`, `fs_grid_blit`.
+pub const GRID_BLIT_PROGRAM: Program = Program {
+    label: "gi.grid.blit",
+    parts: &[FULLSCREEN, GRID_BLIT],
     requires: Requires::NONE,
 };
 
@@ -174,5 +186,59 @@ impl Composite {
                 (4, R::Sampler(&self.sampler)),
             ],
         )
+    }
+}
+
+/// The grid view: a full-screen pass that replaces every pixel of the frame's colour target
+/// (every sample under MSAA) with the heat map of [`super::grid_view::GridView`].
+pub struct GridBlit {
+    pipeline: wgpu::RenderPipeline,
+    group: wgpu::BindGroup,
+}
+
+impl GridBlit {
+    /// The pass reading `heat` (the heat map at the frame size) into a target of `samples`
+    /// samples.
+    pub fn new(ctx: &Context, heat: &wgpu::TextureView, samples: u32) -> Result<Self> {
+        let module = GRID_BLIT_PROGRAM.module(ctx)?;
+        let layout = binding::layout(
+            &ctx.device,
+            "gi.grid.blit.layout",
+            &[binding::color_texture(0)],
+        );
+        let pipeline = crate::frame::fullscreen_pipeline_samples(
+            ctx,
+            &module,
+            "fs_grid_blit",
+            &[Some(&layout)],
+            HDR_FORMAT.into(),
+            "gi.grid.blit.pipeline",
+            samples,
+        );
+        let group = binding::group(
+            &ctx.device,
+            "gi.grid.blit.bind_group",
+            &layout,
+            &[(0, wgpu::BindingResource::TextureView(heat))],
+        );
+        Ok(Self { pipeline, group })
+    }
+
+    /// Records the copy into `attachment` (timestamp scope `gi.grid.blit`).
+    pub fn encode(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        attachment: wgpu::RenderPassColorAttachment<'_>,
+        timer: &PassTimer,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("gi.grid.blit"),
+            timestamp_writes: timer.render_pass("gi.grid.blit"),
+            color_attachments: &[Some(attachment)],
+            ..Default::default()
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.group, &[]);
+        pass.draw(0..3, 0..1);
     }
 }

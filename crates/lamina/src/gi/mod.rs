@@ -62,6 +62,7 @@ use crate::gpu::profiler::PassTimer;
 use crate::gpu::Context;
 use crate::gpu_scene::{GpuScene, SceneLayouts};
 use crate::{Error, Result};
+use lamina_core::scene::Camera;
 
 /// The G-buffer position format.
 pub const GBUFFER_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
@@ -217,8 +218,10 @@ pub fn compute_pipeline(
 
 /// Every GI pass of one frame size, in frame order, and the bind group of the GI opaque pass.
 ///
-/// The indirect shadow (blocker grid and trace) is not wired in yet: in mode `shadowed` the
-/// blocked light is zero, so `shadowed` shows the same image as `indirect`.
+/// Mode `shadowed` (and the grid view) also build, every frame, the blocker grid over the
+/// scene's blocker triangles ([`GpuScene::blockers`], uploaded by [`crate::Renderer::upload`])
+/// with bounds fitted to them that frame, trace the indirect shadow through it and upsample
+/// its blocked light like the gather; the composite subtracts it, clamped at zero.
 pub struct GiFrame {
     settings: GiSettings,
     view: OutputView,
@@ -231,12 +234,23 @@ pub struct GiFrame {
     pub gather: gather::Gather,
     /// The gather upsampled to the frame size.
     pub indirect: upsample::Upsample,
-    /// The blocked light upsampled to the frame size (zero until the indirect shadow runs).
+    /// The blocked light upsampled to the frame size (written in mode shadowed only).
     pub blocked: upsample::Upsample,
     /// The GI opaque pipelines.
     pub composite: composite::Composite,
+    /// The blocker grid (mode shadowed or the grid view): built at the first frame, rebuilt
+    /// larger when a scene brings more blockers than its pool was sized for, and grown after
+    /// a frame that overflowed it ([`Self::grow_grid`]).
+    pub grid: Option<grid::BlockerGrid>,
+    /// The indirect shadow at `frame / shadow_divisor` (mode shadowed).
+    pub shadow: Option<trace::IndirectShadow>,
+    /// The grid heat map at the frame size and its copy into the frame (the grid view).
+    pub grid_view: Option<(grid_view::GridView, composite::GridBlit)>,
+    /// Blocker triangles the grid's first pool was sized for.
+    grid_sized_for: u64,
     opaque_group: Option<wgpu::BindGroup>,
     eye: [f32; 3],
+    view_proj: glam::Mat4,
 }
 
 impl GiFrame {
@@ -267,6 +281,18 @@ impl GiFrame {
             frame: layouts.frame.clone(),
             draw: layouts.draw.clone(),
         };
+        let shadow = match settings.mode {
+            GiMode::Shadowed => Some(trace::IndirectShadow::new(ctx, settings, width, height)?),
+            _ => None,
+        };
+        let grid_view = match view {
+            OutputView::Grid => {
+                let heat = grid_view::GridView::new(ctx, width, height)?;
+                let blit = composite::GridBlit::new(ctx, &heat.view, samples)?;
+                Some((heat, blit))
+            }
+            _ => None,
+        };
         Ok(Self {
             gbuffer: gbuffer::GBuffer::new(ctx, &layouts, width, height)?,
             rsm: rsm::Rsm::new(ctx, &layouts, settings.rsm_size, 1)?,
@@ -288,17 +314,28 @@ impl GiFrame {
                 settings.dither,
             )?,
             composite: composite::Composite::new(ctx, &layouts, samples)?,
+            grid: None,
+            shadow,
+            grid_view,
+            grid_sized_for: 0,
             settings: *settings,
             view,
             layouts,
             opaque_group: None,
             eye: [0.0; 3],
+            view_proj: glam::Mat4::IDENTITY,
         })
     }
 
     /// The settings the passes were built with.
     pub fn settings(&self) -> &GiSettings {
         &self.settings
+    }
+
+    /// True when the frame reads the scene's blocker triangles (mode shadowed or the grid
+    /// view), which [`crate::Renderer::upload`] then uploads with the scene.
+    pub fn needs_blockers(&self) -> bool {
+        self.shadow.is_some() || self.grid_view.is_some()
     }
 
     /// What the passes hand the indirect shadow.
@@ -329,9 +366,11 @@ impl GiFrame {
     }
 
     /// Projects `scene`'s lights (growing the RSM array when the scene has more lights than
-    /// it has layers), writes the passes' uniforms for a camera at `eye`, and prepares the GI
-    /// opaque pass's bind group ([`Self::opaque_bind_group`]).
-    pub fn prepare(&mut self, ctx: &Context, scene: &GpuScene, eye: [f32; 3]) -> Result<()> {
+    /// it has layers), writes the passes' uniforms for `camera`, makes sure the blocker grid
+    /// can hold the scene's blockers, and prepares the GI opaque pass's bind group
+    /// ([`Self::opaque_bind_group`]). Fails when the frame needs blocker triangles and
+    /// `scene` was uploaded without them.
+    pub fn prepare(&mut self, ctx: &Context, scene: &GpuScene, camera: &Camera) -> Result<()> {
         let lights = scene
             .light_sources
             .len()
@@ -340,7 +379,33 @@ impl GiFrame {
             self.rsm = rsm::Rsm::new(ctx, &self.layouts, self.settings.rsm_size, lights)?;
         }
         self.rsm.prepare(ctx, scene);
-        self.eye = eye;
+        if self.needs_blockers() {
+            let blockers = scene.blockers.as_ref().ok_or_else(|| {
+                Error::InvalidSetting(format!(
+                    "GI mode {} with the {} view traces the scene's blocker triangles, but this \
+                     scene was uploaded without them: upload it with this renderer's \
+                     Renderer::upload",
+                    self.settings.mode, self.view
+                ))
+            })?;
+            let triangles = u64::from(blockers.count);
+            if self.grid.is_none() || triangles > self.grid_sized_for {
+                let capacity = grid::nodes_estimate(triangles, self.settings.grid)
+                    .max(self.grid.as_ref().map_or(0, |g| g.capacity()));
+                self.grid = Some(grid::BlockerGrid::with_capacity(
+                    ctx,
+                    &self.settings,
+                    capacity,
+                )?);
+                self.grid_sized_for = triangles;
+            }
+        }
+        self.eye = camera.eye;
+        let (width, height) = (
+            self.gbuffer.position.width(),
+            self.gbuffer.position.height(),
+        );
+        self.view_proj = camera.view_projection(width as f32 / height as f32);
         let shade = composite::GiShade::new(
             &self.rsm.light_info,
             self.view,
@@ -356,8 +421,10 @@ impl GiFrame {
         Ok(())
     }
 
-    /// Records the G-buffer, the RSMs, the gather and the upsample for one frame of `scene`
-    /// after [`Self::prepare`] (the frame uniforms in `frame_bind_group` must hold the camera).
+    /// Records the G-buffer, the RSMs, the gather and its upsample and, where the frame needs
+    /// them, the blocker grid (`gi.grid`), the indirect shadow (`gi.shadow`) and its upsample,
+    /// and the grid heat map, for one frame of `scene` after [`Self::prepare`] (the frame
+    /// uniforms in `frame_bind_group` must hold the camera).
     pub fn encode(
         &mut self,
         ctx: &Context,
@@ -365,7 +432,7 @@ impl GiFrame {
         scene: &GpuScene,
         frame_bind_group: &wgpu::BindGroup,
         timer: &PassTimer,
-    ) {
+    ) -> Result<()> {
         self.gbuffer
             .encode(ctx, encoder, scene, frame_bind_group, timer);
         self.rsm.encode(encoder, scene, timer);
@@ -373,6 +440,60 @@ impl GiFrame {
         self.gather.encode(ctx, encoder, &res);
         self.indirect
             .encode(ctx, encoder, &res, &self.gather.view, self.eye);
+        let (Some(grid), Some(blockers)) = (&self.grid, &scene.blockers) else {
+            return Ok(());
+        };
+        // Without blocker triangles there is nothing to bin: an empty grid over a unit box.
+        let bounds = blockers.grid_bounds.unwrap_or(([0.0; 3], [1.0; 3]));
+        grid.encode(ctx, encoder, blockers, bounds, timer);
+        if let Some(shadow) = &self.shadow {
+            shadow.encode(ctx, encoder, &res, grid)?;
+            self.blocked
+                .encode(ctx, encoder, &res, shadow.blocked_view(), self.eye);
+        }
+        if let Some((heat, _)) = &self.grid_view {
+            heat.encode(
+                ctx,
+                encoder,
+                grid,
+                &self.gbuffer.position_view,
+                (self.eye, self.view_proj),
+                timer,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// After the opaque pass: in the grid view, draws the heat map over the whole frame into
+    /// `attachment` (the scene colour target, resolved under MSAA) and returns true; in every
+    /// other view records nothing and returns false.
+    pub fn encode_overlay(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        attachment: wgpu::RenderPassColorAttachment<'_>,
+        timer: &PassTimer,
+    ) -> bool {
+        match &self.grid_view {
+            Some((_, blit)) => {
+                blit.encode(encoder, attachment, timer);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// After a frame was submitted: reads how many cell overlaps the blocker grid asked for
+    /// and, when they did not fit, grows its pool for the next frame (the OIT pools' policy;
+    /// that frame's grid missed the overlaps that did not fit). Returns the new capacity.
+    /// Waits for the GPU.
+    pub fn grow_grid(&mut self, ctx: &Context) -> Result<Option<u64>> {
+        match &mut self.grid {
+            Some(grid) => {
+                let stats = grid.read_stats(ctx)?;
+                grid.grow(ctx, &stats)
+            }
+            None => Ok(None),
+        }
     }
 
     /// The GI opaque pass's `@group(2)`, once [`Self::prepare`] has run.

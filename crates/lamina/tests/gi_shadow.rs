@@ -1,0 +1,425 @@
+//! The indirect shadow in the frame (mode `shadowed`) against independent truths: R1 with
+//! exact BVH visibility (`lamina_core::reference::indirect`), the thin-wall scene's leak
+//! region, the CPU RSM texel by texel, a closed-form RSM flux, GI off unchanged, and an
+//! occluder that moves between frames. Every bound is measured on lavapipe first and stated
+//! beside its test.
+
+mod common;
+
+use common::{assert_close, context, encode, settings};
+use lamina::gi::rsm::{light_projections, Rsm};
+use lamina::gpu::profiler::PassTimer;
+use lamina::gpu::readback::TextureCopy;
+use lamina::gpu::Context;
+use lamina::{FrameOutput, Renderer};
+use lamina_core::color::{f16_to_f32, srgb_to_linear};
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::reference::indirect::{blocker_bvh, cpu_receivers, cpu_rsm, indirect, Visibility};
+use lamina_core::scene::procedural::{quad, thin_wall, thin_wall_shadow_region};
+use lamina_core::scene::{Camera, Light, Material, Scene};
+
+const SIZE: u32 = 64;
+const RSM: u32 = 64;
+
+/// GI settings for small frames: the kernel covers the whole RSM, so that every receiver's
+/// kernel holds the thin wall's lit wall (whose texels form a column about five texels wide:
+/// the light grazes it). 256 rays make strata of about 4 × 4 texels, the dither's size, so
+/// the 4 × 4 upsample of the blocked light sees each stratum's every texel, as it does the
+/// gather's subsets.
+fn gi(mode: GiMode) -> GiSettings {
+    GiSettings {
+        mode,
+        rsm_size: RSM,
+        kernel: RSM,
+        dither: 4,
+        rays: 256,
+        grid: 16,
+        ..GiSettings::default()
+    }
+}
+
+/// One frame of `scene` from its camera in `view`.
+fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> FrameOutput {
+    let s = lamina::Settings {
+        gi,
+        output: view,
+        ..settings(SIZE, SIZE)
+    };
+    let mut renderer = Renderer::new(ctx, s).expect("renderer");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    renderer
+        .render(ctx, &gpu_scene, &scene.camera)
+        .expect("render")
+}
+
+/// R1's `indirect` view of `scene` (linear RGB per pixel) with exact or no visibility.
+fn r1(ctx: &Context, scene: &Scene, gi: &GiSettings, exact: bool) -> Vec<[f32; 3]> {
+    let renderer = Renderer::new(ctx, settings(SIZE, SIZE)).expect("renderer");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    let rsms: Vec<_> = light_projections(&gpu_scene, gi.rsm_size)
+        .iter()
+        .zip(&scene.lights)
+        .filter_map(|(l, light)| Some(cpu_rsm(scene, l.projection.as_ref()?, light, gi.rsm_size)))
+        .collect();
+    let receivers = cpu_receivers(scene, &scene.camera, SIZE, SIZE);
+    let bvh = blocker_bvh(scene);
+    let visibility = if exact {
+        Visibility::Exact(&bvh)
+    } else {
+        Visibility::Unshadowed
+    };
+    indirect(&receivers, &rsms, gi, visibility)
+}
+
+/// Linear RGB of an sRGB8 RGBA image.
+fn linear(rgba: &[u8]) -> Vec<[f32; 3]> {
+    rgba.chunks_exact(4)
+        .map(|p| [0, 1, 2].map(|k| srgb_to_linear(f32::from(p[k]) / 255.0)))
+        .collect()
+}
+
+/// The sum of the RGB channels of `image` over the pixels where `keep` is true.
+fn sum_where(image: &[[f32; 3]], keep: &[bool]) -> f64 {
+    image
+        .iter()
+        .zip(keep)
+        .filter(|(_, &k)| k)
+        .map(|(p, _)| f64::from(p[0] + p[1] + p[2]))
+        .sum()
+}
+
+/// Measured on lavapipe (thin-wall at 64², RSM 64², kernel 64, dither 4, 256 rays, grid 16³),
+/// in sRGB8 steps against R1 with exact visibility: `shadowed` RMSE 7.27, `indirect` RMSE
+/// 17.77 (its leak behind the plate); both max 103, at the same pixel (where the low-resolution
+/// passes mix surfaces). Bounds: `shadowed` RMSE within 10, and at most two thirds of
+/// `indirect`'s.
+#[test]
+fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
+    let ctx = context();
+    let scene = thin_wall();
+    let s = gi(GiMode::Shadowed);
+    let expected = encode(&r1(&ctx, &scene, &s, true));
+    let shadowed = frame(&ctx, &scene, s, OutputView::Indirect).rgba8;
+    let unshadowed = frame(&ctx, &scene, gi(GiMode::Indirect), OutputView::Indirect).rgba8;
+    assert_ne!(shadowed, unshadowed, "mode shadowed subtracted nothing");
+    let err_s = assert_close(
+        "gi_shadow_r1_shadowed",
+        SIZE,
+        SIZE,
+        &shadowed,
+        &expected,
+        255,
+    );
+    let err_i = assert_close(
+        "gi_shadow_r1_indirect",
+        SIZE,
+        SIZE,
+        &unshadowed,
+        &expected,
+        255,
+    );
+    eprintln!("vs R1 exact: shadowed {err_s:?}\n             indirect {err_i:?}");
+    assert!(
+        err_s.rmse <= 10.0,
+        "shadowed RMSE {} > 10: {err_s:?}",
+        err_s.rmse
+    );
+    assert!(
+        err_s.rmse <= err_i.rmse * 2.0 / 3.0,
+        "shadowed (RMSE {}) is not clearly closer to R1 exact than indirect (RMSE {})",
+        err_s.rmse,
+        err_i.rmse
+    );
+}
+
+/// Behind the thin wall's plate the exact one-bounce light is zero (see the scene's docs);
+/// unshadowed, the gather leaks the wall's light there. Measured on lavapipe (1039 pixels):
+/// the shadowed light there is 2.4 % of the unshadowed (the rest: rays of uneven strata where
+/// the kernel is clipped to the map). Bound: 5 %.
+#[test]
+fn thin_wall_leaks_at_most_five_percent_behind_the_plate() {
+    let ctx = context();
+    let scene = thin_wall();
+    let region = thin_wall_shadow_region(&scene.camera, SIZE, SIZE);
+    let pixels = region.iter().filter(|&&r| r).count();
+    assert!(pixels > 200, "only {pixels} pixels behind the plate");
+    let shadowed = linear(&frame(&ctx, &scene, gi(GiMode::Shadowed), OutputView::Indirect).rgba8);
+    let unshadowed = linear(&frame(&ctx, &scene, gi(GiMode::Indirect), OutputView::Indirect).rgba8);
+    let (s, u) = (
+        sum_where(&shadowed, &region),
+        sum_where(&unshadowed, &region),
+    );
+    eprintln!(
+        "behind the plate ({pixels} pixels): shadowed {s:.4}, unshadowed {u:.4} ({:.2} %)",
+        100.0 * s / u
+    );
+    assert!(u > 0.01 * pixels as f64, "no leak to remove: {u}");
+    assert!(s <= 0.05 * u, "shadowed {s} > 5 % of unshadowed {u}");
+}
+
+/// The RSM layer 0 of `scene` at `size²`, read back: position (w = coverage), normal, flux.
+type Texels = Vec<[f32; 4]>;
+fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32) -> (Texels, Texels, Texels) {
+    let renderer = Renderer::new(ctx, settings(SIZE, SIZE)).expect("renderer");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    let mut rsm = Rsm::new(ctx, renderer.layouts(), size, 1).expect("rsm");
+    rsm.prepare(ctx, &gpu_scene);
+    let timer = PassTimer::new(ctx);
+    let copies = ctx
+        .scoped("rsm", || {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            rsm.encode(&mut encoder, &gpu_scene, &timer);
+            let copies = [(&rsm.position, 16), (&rsm.normal, 8), (&rsm.flux, 8)]
+                .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes));
+            ctx.queue.submit([encoder.finish()]);
+            copies
+        })
+        .expect("no GPU error");
+    let [position, normal, flux] = copies.map(|c| c.read(ctx).expect("read back"));
+    let f32s = |b: &[u8]| -> Texels {
+        bytemuck::pod_collect_to_vec::<u8, f32>(b)
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect()
+    };
+    let f16s = |b: &[u8]| -> Texels {
+        bytemuck::pod_collect_to_vec::<u8, u16>(b)
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]].map(f16_to_f32))
+            .collect()
+    };
+    (f32s(&position), f16s(&normal), f16s(&flux))
+}
+
+/// Measured on lavapipe (thin-wall, 64²): of 4096 texels, 3584 away from silhouettes, all of
+/// them covered on both; worst position error 1.3e-6 world units, normal 1 − cos 0, flux
+/// 5.8e-4 relative. Bounds: 1e-4 world units, 1e-5, 2e-3 (half-float normals and flux).
+#[test]
+fn rsm_texels_match_the_cpu_rsm() {
+    let ctx = context();
+    let scene = thin_wall();
+    let size = 64;
+    let (position, normal, flux) = gpu_rsm(&ctx, &scene, size);
+    let renderer = Renderer::new(&ctx, settings(SIZE, SIZE)).expect("renderer");
+    let projection = light_projections(&renderer.upload(&ctx, &scene).expect("upload"), size)[0]
+        .projection
+        .expect("a projection");
+    let cpu = cpu_rsm(&scene, &projection, &scene.lights[0], size);
+    let at = |x: i64, y: i64| cpu.texels[(y * i64::from(size) + x) as usize];
+    // A texel is on a silhouette when a neighbour's coverage or surface differs from its own.
+    let silhouette = |x: i64, y: i64| {
+        let me = at(x, y);
+        (-1..=1).any(|dy| {
+            (-1..=1).any(|dx| {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx < 0 || ny < 0 || nx >= i64::from(size) || ny >= i64::from(size) {
+                    return false;
+                }
+                match (me, at(nx, ny)) {
+                    (Some(a), Some(b)) => a.normal.dot(b.normal) < 0.999,
+                    (None, None) => false,
+                    _ => true,
+                }
+            })
+        })
+    };
+    let (mut compared, mut covered) = (0, 0);
+    let (mut worst_p, mut worst_n, mut worst_f) = (0f32, 0f32, 0f32);
+    for y in 0..i64::from(size) {
+        for x in 0..i64::from(size) {
+            if silhouette(x, y) {
+                continue;
+            }
+            compared += 1;
+            let i = (y * i64::from(size) + x) as usize;
+            let gpu_covered = position[i][3] > 0.5;
+            let Some(vpl) = at(x, y) else {
+                assert!(!gpu_covered, "texel ({x}, {y}) covered on the GPU only");
+                continue;
+            };
+            assert!(gpu_covered, "texel ({x}, {y}) covered on the CPU only");
+            covered += 1;
+            let p = glam::Vec3::from_slice(&position[i][..3]);
+            let n = glam::Vec3::from_slice(&normal[i][..3]);
+            let f = glam::Vec3::from_slice(&flux[i][..3]);
+            worst_p = worst_p.max((p - vpl.position).length());
+            worst_n = worst_n.max(1.0 - n.normalize().dot(vpl.normal));
+            let scale = vpl.flux.max_element().max(1e-12);
+            worst_f = worst_f.max((f - vpl.flux).abs().max_element() / scale);
+        }
+    }
+    eprintln!(
+        "{compared} texels compared ({covered} covered): position {worst_p:e}, normal {worst_n:e}, flux {worst_f:e}"
+    );
+    assert!(compared > 3000 && covered > 2000, "{compared} {covered}");
+    assert!(worst_p <= 1e-4, "position error {worst_p}");
+    assert!(worst_n <= 1e-5, "normal error {worst_n}");
+    assert!(worst_f <= 2e-3, "flux error {worst_f}");
+}
+
+/// A square of side 2 and albedo ρ under a directional light of radiance scale E at angle θ
+/// to its normal: the RSM's texels together carry Φ = ρ E A cos θ (the square's area as the
+/// light sees it). Measured on lavapipe at 64²: 0.02 % off (texels on the square's edge are in
+/// or out by their centres). Bound: 0.5 %.
+#[test]
+fn total_rsm_flux_of_a_lit_square_is_albedo_times_irradiance_times_area() {
+    let ctx = context();
+    let albedo = [0.8, 0.5, 0.25];
+    let direction = glam::Vec3::new(0.4, -0.3, -1.0);
+    let intensity = 2.5;
+    let scene = Scene {
+        camera: Camera::default(),
+        meshes: vec![quad(
+            [0.0, 0.0, 0.0],
+            1.0,
+            Material {
+                base_color: [albedo[0], albedo[1], albedo[2], 1.0],
+                ..Material::default()
+            },
+        )],
+        lights: vec![Light::Directional {
+            direction: direction.into(),
+            color: [1.0, 1.0, 1.0],
+            intensity,
+        }],
+        background: [0.0; 3],
+        gi: None,
+    };
+    let (_, _, flux) = gpu_rsm(&ctx, &scene, 64);
+    let cos = direction.normalize().dot(glam::Vec3::NEG_Z);
+    for k in 0..3 {
+        let total: f64 = flux.iter().map(|f| f64::from(f[k])).sum();
+        let expected = f64::from(albedo[k] * intensity * 4.0 * cos);
+        let rel = (total - expected).abs() / expected;
+        eprintln!("channel {k}: total flux {total:.5}, closed form {expected:.5} ({rel:.4})");
+        assert!(rel <= 0.005, "channel {k}: {total} vs {expected}");
+    }
+}
+
+/// GI off leaves the frame exactly as it was: the default scene rendered with default
+/// settings and with GI settings that carry other numbers but mode off are bit-identical.
+#[test]
+fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
+    let ctx = context();
+    let scene = lamina_core::scene::resolve("default").expect("default scene");
+    let plain = common::render(&ctx, &scene, settings(SIZE, SIZE)).rgba8;
+    let odd = GiSettings {
+        mode: GiMode::Off,
+        rsm_size: 64,
+        kernel: 12,
+        dither: 3,
+        rays: 5,
+        grid: 7,
+        gather_divisor: 3,
+        shadow_divisor: 1,
+        distance_guard: 0.5,
+    };
+    let other = common::render(
+        &ctx,
+        &scene,
+        lamina::Settings {
+            gi: odd,
+            ..settings(SIZE, SIZE)
+        },
+    )
+    .rgba8;
+    assert!(plain.iter().any(|&b| b != plain[0]), "a blank frame");
+    assert!(
+        plain == other,
+        "GI off with other GI numbers changed the image"
+    );
+}
+
+/// The thin wall with its plate moved along x to `x`.
+fn plate_at(x: f32) -> Scene {
+    let mut scene = thin_wall();
+    let plate = scene
+        .meshes
+        .iter_mut()
+        .find(|m| m.name.contains("plate"))
+        .expect("a plate");
+    plate.transform([x + 1.0, 0.0, 0.0], [1.0, 1.0, 1.0], 0.0);
+    scene
+}
+
+/// Moving the plate from x = 0 to x = −1 between two frames of one renderer: the blocked light
+/// appears on the floor strip −0.9 < x < −0.1 (behind the plate's new place, open to the wall
+/// before), and moving it back makes it disappear again (the first image, bit for bit).
+/// Measured on lavapipe: mean linear blocked light on the strip 1e-4 before, 0.036 after.
+/// Bounds: below 0.002 before, over 0.01 after.
+#[test]
+fn moving_the_plate_moves_the_blocked_light() {
+    let ctx = context();
+    let s = lamina::Settings {
+        gi: gi(GiMode::Shadowed),
+        output: OutputView::Blocked,
+        ..settings(SIZE, SIZE)
+    };
+    let mut renderer = Renderer::new(&ctx, s).expect("renderer");
+    let mut blocked = |scene: &Scene| {
+        let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
+        renderer
+            .render(&ctx, &gpu_scene, &scene.camera)
+            .expect("render")
+            .rgba8
+    };
+    let (open, closed) = (plate_at(0.0), plate_at(-1.0));
+    let (before, after, again) = (blocked(&open), blocked(&closed), blocked(&open));
+    assert_eq!(
+        before, again,
+        "the first scene rendered again differs: stale state"
+    );
+    // The floor strips, from the receivers the camera sees (the camera does not move).
+    let receivers = cpu_receivers(&open, &open.camera, SIZE, SIZE);
+    let strip = |lo: f32, hi: f32| -> Vec<bool> {
+        receivers
+            .iter()
+            .map(|r| {
+                r.is_some_and(|r| {
+                    r.position.y.abs() < 1e-3
+                        && r.position.x > lo
+                        && r.position.x < hi
+                        && r.position.z.abs() < 1.8
+                })
+            })
+            .collect()
+    };
+    let between = strip(-0.9, -0.1);
+    assert!(
+        between.iter().filter(|&&k| k).count() > 100,
+        "a strip too small"
+    );
+    let mean = |image: &[u8], keep: &[bool]| {
+        let n = keep.iter().filter(|&&k| k).count().max(1);
+        sum_where(&linear(image), keep) / (3 * n) as f64
+    };
+    let (b0, b1) = (mean(&before, &between), mean(&after, &between));
+    eprintln!("blocked light on the strip: {b0:.5} -> {b1:.5}");
+    assert!(
+        b0 < 0.002,
+        "blocked light on the strip before the plate came: {b0}"
+    );
+    assert!(
+        b1 > 0.01,
+        "no blocked light behind the plate's new place: {b1}"
+    );
+}
+
+/// The frame times the grid and the shadow trace in their own scopes (where the adapter has
+/// timestamp queries, as lavapipe does).
+#[test]
+fn shadowed_frames_time_the_grid_and_the_trace() {
+    let ctx = context();
+    let scene = thin_wall();
+    let out = frame(&ctx, &scene, gi(GiMode::Shadowed), OutputView::Final);
+    let has_timestamps = ctx
+        .adapter
+        .features()
+        .contains(wgpu::Features::TIMESTAMP_QUERY);
+    let labels: Vec<&str> = out.pass_ms.iter().map(|(l, _)| l.as_str()).collect();
+    eprintln!("passes: {labels:?}");
+    assert!(has_timestamps, "lavapipe has timestamp queries");
+    for scope in ["gi.grid", "gi.shadow", "gi.upsample", "gi.gather"] {
+        assert!(labels.contains(&scope), "no {scope} in {labels:?}");
+    }
+}
