@@ -13,6 +13,9 @@ pub struct RenderArgs {
     /// A built-in scene name (see --list-scenes), a .toml scene, or a bare .obj/.gltf/.glb model.
     #[arg(long, default_value = "default")]
     scene: String,
+    /// Time in seconds at which an animated built-in scene is rendered (files do not move).
+    #[arg(long, default_value_t = 0.0, value_name = "T")]
+    time: f32,
     /// Transparency technique: linked-list, precalc, depth-peeling, dual-depth-peeling,
     /// bucket-depth-peeling, weighted-blended or unsorted.
     #[arg(long, default_value = "linked-list", value_parser = crate::parse_technique)]
@@ -69,34 +72,40 @@ pub struct RenderArgs {
     #[arg(long, default_value = "full", value_parser = parse_node_layout, value_name = "LAYOUT")]
     nodes: lamina::NodeLayout,
     /// One-bounce indirect illumination: off, indirect (without indirect shadows) or shadowed
-    /// (minus the light the blocker grid finds blocked; the indirect shadow is not wired into
-    /// the frame yet, so it equals indirect for now) [default: shadowed when the scene has
-    /// lights, else off].
+    /// (minus the light that shadow rays through the blocker grid find blocked) [default: the
+    /// scene's own GI mode (a scene TOML's [gi] table, or a built-in GI scene's), else
+    /// shadowed when the scene has lights, else off].
     #[arg(long, value_parser = parse_gi_mode, value_name = "MODE")]
     gi: Option<GiMode>,
-    /// What to write: final, or a GI view on black: direct (direct light with shadows),
-    /// indirect (the indirect light the mode adds) or blocked (the indirect light subtracted);
-    /// the GI views show opaque geometry only (grid, the blocker heat map, is not wired yet).
+    /// What to write (named --output-view because -o/--output is the PNG path): final, or a GI
+    /// view on black: direct (direct light with shadows), indirect (the indirect light the mode
+    /// adds: in mode shadowed, after the blocked light is subtracted), blocked (the indirect
+    /// light subtracted; black in mode indirect) or grid (a heat map of the blocker triangles in
+    /// the grid cells along each pixel's view ray); the GI views show opaque geometry only.
     #[arg(long, default_value = "final", value_parser = parse_output_view, value_name = "VIEW")]
     output_view: OutputView,
-    /// Reflective shadow map width and height in texels, per light.
-    #[arg(long, default_value_t = GiSettings::default().rsm_size, value_name = "N")]
-    rsm_size: u32,
-    /// Gather kernel width K: each pixel's VPLs are the K×K RSM texels around its projection.
-    #[arg(long, default_value_t = GiSettings::default().kernel, value_name = "K")]
-    kernel: u32,
-    /// Dither N: the gather visits one kernel texel in N×N (by screen position) and scales by N².
-    #[arg(long, default_value_t = GiSettings::default().dither, value_name = "N")]
-    dither: u32,
-    /// Indirect shadow rays per pixel toward kernel texels.
-    #[arg(long, default_value_t = GiSettings::default().rays, value_name = "N")]
-    rays: u32,
-    /// Blocker grid cells per axis (G of G³).
-    #[arg(long, default_value_t = GiSettings::default().grid, value_name = "G")]
-    grid: u32,
+    /// The GI settings (each overrides the scene's [gi] table).
+    #[command(flatten)]
+    gi_flags: crate::gi_args::GiArgs,
     /// Print the built-in scenes and exit.
     #[arg(long)]
     list_scenes: bool,
+}
+
+/// The GI settings of a render: the scene's own (or, without them, the defaults with mode
+/// shadowed when the scene has lights and off when it has none), each overridden by its flag.
+fn gi_settings(args: &RenderArgs, scene: &lamina_core::scene::Scene) -> Result<GiSettings> {
+    let base = scene.gi.unwrap_or(GiSettings {
+        mode: if scene.lights.is_empty() {
+            GiMode::Off
+        } else {
+            GiMode::Shadowed
+        },
+        ..GiSettings::default()
+    });
+    args.gi_flags
+        .apply(base, args.gi)
+        .map_err(anyhow::Error::msg)
 }
 
 /// Parses `--gi`.
@@ -203,8 +212,14 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             args.height
         );
     }
-    let scene = lamina_core::scene::resolve(&args.scene)
-        .with_context(|| format!("loading scene '{}'", args.scene))?;
+    if !args.time.is_finite() {
+        bail!(
+            "--time must be a finite number of seconds (got {})",
+            args.time
+        );
+    }
+    let scene = lamina_core::scene::resolve_at(&args.scene, args.time)
+        .with_context(|| format!("loading scene '{}' at {} s", args.scene, args.time))?;
     let ctx = lamina::gpu::Context::new(adapter)?;
     if args.alloc != lamina::Alloc::Atomic && args.technique != TechniqueKind::LinkedList {
         bail!(
@@ -220,21 +235,7 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             args.technique
         );
     }
-    let default_mode = if scene.lights.is_empty() {
-        GiMode::Off
-    } else {
-        GiMode::Shadowed
-    };
-    let gi = GiSettings {
-        mode: args.gi.unwrap_or(default_mode),
-        rsm_size: args.rsm_size,
-        kernel: args.kernel,
-        dither: args.dither,
-        rays: args.rays,
-        grid: args.grid,
-        ..GiSettings::default()
-    };
-    gi.validate().map_err(anyhow::Error::msg)?;
+    let gi = gi_settings(args, &scene)?;
     if gi.mode == GiMode::Off && args.output_view != OutputView::Final {
         bail!(
             "--output-view {} shows GI light: it needs --gi indirect or shadowed",
@@ -264,9 +265,16 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
     let mut renderer = lamina::Renderer::new(&ctx, settings)?;
     let gpu_scene = renderer.upload(&ctx, &scene)?;
     let mut frame = renderer.render(&ctx, &gpu_scene, &scene.camera)?;
-    // A frame that overflowed grows the pool (or, at its limit, the tiles): render again until
-    // a frame fits or nothing more can grow.
+    // A frame that overflowed grows the pool (or, at its limit, the tiles), or the blocker
+    // grid's pool: render again until a frame fits or nothing more can grow.
     for _ in 0..4 {
+        if let Some(grown) = frame.gi_grid_grown_to {
+            eprintln!(
+                "the blocker grid's pool could not hold every cell overlap; grew it to {grown} and rendered again"
+            );
+            frame = renderer.render(&ctx, &gpu_scene, &scene.camera)?;
+            continue;
+        }
         match (frame.pool_grown_to, frame.tiles_grown_to) {
             (Some(grown), _) => eprintln!(
                 "the node pool of {} fragments could not hold {}; grew it to {grown} and rendered again",
