@@ -85,6 +85,10 @@ pub struct ViewArgs {
     /// Save the last frame's image (the 3D view, without the panel) to this PNG on exit.
     #[arg(long, value_name = "PNG")]
     screenshot: Option<PathBuf>,
+    /// Save the whole window (the 3D view and the panel) to this PNG on exit, where the surface
+    /// allows copies from it.
+    #[arg(long, value_name = "PNG")]
+    window_screenshot: Option<PathBuf>,
     /// Test script: resize the window to WxH and back during each cycle.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     test_resize: Option<(u32, u32)>,
@@ -375,7 +379,7 @@ impl Viewer {
                             KeyCode::Space => self.controls.paused = !self.controls.paused,
                             KeyCode::KeyV => self.controls.vsync = !self.controls.vsync,
                             KeyCode::KeyF => self.controls.frame_requested = true,
-                            KeyCode::Tab => {
+                            KeyCode::KeyC => {
                                 self.controls.camera = match self.controls.camera {
                                     Mode::Orbit => Mode::Fly,
                                     Mode::Fly => Mode::Orbit,
@@ -459,7 +463,12 @@ impl Viewer {
         } else {
             None
         };
-        self.present()?;
+        let window_shot = if done {
+            args.window_screenshot.as_deref()
+        } else {
+            None
+        };
+        self.present(window_shot)?;
         if let Some(path) = save {
             self.save_screenshot(&path)?;
         }
@@ -643,8 +652,9 @@ impl Viewer {
         )
     }
 
-    /// Blits the image, draws the panel over it and presents.
-    fn present(&mut self) -> Result<()> {
+    /// Blits the image, draws the panel over it and presents; with `window_shot`, also saves
+    /// the window's pixels there.
+    fn present(&mut self, window_shot: Option<&std::path::Path>) -> Result<()> {
         let raw_input = self.egui_state.take_egui_input(&self.window);
         let egui_ctx = self.egui_state.egui_ctx().clone();
         let mut output = egui_ctx.run_pass(raw_input, |ctx| {
@@ -665,7 +675,7 @@ impl Viewer {
         }
         let free = std::mem::take(&mut textures.free);
         textures.clear();
-        let presented = self.draw(&primitives, output.pixels_per_point);
+        let presented = self.draw(&primitives, output.pixels_per_point, window_shot);
         for id in &free {
             self.gpu.egui.free_texture(id);
         }
@@ -673,7 +683,12 @@ impl Viewer {
     }
 
     /// Acquires the surface, blits the image, draws egui's `primitives` and presents.
-    fn draw(&mut self, primitives: &[egui::ClippedPrimitive], pixels_per_point: f32) -> Result<()> {
+    fn draw(
+        &mut self,
+        primitives: &[egui::ClippedPrimitive],
+        pixels_per_point: f32,
+        window_shot: Option<&std::path::Path>,
+    ) -> Result<()> {
         let surface_texture = match self.gpu.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(t)
             | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
@@ -728,9 +743,51 @@ impl Viewer {
                 .egui
                 .render(&mut pass.forget_lifetime(), primitives, &screen);
         }
+        let copy = match window_shot {
+            Some(_)
+                if self
+                    .gpu
+                    .config
+                    .usage
+                    .contains(wgpu::TextureUsages::COPY_SRC) =>
+            {
+                Some(lamina::gpu::readback::TextureCopy::record(
+                    device,
+                    &mut encoder,
+                    &surface_texture.texture,
+                    4,
+                ))
+            }
+            Some(path) => bail!(
+                "this surface does not allow copies from it; cannot save {}",
+                path.display()
+            ),
+            None => None,
+        };
         queue.submit(extra.into_iter().chain([encoder.finish()]));
         self.window.pre_present_notify();
+        let (width, height, format) = (
+            surface_texture.texture.width(),
+            surface_texture.texture.height(),
+            surface_texture.texture.format(),
+        );
         queue.present(surface_texture);
+        if let (Some(copy), Some(path)) = (copy, window_shot) {
+            let mut pixels = copy.read(&self.gpu.ctx)?;
+            if matches!(
+                format,
+                wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+            ) {
+                pixels.chunks_exact_mut(4).for_each(|p| p.swap(0, 2));
+            }
+            pixels.chunks_exact_mut(4).for_each(|p| p[3] = 255);
+            lamina::image::write_png(path, width, height, &pixels)
+                .with_context(|| format!("saving the window screenshot {}", path.display()))?;
+            eprintln!(
+                "view: saved the window ({width}×{height}) to {}",
+                path.display()
+            );
+        }
         self.gpu.ctx.check_faults()?;
         Ok(())
     }
@@ -791,7 +848,9 @@ impl Gpu {
             .ok_or_else(|| anyhow!("the window's surface reports no texture format"))?;
         let ctx = lamina::gpu::Context::open(adapter)?;
         let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            // COPY_SRC where offered, for --window-screenshot.
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | (caps.usages & wgpu::TextureUsages::COPY_SRC),
             format,
             color_space: Default::default(),
             width: size.width.max(1),
