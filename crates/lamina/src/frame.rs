@@ -412,6 +412,9 @@ pub struct FrameReport {
     pub pool_grown_to: Option<u64>,
     /// As [`FrameOutput::tiles_grown_to`].
     pub tiles_grown_to: Option<u32>,
+    /// As [`FrameOutput::gi_grid_grown_to`]: the blocker grid's pool was grown after this
+    /// frame.
+    pub gi_grid_grown_to: Option<u64>,
 }
 
 /// Frames whose statistics may be in flight at once before [`Renderer::submit`] skips one's.
@@ -423,6 +426,7 @@ struct PendingFrame {
     frame: u64,
     technique_generation: u64,
     has_counters: bool,
+    has_grid_counter: bool,
     pass_labels: Vec<&'static str>,
 }
 
@@ -740,15 +744,22 @@ impl Renderer {
             self.encode_scene(ctx, &mut encoder, scene, transparent_rect, false)?;
             self.encode_output(&mut encoder);
             let counters = self.technique.stats_buffer().map(|b| (b, b.size()));
+            let grid_counter = self
+                .gi
+                .as_ref()
+                .and_then(|gi| gi.grid.as_ref())
+                .map(|g| (g.counter_buffer(), g.counter_buffer().size()));
             let timestamps = self.timer.resolve_source(&mut encoder);
             let sources: Vec<(&wgpu::Buffer, u64)> = counters
                 .into_iter()
+                .chain(grid_counter)
                 .chain(timestamps.as_ref().map(|&(b, bytes, _)| (b, bytes)))
                 .collect();
             let pending = PendingFrame {
                 frame,
                 technique_generation: self.technique_generation,
                 has_counters: counters.is_some(),
+                has_grid_counter: grid_counter.is_some(),
                 pass_labels: timestamps.map(|(_, _, labels)| labels).unwrap_or_default(),
             };
             self.readbacks
@@ -778,11 +789,20 @@ impl Renderer {
                 Vec::new()
             };
             let stats = self.technique.decode_stats(&counters)?;
+            let grid_counter = if pending.has_grid_counter {
+                buffers.next()
+            } else {
+                None
+            };
             let pass_ms = buffers
                 .next()
                 .map(|bytes| self.timer.decode(&bytes, &pending.pass_labels))
                 .unwrap_or_default();
             let (pool_grown_to, tiles_grown_to) = self.grow_pool(ctx, &stats)?;
+            let gi_grid_grown_to = match (&mut self.gi, grid_counter) {
+                (Some(gi), Some(bytes)) => gi.grow_grid_from(ctx, &bytes)?,
+                _ => None,
+            };
             newest = Some(FrameReport {
                 frame: pending.frame,
                 latency_frames: self.frames_submitted - 1 - pending.frame,
@@ -790,6 +810,7 @@ impl Renderer {
                 pass_ms,
                 pool_grown_to,
                 tiles_grown_to,
+                gi_grid_grown_to,
             });
         }
         Ok(newest)

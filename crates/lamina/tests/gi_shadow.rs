@@ -423,3 +423,139 @@ fn shadowed_frames_time_the_grid_and_the_trace() {
         assert!(labels.contains(&scope), "no {scope} in {labels:?}");
     }
 }
+
+/// The GI debug views under MSAA resolve like the final view does: the `indirect` view at 4
+/// samples matches the single-sample one away from edges. Measured on lavapipe: 1.7 % of the
+/// pixels differ by more than a step (all on edges, where the samples mix the black plate and
+/// the lit floor), RMSE 8.2; 406 pixels have red above 4/255. Bounds: 4 %, RMSE 12, 300
+/// pixels (an unresolved frame is black).
+#[test]
+fn debug_views_resolve_under_msaa() {
+    let ctx = context();
+    let scene = thin_wall();
+    let view = |msaa: u32| {
+        let s = lamina::Settings {
+            gi: gi(GiMode::Shadowed),
+            output: OutputView::Indirect,
+            msaa,
+            ..settings(SIZE, SIZE)
+        };
+        common::render(&ctx, &scene, s).rgba8
+    };
+    let (one, four) = (view(1), view(4));
+    let err = assert_close("gi_shadow_msaa_indirect", SIZE, SIZE, &four, &one, 255);
+    eprintln!("indirect view, 4 samples vs 1: {err:?}");
+    assert!(
+        err.pct_pixels_off <= 4.0 && err.rmse <= 12.0,
+        "4 samples vs 1: {err:?}"
+    );
+    let lit = one.chunks_exact(4).filter(|p| p[0] > 4).count();
+    eprintln!("{lit} pixels lit");
+    assert!(lit > 300, "a dark frame: {lit} pixels lit");
+}
+
+/// The grid view replaces the whole frame with the heat map, the same at 1 and 4 samples (each
+/// sample takes its pixel's colour): every ray toward the thin wall's floor crosses cells that
+/// list blockers, so no pixel over the floor is black.
+#[test]
+fn the_grid_view_shows_the_heat_map_over_the_whole_frame() {
+    let ctx = context();
+    let scene = thin_wall();
+    let view = |msaa: u32| {
+        let s = lamina::Settings {
+            gi: gi(GiMode::Indirect),
+            output: OutputView::Grid,
+            msaa,
+            ..settings(SIZE, SIZE)
+        };
+        common::render(&ctx, &scene, s).rgba8
+    };
+    let (one, four) = (view(1), view(4));
+    assert!(one == four, "the grid view differs under MSAA");
+    let floor = cpu_receivers(&scene, &scene.camera, SIZE, SIZE);
+    let mut lit = 0;
+    for (i, r) in floor.iter().enumerate() {
+        if r.is_some() {
+            let p = &one[4 * i..4 * i + 3];
+            assert!(
+                p.iter().any(|&c| c > 0),
+                "pixel {i} over a surface is black"
+            );
+            lit += 1;
+        }
+    }
+    assert!(lit > 1000, "{lit}");
+}
+
+/// Sixty stacked squares, each across the whole grid, under a light: each of their 120
+/// triangles overlaps some 150 of the 16³ cells, twice what the grid's first pool holds
+/// ([`lamina::gi::grid::nodes_estimate`]: 8 per triangle and 2 per cell).
+fn stacked_squares() -> Scene {
+    let mut scene = thin_wall();
+    scene.meshes = (0..60)
+        .map(|i| {
+            let mut m = quad(
+                [0.0; 3],
+                1.0,
+                Material {
+                    base_color: [0.5, 0.5, 0.5, 1.0],
+                    ..Material::default()
+                },
+            );
+            m.transform_by(
+                &(glam::Mat4::from_translation([0.0, 0.05 * i as f32, 0.0].into())
+                    * glam::Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2)),
+            );
+            m
+        })
+        .collect();
+    scene
+}
+
+/// A frame whose blocker grid overflows its pool reports the growth (in `render` and in the
+/// asynchronous `submit`/`poll_stats` path), and the frames after it fit and agree.
+#[test]
+fn an_overflowing_blocker_grid_grows() {
+    let ctx = context();
+    let scene = stacked_squares();
+    let s = lamina::Settings {
+        gi: gi(GiMode::Shadowed),
+        output: OutputView::Blocked,
+        ..settings(SIZE, SIZE)
+    };
+    let mut renderer = Renderer::new(&ctx, s.clone()).expect("renderer");
+    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let first = renderer
+        .render(&ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    let grown = first.gi_grid_grown_to.expect("the first frame overflows");
+    let second = renderer
+        .render(&ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    let third = renderer
+        .render(&ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    eprintln!("grid pool grown to {grown}");
+    assert_eq!(second.gi_grid_grown_to, None, "the grown pool overflows");
+    assert!(second.rgba8 == third.rgba8, "frames after growth differ");
+
+    let mut renderer = Renderer::new(&ctx, s).expect("renderer");
+    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let mut reported = None;
+    for _ in 0..50 {
+        renderer
+            .submit(&ctx, &gpu_scene, &scene.camera)
+            .expect("submit");
+        if let Some(report) = renderer.poll_stats(&ctx).expect("poll") {
+            if report.gi_grid_grown_to.is_some() {
+                reported = report.gi_grid_grown_to;
+                break;
+            }
+        }
+    }
+    assert_eq!(
+        reported,
+        Some(grown),
+        "submit's statistics grew the grid alike"
+    );
+}

@@ -487,9 +487,19 @@ impl GiFrame {
     /// that frame's grid missed the overlaps that did not fit). Returns the new capacity.
     /// Waits for the GPU.
     pub fn grow_grid(&mut self, ctx: &Context) -> Result<Option<u64>> {
+        let Some(grid) = &self.grid else {
+            return Ok(None);
+        };
+        let counter = crate::gpu::readback::copy_and_read_buffer(ctx, grid.counter_buffer())?;
+        self.grow_grid_from(ctx, &counter)
+    }
+
+    /// [`Self::grow_grid`] from the bytes of the grid's counter of an earlier frame, brought
+    /// back asynchronously ([`grid::BlockerGrid::counter_buffer`]); does not wait.
+    pub fn grow_grid_from(&mut self, ctx: &Context, counter: &[u8]) -> Result<Option<u64>> {
         match &mut self.grid {
             Some(grid) => {
-                let stats = grid.read_stats(ctx)?;
+                let stats = grid.decode_stats(counter);
                 grid.grow(ctx, &stats)
             }
             None => Ok(None),
