@@ -10,8 +10,6 @@ pub const SHADER: &str = include_str!("blit.wgsl");
 pub struct Blit {
     pipeline: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
-    /// A sampleable copy of a source that cannot be bound as a texture itself.
-    staging: Option<wgpu::Texture>,
 }
 
 impl Blit {
@@ -65,50 +63,18 @@ impl Blit {
             multiview_mask: None,
             cache: None,
         });
-        Self {
-            pipeline,
-            layout,
-            staging: None,
-        }
+        Self { pipeline, layout }
     }
 
-    /// Records a pass that clears `target` and copies `source` onto it. A source without
-    /// `TEXTURE_BINDING` (but with `COPY_SRC`) is first copied into a texture that has it.
+    /// Records a pass that clears `target` and copies `source` (the renderer's output, which
+    /// has `TEXTURE_BINDING`) onto it.
     pub fn draw(
-        &mut self,
+        &self,
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         source: &wgpu::Texture,
         target: &wgpu::TextureView,
     ) {
-        let source = if source
-            .usage()
-            .contains(wgpu::TextureUsages::TEXTURE_BINDING)
-        {
-            source
-        } else {
-            let fits =
-                |t: &wgpu::Texture| t.size() == source.size() && t.format() == source.format();
-            if !self.staging.as_ref().is_some_and(fits) {
-                self.staging = Some(device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("view.blit.staging"),
-                    size: source.size(),
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
-                    format: source.format(),
-                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                    view_formats: &[],
-                }));
-            }
-            let staging = self.staging.as_ref().unwrap_or(source);
-            encoder.copy_texture_to_texture(
-                source.as_image_copy(),
-                staging.as_image_copy(),
-                source.size(),
-            );
-            staging
-        };
         let view = source.create_view(&Default::default());
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("view.blit.bind_group"),
