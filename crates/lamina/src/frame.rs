@@ -246,7 +246,7 @@ impl Targets {
         let output = texture(
             "frame.output",
             OUTPUT_FORMAT,
-            U::RENDER_ATTACHMENT | U::COPY_SRC,
+            U::RENDER_ATTACHMENT | U::COPY_SRC | U::TEXTURE_BINDING,
             1,
         );
         Self {
