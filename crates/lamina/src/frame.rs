@@ -413,7 +413,7 @@ pub struct FrameReport {
     /// As [`FrameOutput::tiles_grown_to`].
     pub tiles_grown_to: Option<u32>,
     /// As [`FrameOutput::gi_grid_grown_to`]: the blocker grid's pool was grown after this
-    /// frame.
+    /// frame, or after an older one whose statistics arrived in the same call.
     pub gi_grid_grown_to: Option<u64>,
 }
 
@@ -778,6 +778,7 @@ impl Renderer {
     /// rebuilt (the pool grew) are dropped: their numbers describe a pool that is gone.
     pub fn poll_stats(&mut self, ctx: &Context) -> Result<Option<FrameReport>> {
         let mut newest = None;
+        let mut grid_grown_to = None;
         for (pending, buffers) in self.readbacks.take_ready(&ctx.device)? {
             if pending.technique_generation != self.technique_generation {
                 continue;
@@ -799,10 +800,9 @@ impl Renderer {
                 .map(|bytes| self.timer.decode(&bytes, &pending.pass_labels))
                 .unwrap_or_default();
             let (pool_grown_to, tiles_grown_to) = self.grow_pool(ctx, &stats)?;
-            let gi_grid_grown_to = match (&mut self.gi, grid_counter) {
-                (Some(gi), Some(bytes)) => gi.grow_grid_from(ctx, &bytes)?,
-                _ => None,
-            };
+            if let (Some(gi), Some(bytes)) = (&mut self.gi, grid_counter) {
+                grid_grown_to = gi.grow_grid_from(ctx, &bytes)?.or(grid_grown_to);
+            }
             newest = Some(FrameReport {
                 frame: pending.frame,
                 latency_frames: self.frames_submitted - 1 - pending.frame,
@@ -810,7 +810,7 @@ impl Renderer {
                 pass_ms,
                 pool_grown_to,
                 tiles_grown_to,
-                gi_grid_grown_to,
+                gi_grid_grown_to: grid_grown_to,
             });
         }
         Ok(newest)

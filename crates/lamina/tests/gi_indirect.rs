@@ -1,14 +1,13 @@
-//! GPU GI passes against the CPU references of `lamina_core::reference::indirect` (R1) and
-//! closed forms: the RSM texels, the indirect view of modes `indirect` and `shadowed`, GI off
-//! unchanged, and a scene that moves between frames.
+//! The unshadowed GPU GI passes (mode `indirect`) against R1, the CPU reference of
+//! `lamina_core::reference::indirect`, and a scene that moves between frames. Mode `shadowed`,
+//! the RSM texels, a closed-form flux and GI off are tested in `gi_shadow.rs`.
 
 mod common;
 
 use common::{assert_close, context, encode, settings};
-use lamina::gi::rsm::light_projections;
+use lamina::gi::reference::r1_indirect;
 use lamina::Renderer;
 use lamina_core::gi::{GiMode, GiSettings, OutputView};
-use lamina_core::reference::indirect::{cpu_receivers, cpu_rsm, indirect, Visibility};
 use lamina_core::scene::procedural::quad;
 use lamina_core::scene::{Camera, Light, Material, Scene};
 
@@ -56,11 +55,12 @@ fn gi(mode: GiMode) -> GiSettings {
     }
 }
 
-/// The GPU's `indirect` view (sRGB8) and R1's under exact or no visibility, encoded alike.
-fn indirect_views(scene: &Scene, mode: GiMode, exact: bool) -> (Vec<u8>, Vec<u8>) {
+/// The GPU's `indirect` view (sRGB8) in mode `indirect` and R1's without visibility, encoded
+/// alike.
+fn indirect_views(scene: &Scene) -> (Vec<u8>, Vec<u8>) {
     let ctx = context();
     let s = lamina::Settings {
-        gi: gi(mode),
+        gi: gi(GiMode::Indirect),
         output: OutputView::Indirect,
         ..settings(SIZE, SIZE)
     };
@@ -69,19 +69,7 @@ fn indirect_views(scene: &Scene, mode: GiMode, exact: bool) -> (Vec<u8>, Vec<u8>
     let frame = renderer
         .render(&ctx, &gpu_scene, &scene.camera)
         .expect("render");
-    let rsms: Vec<_> = light_projections(&gpu_scene, RSM)
-        .iter()
-        .zip(&scene.lights)
-        .filter_map(|(l, light)| Some(cpu_rsm(scene, l.projection.as_ref()?, light, RSM)))
-        .collect();
-    let receivers = cpu_receivers(scene, &scene.camera, SIZE, SIZE);
-    let bvh = lamina_core::reference::indirect::blocker_bvh(scene);
-    let visibility = if exact {
-        Visibility::Exact(&bvh)
-    } else {
-        Visibility::Unshadowed
-    };
-    let expected = indirect(&receivers, &rsms, &s.gi, visibility);
+    let expected = r1_indirect(scene, &gpu_scene, &scene.camera, SIZE, SIZE, &s.gi, false);
     (frame.rgba8, encode(&expected))
 }
 
@@ -99,7 +87,7 @@ fn mean(rgba: &[u8]) -> f64 {
 #[test]
 fn indirect_view_matches_r1_unshadowed() {
     let scene = corner();
-    let (actual, expected) = indirect_views(&scene, GiMode::Indirect, false);
+    let (actual, expected) = indirect_views(&scene);
     assert!(
         mean(&expected) > 10.0,
         "the reference has no indirect light"

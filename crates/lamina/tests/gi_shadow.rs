@@ -7,6 +7,7 @@
 mod common;
 
 use common::{assert_close, context, encode, settings};
+use lamina::gi::reference::r1_indirect;
 use lamina::gi::rsm::{light_projections, Rsm};
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::readback::TextureCopy;
@@ -14,7 +15,7 @@ use lamina::gpu::Context;
 use lamina::{FrameOutput, Renderer};
 use lamina_core::color::{f16_to_f32, srgb_to_linear};
 use lamina_core::gi::{GiMode, GiSettings, OutputView};
-use lamina_core::reference::indirect::{blocker_bvh, cpu_receivers, cpu_rsm, indirect, Visibility};
+use lamina_core::reference::indirect::{cpu_receivers, cpu_rsm};
 use lamina_core::scene::procedural::{quad, thin_wall, thin_wall_shadow_region};
 use lamina_core::scene::{Camera, Light, Material, Scene};
 
@@ -52,23 +53,11 @@ fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> Fram
         .expect("render")
 }
 
-/// R1's `indirect` view of `scene` (linear RGB per pixel) with exact or no visibility.
-fn r1(ctx: &Context, scene: &Scene, gi: &GiSettings, exact: bool) -> Vec<[f32; 3]> {
+/// R1's `indirect` view of `scene` with exact visibility (linear RGB per pixel).
+fn r1_exact(ctx: &Context, scene: &Scene, gi: &GiSettings) -> Vec<[f32; 3]> {
     let renderer = Renderer::new(ctx, settings(SIZE, SIZE)).expect("renderer");
     let gpu_scene = renderer.upload(ctx, scene).expect("upload");
-    let rsms: Vec<_> = light_projections(&gpu_scene, gi.rsm_size)
-        .iter()
-        .zip(&scene.lights)
-        .filter_map(|(l, light)| Some(cpu_rsm(scene, l.projection.as_ref()?, light, gi.rsm_size)))
-        .collect();
-    let receivers = cpu_receivers(scene, &scene.camera, SIZE, SIZE);
-    let bvh = blocker_bvh(scene);
-    let visibility = if exact {
-        Visibility::Exact(&bvh)
-    } else {
-        Visibility::Unshadowed
-    };
-    indirect(&receivers, &rsms, gi, visibility)
+    r1_indirect(scene, &gpu_scene, &scene.camera, SIZE, SIZE, gi, true)
 }
 
 /// Linear RGB of an sRGB8 RGBA image.
@@ -98,7 +87,7 @@ fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
     let ctx = context();
     let scene = thin_wall();
     let s = gi(GiMode::Shadowed);
-    let expected = encode(&r1(&ctx, &scene, &s, true));
+    let expected = encode(&r1_exact(&ctx, &scene, &s));
     let shadowed = frame(&ctx, &scene, s, OutputView::Indirect).rgba8;
     let unshadowed = frame(&ctx, &scene, gi(GiMode::Indirect), OutputView::Indirect).rgba8;
     assert_ne!(shadowed, unshadowed, "mode shadowed subtracted nothing");
