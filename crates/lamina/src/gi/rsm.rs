@@ -71,6 +71,8 @@ pub struct Rsm {
     pub depth: wgpu::Texture,
     /// `D2Array` views of position, normal, flux and depth.
     pub array_views: [wgpu::TextureView; 4],
+    /// Per layer, the `D2` attachment views of position, normal, flux and depth, made once.
+    layer_views: Vec<[wgpu::TextureView; 4]>,
     /// `array<GpuRsmLight>`, [`MAX_LIGHTS`] entries.
     pub lights: wgpu::Buffer,
     /// The lights of the last [`Self::prepare`].
@@ -152,6 +154,19 @@ impl Rsm {
             array(&flux),
             array(&depth),
         ];
+        let layer_views = (0..layers)
+            .map(|layer| {
+                [&position, &normal, &flux, &depth].map(|t| {
+                    t.create_view(&wgpu::TextureViewDescriptor {
+                        label: Some("gi.rsm.layer"),
+                        dimension: Some(wgpu::TextureViewDimension::D2),
+                        base_array_layer: layer,
+                        array_layer_count: Some(1),
+                        ..Default::default()
+                    })
+                })
+            })
+            .collect();
         let lights = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("gi.rsm.lights"),
             size: (MAX_LIGHTS * std::mem::size_of::<GpuRsmLight>()) as u64,
@@ -199,6 +214,7 @@ impl Rsm {
             flux,
             depth,
             array_views,
+            layer_views,
             lights,
             light_info: Vec::new(),
             per_light,
@@ -267,20 +283,12 @@ impl Rsm {
     /// Records one pass per light layer (timestamp scope `gi.rsm`): clears the layer (w = 0,
     /// depth 1) and draws the opaque meshes from the light.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, timer: &PassTimer) {
-        for (layer, (info, (_, frame_group, _, params_group))) in
-            self.light_info.iter().zip(&self.per_light).enumerate()
+        for ((info, (_, frame_group, _, params_group)), [position, normal, flux, depth]) in self
+            .light_info
+            .iter()
+            .zip(&self.per_light)
+            .zip(&self.layer_views)
         {
-            let layer_view = |t: &wgpu::Texture| {
-                t.create_view(&wgpu::TextureViewDescriptor {
-                    label: Some("gi.rsm.layer"),
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: layer as u32,
-                    array_layer_count: Some(1),
-                    ..Default::default()
-                })
-            };
-            let views = [&self.position, &self.normal, &self.flux].map(layer_view);
-            let depth = layer_view(&self.depth);
             let color = |view| {
                 Some(wgpu::RenderPassColorAttachment {
                     view,
@@ -295,9 +303,9 @@ impl Rsm {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("gi.rsm"),
                 timestamp_writes: timer.render_pass("gi.rsm"),
-                color_attachments: &[color(&views[0]), color(&views[1]), color(&views[2])],
+                color_attachments: &[color(position), color(normal), color(flux)],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth,
+                    view: depth,
                     depth_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(1.0),
                         store: wgpu::StoreOp::Store,
