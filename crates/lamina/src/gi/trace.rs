@@ -10,16 +10,20 @@
 //! - Pixel `s` of the pass stands for the full-resolution pixel `min(s·divisor + divisor/2,
 //!   size − 1)` (`lowres.wgsl`, as the gather), whose G-buffer position and normal are the
 //!   receiver. Receivers outside a light's RSM get nothing from it, as in the gather.
-//! - The kernel is the gather's, clipped to the map: `kw × kh` texels. Its rays are
-//!   `min(rays, kw·kh)`; [`ray_texels`] defines which texels they go to (stratified over the
-//!   kernel, dithered by the pixel position) and the shader implements the same rule. Each
-//!   blocked ray adds its VPL's term scaled by `kw·kh / rays`; rays to empty texels or with a
-//!   zero term add nothing.
+//! - The kernel is the gather's, clipped to the map ([`clipped_kernel`]): `kw × kh` texels.
+//!   [`strata`] cuts it into `min(rays, kw·kh)` rectangles that partition it; each gets one ray,
+//!   to the texel at the pixel's position modulo the stratum's size ([`ray_texels`]; the shader
+//!   implements the same rule), and a blocked ray adds its VPL's term times its stratum's texel
+//!   count. The weights add up to the kernel's texels exactly, so the sum is an unbiased
+//!   stratified estimate of the kernel's blocked light whatever the strata's sizes (a kernel
+//!   clipped at the map's edge, a ray count that does not divide it); neighbouring pixels
+//!   visit different texels of each stratum and the bilateral upsample averages them. Rays to
+//!   empty texels or with a zero term add nothing, and keep their weight out of the sum.
 //! - A ray is the open segment from the receiver to the VPL, both moved along their normals by
 //!   [`NORMAL_OFFSET`] of the grid's diagonal so neither surface blocks its own ray. It walks
 //!   the grid with `grid_walk.wgsl` (3D DDA, Möller–Trumbore, a mailbox of recent triangles).
-//! - `blocked` holds `(kernel texels / rays / π) Σ_blocked Φ sat(N_p·D) sat(N_L·−D) /
-//!   max(d², r_min²)` summed over the lights, without the receiver's albedo (see
+//! - `blocked` holds `(1/π) Σ_blocked w Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)` (`w` the
+//!   ray's stratum's texel count) summed over the lights, without the receiver's albedo (see
 //!   [`crate::gi`]); never negative.
 
 use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
@@ -60,46 +64,105 @@ struct TraceParams {
     guard: [f32; 4],
 }
 
-/// Strata columns and rows for `rays` rays (at most `kw·kh`) over a `kw × kh` kernel: the most
-/// columns with `cols²·kh ≤ rays·kw` (square strata in texels), at most `kw`, then enough rows,
-/// at most `kh` (with more columns when the rows run out). `strata` in `trace.wgsl`.
-pub fn strata(kw: u32, kh: u32, rays: u32) -> (u32, u32) {
-    let most = kw.min(rays);
-    let mut cols = 1;
-    while cols < most && (cols + 1) * (cols + 1) * kh <= rays * kw {
-        cols += 1;
-    }
-    let mut rows = rays.div_ceil(cols);
-    if rows > kh {
-        rows = kh;
-        cols = rays.div_ceil(kh);
-    }
-    (cols, rows)
+/// One stratum of a clipped kernel: its first texel and its size, both relative to the
+/// kernel's first texel. `strata` in `trace.wgsl` enumerates the same ones in the same order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stratum {
+    /// The stratum's first texel, from the kernel's first texel.
+    pub offset: [u32; 2],
+    /// The stratum's width and height in texels.
+    pub size: [u32; 2],
 }
 
-/// The texels the rays of one pixel go to, for a kernel clipped to the map whose first texel
-/// is `first` and whose size is `extent` (`kw × kh`), `rays` asked for, at dither position
-/// `pixel` (the pass's pixel): ray `j` takes stratum `(j mod cols, j / cols)` of
-/// [`strata`]`(kw, kh, min(rays, kw·kh))` and, within it, the texel at `pixel` modulo the
-/// stratum's size. Each ray stands for `kw·kh / len` texels.
-pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2]) -> Vec<[u32; 2]> {
+impl Stratum {
+    /// The texels the stratum holds: the weight of the ray that stands for it.
+    pub fn texels(&self) -> u32 {
+        self.size[0] * self.size[1]
+    }
+}
+
+/// The row bands of the strata of a `kw × kh` kernel cut into `n ≤ kw·kh` strata: the most
+/// rows with `rows²·kw ≤ n·kh` (strata about square in texels), then clamped to
+/// `⌈n / kw⌉ ..= min(n, kh)` so that every band is at least one texel tall and holds between
+/// one and `kw` strata. `strata_rows` in `trace.wgsl`.
+fn strata_rows(kw: u32, kh: u32, n: u32) -> u32 {
+    let mut rows = 1;
+    while (rows + 1) * (rows + 1) * kw <= n * kh {
+        rows += 1;
+    }
+    rows.clamp(n.div_ceil(kw), n.min(kh))
+}
+
+/// The strata of a `kw × kh` kernel for `rays` rays: exactly `min(rays, kw·kh)` rectangles
+/// that partition the kernel. Band `i` of [`strata_rows`] bands spans rows
+/// `⌊i·kh/rows⌋ .. ⌊(i+1)·kh/rows⌋` and holds `⌊(i+1)·n/rows⌋ − ⌊i·n/rows⌋` strata, which
+/// split its columns the same way. Strata differ in size by at most a texel per axis within a
+/// band, and the ray of each is weighted by its own texel count, so the sum over the strata
+/// counts every kernel texel once.
+pub fn strata(extent: [u32; 2], rays: u32) -> Vec<Stratum> {
     let [kw, kh] = extent;
-    if kw == 0 || kh == 0 {
+    let n = rays.min(kw * kh);
+    if n == 0 {
         return Vec::new();
     }
-    let rays = rays.min(kw * kh);
-    let (cols, rows) = strata(kw, kh, rays);
-    let texel = |s: u32, count: u32, extent: u32, dither: u32| {
-        let start = s * extent / count;
-        let end = (s + 1) * extent / count;
-        start + dither % (end - start)
-    };
-    (0..rays)
-        .map(|j| {
-            [
-                first[0] + texel(j % cols, cols, kw, pixel[0]),
-                first[1] + texel(j / cols, rows, kh, pixel[1]),
-            ]
+    let rows = strata_rows(kw, kh, n);
+    let split = |i: u32, parts: u32, total: u32| (i * total / parts, (i + 1) * total / parts);
+    (0..rows)
+        .flat_map(|i| {
+            let (y0, y1) = split(i, rows, kh);
+            let (c0, c1) = split(i, rows, n);
+            let cols = c1 - c0;
+            (0..cols).map(move |c| {
+                let (x0, x1) = split(c, cols, kw);
+                Stratum {
+                    offset: [x0, y0],
+                    size: [x1 - x0, y1 - y0],
+                }
+            })
+        })
+        .collect()
+}
+
+/// The kernel of a receiver whose RSM texel is `centre` (`K = kernel` texels per axis, offsets
+/// `−K/2 ..= K − K/2 − 1`), clipped to a `size²` map: its first texel and its extent, or `None`
+/// when nothing of it is on the map. The shader's `blocked_light` clips the same way.
+pub fn clipped_kernel(centre: [i64; 2], kernel: u32, size: u32) -> Option<([u32; 2], [u32; 2])> {
+    let k = i64::from(kernel);
+    let last = i64::from(size) - 1;
+    let lo = centre.map(|c| (c - k / 2).max(0));
+    let hi = centre.map(|c| (c + k - k / 2 - 1).min(last));
+    if hi[0] < lo[0] || hi[1] < lo[1] {
+        return None;
+    }
+    let u = |v: i64| u32::try_from(v).ok();
+    Some((
+        [u(lo[0])?, u(lo[1])?],
+        [u(hi[0] - lo[0] + 1)?, u(hi[1] - lo[1] + 1)?],
+    ))
+}
+
+/// One shadow ray of a pixel: the kernel texel it goes to and its weight, the texel count of
+/// the stratum it stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RayTexel {
+    /// The RSM texel (absolute).
+    pub texel: [u32; 2],
+    /// The texels of its stratum.
+    pub weight: u32,
+}
+
+/// The rays of one pixel for a kernel clipped to the map whose first texel is `first` and
+/// whose size is `extent`, `rays` asked for, at dither position `pixel` (the pass's pixel):
+/// one per stratum of [`strata`], to the texel at `pixel` modulo the stratum's size within it,
+/// weighted by the stratum's texel count. Over the pixels of a stratum-sized block every texel
+/// of a stratum is visited once, so the weighted sum is an unbiased stratified estimate of the
+/// kernel's sum (weights add up to `kw·kh` exactly).
+pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2]) -> Vec<RayTexel> {
+    strata(extent, rays)
+        .into_iter()
+        .map(|s| RayTexel {
+            texel: [0, 1].map(|a| first[a] + s.offset[a] + pixel[a] % s.size[a]),
+            weight: s.texels(),
         })
         .collect()
 }
@@ -250,40 +313,117 @@ impl IndirectShadow {
 mod tests {
     use super::*;
 
+    /// Every texel of the clipped kernel is in exactly one stratum, there are `min(rays,
+    /// texels)` strata, none empty, and their weights sum to the kernel's texel count: for
+    /// kernels of 1 to 80 texels per axis clipped at every side and corner of maps of 16 and
+    /// 64 texels, and ray counts from 1 to past the kernel's size.
     #[test]
-    fn strata_are_about_square_and_cover_the_rays() {
-        assert_eq!(strata(80, 80, 9), (3, 3));
-        assert_eq!(strata(80, 80, 16), (4, 4));
-        assert_eq!(strata(80, 80, 8), (2, 4));
-        assert_eq!(strata(80, 20, 8), (5, 2));
-        assert_eq!(strata(100, 1, 9), (9, 1));
-        assert_eq!(strata(1, 9, 9), (1, 9));
-        for kw in 1..12 {
-            for kh in 1..12 {
-                for rays in 1..=kw * kh {
-                    let (c, r) = strata(kw, kh, rays);
-                    assert!(c >= 1 && c <= kw && r >= 1 && r <= kh, "{kw} {kh} {rays}");
-                    assert!(c * r >= rays, "{kw} {kh} {rays}");
+    fn strata_partition_the_clipped_kernel_exactly() {
+        let mut cases = 0;
+        for size in [16u32, 64] {
+            for kernel in [1u32, 2, 3, 5, 8, 12, 13, 33, 64, 80] {
+                let kernel = kernel.min(size);
+                let edge = i64::from(size) - 1;
+                for centre in [[0, 0], [edge, edge], [0, edge], [3, 9], [edge / 2, 1]] {
+                    let (first, extent) = clipped_kernel(centre, kernel, size).expect("on the map");
+                    for a in 0..2 {
+                        assert!(first[a] + extent[a] <= size && extent[a] >= 1);
+                        assert!(extent[a] <= kernel);
+                    }
+                    let texels = extent[0] * extent[1];
+                    for rays in [1u32, 2, 3, 4, 5, 7, 8, 9, 10, 16, 17, 64, 255, 256] {
+                        let strata = strata(extent, rays);
+                        assert_eq!(strata.len() as u32, rays.min(texels));
+                        let mut owner = vec![usize::MAX; texels as usize];
+                        for (i, s) in strata.iter().enumerate() {
+                            assert!(s.texels() >= 1, "{extent:?} {rays}: empty stratum {s:?}");
+                            for y in s.offset[1]..s.offset[1] + s.size[1] {
+                                for x in s.offset[0]..s.offset[0] + s.size[0] {
+                                    assert!(x < extent[0] && y < extent[1], "{s:?} outside");
+                                    let cell = &mut owner[(y * extent[0] + x) as usize];
+                                    assert_eq!(*cell, usize::MAX, "{extent:?} {rays}: overlap");
+                                    *cell = i;
+                                }
+                            }
+                        }
+                        assert!(owner.iter().all(|&o| o != usize::MAX), "{extent:?} {rays}");
+                        let weights: u32 = strata.iter().map(Stratum::texels).sum();
+                        assert_eq!(weights, texels);
+                        cases += 1;
+                    }
                 }
             }
         }
+        assert_eq!(cases, 2 * 10 * 5 * 14);
     }
 
     #[test]
-    fn ray_texels_are_distinct_and_inside_the_kernel() {
-        for (extent, rays) in [([80, 80], 9), ([7, 3], 30), ([5, 80], 9), ([40, 33], 16)] {
-            for pixel in [[0, 0], [3, 7], [101, 55]] {
-                let texels = ray_texels([10, 20], extent, rays, pixel);
-                assert_eq!(texels.len() as u32, rays.min(extent[0] * extent[1]));
-                let mut unique = texels.clone();
-                unique.sort_unstable();
-                unique.dedup();
-                assert_eq!(unique.len(), texels.len(), "{extent:?} {rays} {pixel:?}");
-                for t in texels {
-                    assert!(t[0] >= 10 && t[0] < 10 + extent[0]);
-                    assert!(t[1] >= 20 && t[1] < 20 + extent[1]);
+    fn strata_are_about_square() {
+        let sizes = |extent, rays| -> Vec<[u32; 2]> {
+            strata(extent, rays).iter().map(|s| s.size).collect()
+        };
+        assert_eq!(sizes([81, 81], 9), vec![[27, 27]; 9]);
+        assert_eq!(sizes([64, 64], 16), vec![[16, 16]; 16]);
+        assert_eq!(sizes([80, 20], 4), vec![[20, 20]; 4]);
+        assert_eq!(sizes([1, 9], 9), vec![[1, 1]; 9]);
+        // 8 rays over a square: two bands of four.
+        assert_eq!(sizes([8, 8], 8), vec![[2, 4]; 8]);
+        // 9 rays over a 64-texel kernel clipped to 40 × 64: three bands of three.
+        let s = sizes([40, 64], 9);
+        assert!(s
+            .iter()
+            .all(|&[w, h]| (13..=14).contains(&w) && (21..=22).contains(&h)));
+    }
+
+    /// Over the pixels of a block as large as the strata, each ray's texel visits every texel
+    /// of its stratum once: averaged over the block, the weighted estimate of the kernel's
+    /// sum of any per-texel value is that sum exactly.
+    #[test]
+    fn the_dithered_estimate_averages_to_the_kernel_sum() {
+        let (first, extent) = ([5, 7], [23, 17]);
+        let value = |t: [u32; 2]| f64::from((t[0] * 7 + t[1] * 3) % 11) + 0.5;
+        let exact: f64 = (0..extent[1])
+            .flat_map(|y| (0..extent[0]).map(move |x| [first[0] + x, first[1] + y]))
+            .map(value)
+            .sum();
+        for rays in [1, 4, 9, 10] {
+            let strata = strata(extent, rays);
+            // A block whose side every stratum's size divides.
+            let (bw, bh) = strata.iter().fold((1u32, 1u32), |(w, h), s| {
+                (lcm(w, s.size[0]), lcm(h, s.size[1]))
+            });
+            let mut total = 0.0;
+            for py in 0..bh {
+                for px in 0..bw {
+                    total += ray_texels(first, extent, rays, [px, py])
+                        .iter()
+                        .map(|r| f64::from(r.weight) * value(r.texel))
+                        .sum::<f64>();
                 }
             }
+            let mean = total / f64::from(bw * bh);
+            assert!(
+                (mean - exact).abs() <= 1e-9 * exact,
+                "{rays}: {mean} vs {exact}"
+            );
         }
+    }
+
+    fn lcm(a: u32, b: u32) -> u32 {
+        let gcd = |mut a: u32, mut b: u32| {
+            while b != 0 {
+                (a, b) = (b, a % b);
+            }
+            a
+        };
+        a / gcd(a, b) * b
+    }
+
+    #[test]
+    fn kernels_off_the_map_are_none() {
+        assert_eq!(clipped_kernel([-10, 3], 4, 16), None);
+        assert_eq!(clipped_kernel([3, 20], 4, 16), None);
+        assert_eq!(clipped_kernel([0, 0], 4, 16), Some(([0, 0], [2, 2])));
+        assert_eq!(clipped_kernel([15, 8], 5, 16), Some(([13, 6], [3, 5])));
     }
 }

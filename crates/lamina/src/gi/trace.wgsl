@@ -2,13 +2,14 @@
 // lowres.wgsl, grid_types.wgsl, the list types, lists_read.wgsl and grid_walk.wgsl: each pixel
 // of the pass traces `rays` segments from its receiver toward texels of its K×K RSM kernel per
 // light through the blocker grid, and sums the VPL term of the blocked ones,
-//   (kernel texels / rays / π) Σ_blocked Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
+//   (1/π) Σ_rays w_j [blocked_j] Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
 // without the receiver's albedo (the composite applies it).
 //
-// The rays: the kernel (clipped to the map) is split into `cols × rows` strata (about square
-// in texels; see `strata`); ray j takes stratum (j mod cols, j / cols) and, within it, the
-// texel at the pixel's position modulo the stratum's size (the dither). A kernel of fewer
-// texels than `rays` gets one ray per texel.
+// The rays: the kernel (clipped to the map) is cut into min(rays, kernel texels) strata that
+// partition it (`strata_rows` bands of rows, each split into columns; see `strata` in
+// trace.rs). Each stratum gets one ray, to the texel at the pixel's position modulo the
+// stratum's size (the dither), weighted by w_j = the stratum's texel count: an unbiased
+// stratified estimate whose weights add up to the kernel's texels.
 
 struct TraceParams {
     // x, y: this pass's size; z, w: the frame's size.
@@ -37,29 +38,51 @@ const PI: f32 = 3.14159265358979;
 @group(0) @binding(6) var<storage, read> lights: array<RsmLight>;
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
 
-// Strata columns and rows for `rays` rays (at most kw·kh) over a kw × kh kernel: the most
-// columns with cols²·kh ≤ rays·kw (square strata in texels), at most kw; then enough rows,
-// at most kh (with more columns when rows run out).
-fn strata(kw: u32, kh: u32, rays: u32) -> vec2<u32> {
-    var cols = 1u;
-    let most = min(kw, rays);
-    while cols < most && (cols + 1u) * (cols + 1u) * kh <= rays * kw {
-        cols += 1u;
+// The row bands of the strata of a kw × kh kernel cut into n ≤ kw·kh strata: the most rows
+// with rows²·kw ≤ n·kh (about square strata), clamped to ⌈n / kw⌉ ..= min(n, kh) so every band
+// is at least a texel tall and holds one to kw strata. `strata_rows` in trace.rs.
+fn strata_rows(kw: u32, kh: u32, n: u32) -> u32 {
+    var rows = 1u;
+    while (rows + 1u) * (rows + 1u) * kw <= n * kh {
+        rows += 1u;
     }
-    var rows = (rays + cols - 1u) / cols;
-    if rows > kh {
-        rows = kh;
-        cols = (rays + kh - 1u) / kh;
-    }
-    return vec2<u32>(cols, rows);
+    return clamp(rows, (n + kw - 1u) / kw, min(n, kh));
 }
 
-// The texel offset, from the kernel's first texel, of stratum `s` of `count` over `extent`
-// texels, at dither position `dither` within it.
-fn stratum_texel(s: u32, count: u32, extent: u32, dither: u32) -> u32 {
-    let start = s * extent / count;
-    let end = (s + 1u) * extent / count;
-    return start + dither % (end - start);
+// Part `i` of `parts` equal-as-can-be parts of `total`: [start, end).
+fn split(i: u32, parts: u32, total: u32) -> vec2<u32> {
+    return vec2<u32>(i * total / parts, (i + 1u) * total / parts);
+}
+
+// The VPL term Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²) of RSM texel `t` of light `layer` at
+// the receiver (p, n) when a blocker crosses the segment from `p0` (the receiver moved off its
+// surface) to the VPL moved `offset` along its normal; zero for an empty texel, a zero term or
+// an open segment.
+fn blocked_term(
+    layer: u32,
+    t: vec2<i32>,
+    p: vec3<f32>,
+    n: vec3<f32>,
+    p0: vec3<f32>,
+    offset: f32,
+    r2: f32,
+) -> vec3<f32> {
+    let vpl = textureLoad(rsm_position, t, layer, 0);
+    if vpl.w < 0.5 {
+        return vec3<f32>(0.0);
+    }
+    let d = vpl.xyz - p;
+    let d2 = dot(d, d);
+    if !(d2 > 0.0) {
+        return vec3<f32>(0.0);
+    }
+    let dir = d * inverseSqrt(d2);
+    let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
+    let weight = max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0);
+    if !(weight > 0.0) || !grid_segment_blocked(p0, vpl.xyz + vn * offset).blocked {
+        return vec3<f32>(0.0);
+    }
+    return textureLoad(rsm_flux, t, layer, 0).rgb * (weight / max(d2, r2));
 }
 
 // The blocked VPL sum of light `layer` at a receiver (p, n), before the 1/π.
@@ -83,38 +106,25 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     }
     let extent = vec2<u32>(hi - lo) + vec2<u32>(1u);
     let texels = extent.x * extent.y;
-    let rays = min(params.kernel.z, texels);
-    let grid_shape = strata(extent.x, extent.y, rays);
+    let count = min(params.kernel.z, texels);
+    let rows = strata_rows(extent.x, extent.y, count);
     let r2 = params.guard.x * params.guard.x;
     let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
     let p0 = p + n * offset;
     var sum = vec3<f32>(0.0);
-    for (var j = 0u; j < rays; j++) {
-        let t = lo + vec2<i32>(
-            i32(stratum_texel(j % grid_shape.x, grid_shape.x, extent.x, dither.x)),
-            i32(stratum_texel(j / grid_shape.x, grid_shape.y, extent.y, dither.y)),
-        );
-        let vpl = textureLoad(rsm_position, t, layer, 0);
-        if vpl.w < 0.5 {
-            continue;
-        }
-        let d = vpl.xyz - p;
-        let d2 = dot(d, d);
-        if !(d2 > 0.0) {
-            continue;
-        }
-        let dir = d * inverseSqrt(d2);
-        let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
-        let weight = max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0);
-        if !(weight > 0.0) {
-            continue;
-        }
-        if grid_segment_blocked(p0, vpl.xyz + vn * offset).blocked {
-            let flux = textureLoad(rsm_flux, t, layer, 0).rgb;
-            sum += flux * (weight / max(d2, r2));
+    for (var i = 0u; i < rows; i++) {
+        let band = split(i, rows, extent.y);
+        let bounds = split(i, rows, count);
+        let cols = bounds.y - bounds.x;
+        let y = band.x + dither.y % (band.y - band.x);
+        for (var c = 0u; c < cols; c++) {
+            let span = split(c, cols, extent.x);
+            let t = lo + vec2<i32>(vec2<u32>(span.x + dither.x % (span.y - span.x), y));
+            let weight = f32((span.y - span.x) * (band.y - band.x));
+            sum += blocked_term(layer, t, p, n, p0, offset, r2) * weight;
         }
     }
-    return sum * (f32(texels) / f32(rays));
+    return sum;
 }
 
 @compute @workgroup_size(8, 8)
