@@ -58,8 +58,14 @@ pub fn thin_wall() -> Scene {
             intensity: 3.0,
         }],
         background: DEFAULT_BACKGROUND,
+        // The gather only reaches VPLs within its kernel of the receiver's RSM texel: for the
+        // wall to light the floor beyond the plate at all (and so for indirect shadows to
+        // matter), the kernel spans the whole map here. 256² / 8² = 1024 samples per pixel.
         gi: Some(GiSettings {
             mode: GiMode::Shadowed,
+            rsm_size: 256,
+            kernel: 256,
+            dither: 8,
             ..GiSettings::default()
         }),
     }
