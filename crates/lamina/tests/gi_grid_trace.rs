@@ -2,14 +2,15 @@
 //! closed form): receivers on a floor, VPLs on a ceiling facing down, and plates between them.
 //! With nothing between, the blocked light is exactly zero; with a plate over everything, it is
 //! the full VPL term of the traced texels; with half a plate, it is the term of the rays that
-//! the exact CPU visibility (`lamina_core::geometry::Bvh`) finds blocked.
+//! the exact CPU visibility (`lamina_core::geometry::Bvh`) finds blocked. In every case the
+//! alpha channel is the luminance of the VPL term of all the traced rays, blocked or not.
 
 mod common;
 
 use glam::{Mat4, Vec3, Vec4};
 use lamina::gi::blockers::BlockerTriangles;
 use lamina::gi::grid::BlockerGrid;
-use lamina::gi::trace::{clipped_kernel, ray_texels, IndirectShadow, NORMAL_OFFSET};
+use lamina::gi::trace::{clipped_kernel, ray_texels, IndirectShadow, LUMINANCE, NORMAL_OFFSET};
 use lamina::gi::GiResources;
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::readback::TextureCopy;
@@ -122,12 +123,13 @@ fn f16_texels(size: u32, f: impl Fn([u32; 2]) -> [f32; 4]) -> Vec<u8> {
 }
 
 /// Runs the grid and the trace over `blockers`, with receivers where `covered` says (the
-/// background elsewhere), and returns the blocked light per shadow pixel.
+/// background elsewhere), and returns per shadow pixel the blocked light (rgb) and the
+/// unshadowed luminance (a) of its rays.
 fn trace(
     ctx: &Context,
     blockers: &[Triangle],
     covered: impl Fn([u32; 2]) -> bool,
-) -> Vec<[f32; 3]> {
+) -> Vec<[f32; 4]> {
     use wgpu::TextureFormat as F;
     let s = settings();
     let g_position = texture(ctx, "test.g.position", F::Rgba32Float, FRAME);
@@ -258,12 +260,13 @@ fn trace(
     let halves: Vec<u16> = bytemuck::pod_collect_to_vec(&bytes);
     halves
         .chunks_exact(4)
-        .map(|p| [f16_to_f32(p[0]), f16_to_f32(p[1]), f16_to_f32(p[2])])
+        .map(|p| [p[0], p[1], p[2], p[3]].map(f16_to_f32))
         .collect()
 }
 
-/// The expected blocked light at shadow pixel `s` when `blocked(from, to)` decides each ray.
-fn expected(s: [u32; 2], grid_diagonal: f32, blocked: impl Fn(Vec3, Vec3) -> bool) -> [f32; 3] {
+/// The expected blocked light (rgb) and unshadowed luminance (a) at shadow pixel `s` when
+/// `blocked(from, to)` decides each ray.
+fn expected(s: [u32; 2], grid_diagonal: f32, blocked: impl Fn(Vec3, Vec3) -> bool) -> [f32; 4] {
     let settings = settings();
     let full = [s[0] * DIVISOR + DIVISOR / 2, s[1] * DIVISOR + DIVISOR / 2];
     let p = receiver(full);
@@ -279,18 +282,27 @@ fn expected(s: [u32; 2], grid_diagonal: f32, blocked: impl Fn(Vec3, Vec3) -> boo
     );
     let offset = NORMAL_OFFSET * grid_diagonal;
     let r2 = settings.distance_guard * settings.distance_guard;
-    let mut sum = 0.0f32;
+    let (mut sum, mut all) = (0.0f32, 0.0f32);
     for ray in rays {
         let v = vpl(ray.texel);
         let d = v - p;
         let d2 = d.length_squared();
         let dir = d / d2.sqrt();
         let weight = n.dot(dir).max(0.0) * (-Vec3::Y).dot(-dir).max(0.0);
+        let term = ray.weight as f32 * weight / d2.max(r2);
+        all += term;
         if weight > 0.0 && blocked(p + n * offset, v - Vec3::Y * offset) {
-            sum += ray.weight as f32 * weight / d2.max(r2);
+            sum += term;
         }
     }
-    FLUX.map(|f| f * sum / std::f32::consts::PI)
+    let luminance: f32 = (0..3).map(|k| LUMINANCE[k] * FLUX[k]).sum();
+    let pi = std::f32::consts::PI;
+    [
+        FLUX[0] * sum / pi,
+        FLUX[1] * sum / pi,
+        FLUX[2] * sum / pi,
+        luminance * all / pi,
+    ]
 }
 
 fn plate(y: f32, x0: f32, x1: f32) -> [Triangle; 2] {
@@ -304,13 +316,14 @@ fn diagonal(blockers: &[Triangle]) -> f32 {
     (hi - lo).length()
 }
 
-fn check(name: &str, got: &[[f32; 3]], expected: impl Fn([u32; 2]) -> [f32; 3]) -> f32 {
+/// Compares every channel of `got` with `expected` and returns the sum of the expected red.
+fn check(name: &str, got: &[[f32; 4]], expected: impl Fn([u32; 2]) -> [f32; 4]) -> f32 {
     let side = FRAME / DIVISOR;
     let mut total = 0.0;
     for (i, g) in got.iter().enumerate() {
         let s = [i as u32 % side, i as u32 / side];
         let e = expected(s);
-        for c in 0..3 {
+        for c in 0..4 {
             // The output is f16: 2⁻¹⁰ relative, and a little for the sums' order.
             assert!(
                 (g[c] - e[c]).abs() <= 2e-3 * e[c].abs() + 1e-6,
@@ -334,9 +347,12 @@ fn nothing_between_blocks_nothing() {
         .collect();
     let got = trace(&ctx, &blockers, |_| true);
     assert!(
-        got.iter().all(|p| *p == [0.0; 3]),
+        got.iter().all(|p| p[..3] == [0.0; 3]),
         "blocked light where nothing blocks"
     );
+    let diag = diagonal(&blockers);
+    check("nothing between", &got, |s| expected(s, diag, |_, _| false));
+    assert!(got.iter().all(|p| p[3] > 0.0), "a pixel without light");
 }
 
 #[test]
@@ -351,7 +367,7 @@ fn a_plate_over_everything_blocks_the_full_term_and_background_gets_nothing() {
     let diag = diagonal(&blockers);
     let total = check("full plate", &got, |s| {
         if s[0] * DIVISOR + DIVISOR / 2 < FRAME / 2 {
-            [0.0; 3]
+            [0.0; 4]
         } else {
             expected(s, diag, |_, _| true)
         }

@@ -24,21 +24,22 @@ const RSM: u32 = 64;
 
 /// GI settings for small frames: the kernel covers the whole RSM, so that every receiver's
 /// kernel holds the thin wall's lit wall (whose texels form a column about five texels wide:
-/// the light grazes it). The trace's strata are weighted by their texel counts (unbiased), but
-/// each pixel's blocked light is then a few large samples, and the composite clamps
-/// `indirect − blocked` at zero, so the leak behind the plate depends on how finely the strata
-/// resolve that column. Measured on lavapipe (leak %, shadowed RMSE vs R1 exact): 9 rays 55.8,
-/// 13.29; 16: 51.3, 12.67; 25: 19.6, 9.46; 36: 14.9, 8.71; 64: 25.2, 9.81; 81: 4.97, 7.45;
-/// 100: 4.83, 7.43; 121: 11.9, 8.21; 144: 6.40, 7.61; 169: 4.51, 7.38; 196: 4.27, 7.40;
-/// 256: 7.96, 7.79. 81 is the smallest count within the 5 % bound (by 0.03 %); 196 the first
-/// with a margin.
+/// the light grazes it), and the talk's 9 rays. The composite takes away the blocked
+/// *fraction* of the rays (blocked luminance over the same rays' unshadowed luminance, both
+/// upsampled alike) rather than subtracting the blocked light clamped at zero, and the rays'
+/// texels spread over their strata from pixel to pixel (`trace::stratum_step`). Measured on
+/// lavapipe (leak %, shadowed RMSE vs R1 exact in sRGB steps): 9 rays 2.36, 7.79; 16: 1.89,
+/// 7.26; 25: 4.42, 7.30; 81: 2.14; 196: 1.61, 7.00. Before, subtracting with the texel at
+/// `pixel mod stratum size`: 9 rays 55.8, 13.29; 16: 51.3, 12.67; 25: 19.6, 9.46; 196: 4.27,
+/// 7.40. Either change alone at 9 rays: the fraction with `pixel mod size` 51.8, 17.35 (34.3,
+/// 13.61 over a 2N × 2N upsample); the spread texels subtracted 11.7, 8.55.
 fn gi(mode: GiMode) -> GiSettings {
     GiSettings {
         mode,
         rsm_size: RSM,
         kernel: RSM,
         dither: 4,
-        rays: 196,
+        rays: 9,
         grid: 16,
         ..GiSettings::default()
     }
@@ -82,11 +83,10 @@ fn sum_where(image: &[[f32; 3]], keep: &[bool]) -> f64 {
         .sum()
 }
 
-/// Measured on lavapipe (thin-wall at 64², RSM 64², kernel 64, dither 4, 196 rays, grid 16³),
-/// in sRGB8 steps against R1 with exact visibility: `shadowed` RMSE 7.40, `indirect` RMSE
-/// 17.77 (its leak behind the plate); both max 103, at the same pixel (where the low-resolution
-/// passes mix surfaces). Bounds: `shadowed` RMSE within 10, and at most two thirds of
-/// `indirect`'s.
+/// Measured on lavapipe (thin-wall at 64², RSM 64², kernel 64, dither 4, 9 rays, grid 16³),
+/// in sRGB8 steps against R1 with exact visibility: `shadowed` RMSE 7.79 (max 112), `indirect`
+/// RMSE 17.77 (its leak behind the plate; max 103, where the low-resolution passes mix
+/// surfaces). Bounds: `shadowed` RMSE within 9, and at most two thirds of `indirect`'s.
 #[test]
 fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
     let ctx = context();
@@ -114,8 +114,8 @@ fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
     );
     eprintln!("vs R1 exact: shadowed {err_s:?}\n             indirect {err_i:?}");
     assert!(
-        err_s.rmse <= 10.0,
-        "shadowed RMSE {} > 10: {err_s:?}",
+        err_s.rmse <= 9.0,
+        "shadowed RMSE {} > 9: {err_s:?}",
         err_s.rmse
     );
     assert!(
@@ -128,9 +128,8 @@ fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
 
 /// Behind the thin wall's plate the exact one-bounce light is zero (see the scene's docs);
 /// unshadowed, the gather leaks the wall's light there. Measured on lavapipe (1039 pixels,
-/// 196 rays): the shadowed light there is 4.27 % of the unshadowed (the rest: pixels whose
-/// few strata samples miss the wall's thin column, where the clamp at zero keeps the leak; see
-/// [`gi`] for other ray counts). Bound: 5 %.
+/// 9 rays): the shadowed light there is 2.36 % of the unshadowed (see [`gi`] for other ray
+/// counts and for the plain subtraction's leak). Bound: 5 %.
 #[test]
 fn thin_wall_leaks_at_most_five_percent_behind_the_plate() {
     let ctx = context();
@@ -340,8 +339,8 @@ fn plate_at(x: f32) -> Scene {
 /// Moving the plate from x = 0 to x = −1 between two frames of one renderer: the blocked light
 /// appears on the floor strip −0.9 < x < −0.1 (behind the plate's new place, open to the wall
 /// before), and moving it back makes it disappear again (the first image, bit for bit).
-/// Measured on lavapipe (196 rays): mean linear blocked light on the strip 1.1e-4 before,
-/// 0.035 after.
+/// Measured on lavapipe (9 rays): mean linear blocked light on the strip 3e-5 before, 0.036
+/// after.
 /// Bounds: below 0.002 before, over 0.01 after.
 #[test]
 fn moving_the_plate_moves_the_blocked_light() {
@@ -423,8 +422,8 @@ fn shadowed_frames_time_the_grid_and_the_trace() {
 /// The GI debug views under MSAA resolve like the final view does: the `indirect` view at 4
 /// samples matches the single-sample one away from edges. Measured on lavapipe: 1.7 % of the
 /// pixels differ by more than a step (all on edges, where the samples mix the black plate and
-/// the lit floor), RMSE 8.2; 485 pixels have red above 4/255 (196 rays). Bounds: 4 %, RMSE 12, 300
-/// pixels (an unresolved frame is black).
+/// the lit floor), RMSE 8.2; 406 pixels have red above 4/255 (9 rays). Bounds: 4 %, RMSE 12,
+/// 300 pixels (an unresolved frame is black).
 #[test]
 fn debug_views_resolve_under_msaa() {
     let ctx = context();

@@ -1,9 +1,26 @@
 //! The GI composite: a variant of the frame's opaque pass that shades direct light with
 //! shadows from each light's RSM depth (the RSM doubles as the shadow map, Dachsbacher &
-//! Stamminger, I3D 2005) and adds the upsampled indirect light minus the blocked light, clamped
-//! at zero, times the albedo at the fragment's pixel (Yang & McKee, SIGGRAPH 2010). Drawing the
-//! opaque meshes again, rather than compositing full-screen, keeps MSAA, depth and stencil
-//! exactly as without GI, and the transparency technique runs over it unchanged.
+//! Stamminger, I3D 2005) and adds the upsampled indirect light times the albedo at the
+//! fragment's pixel (Yang & McKee, SIGGRAPH 2010), less its blocked fraction in mode shadowed.
+//! Drawing the opaque meshes again, rather than compositing full-screen, keeps MSAA, depth and
+//! stencil exactly as without GI, and the transparency technique runs over it unchanged.
+//!
+//! # The indirect shadow: a blocked fraction, not a subtraction
+//!
+//! Gruen (GPU Pro 2) and Yang & McKee subtract the light the shadow rays find blocked from the
+//! gathered light, clamped at zero. With few rays over a large kernel that is a biased, noisy
+//! estimate: where the lit VPLs are a small part of the kernel, a pixel's rays either miss them
+//! (nothing subtracted, the light leaks) or hit them with a large weight (several times too
+//! much subtracted, thrown away by the clamp). We deviate, for variance: the trace writes per
+//! shadow pixel the blocked light of its rays (rgb) and the unshadowed luminance of the same
+//! rays (a) ([`super::trace`]), the bilateral upsample averages both with the same weights,
+//! and this pass takes the blocked fraction
+//! `f = clamp(luminance(blocked.rgb) / blocked.a, 0, 1)` (`f = 0` where `blocked.a = 0`), a
+//! ratio estimator whose numerator and denominator share the rays' noise. It shades
+//! `albedo × indirect × (1 − f)`, and the `blocked` view shows `albedo × indirect × f`: the two
+//! add up to the unshadowed light exactly, neither is ever negative, and nothing is clamped
+//! away. Luminance uses the Rec. 709 weights in both passes. Mode `indirect` and GI off do not
+//! read the blocked texture (`f = 0`) and shade exactly as before.
 //!
 //! # Implementation details
 //!
@@ -51,19 +68,19 @@ pub struct GiShade {
     pub light_view_proj: [[[f32; 4]; 4]; MAX_LIGHTS],
     /// x: texel world size; y: 1 for perspective.
     pub shadow: [[f32; 4]; MAX_LIGHTS],
-    /// x: output view; y: 1 when blocked light is subtracted.
+    /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed).
     pub view: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_LIGHTS + 16 * MAX_LIGHTS + 16);
 
 impl GiShade {
     /// The uniforms for `lights` (see [`super::rsm::light_projections`]), `view` and whether
-    /// the blocked light is subtracted.
-    pub fn new(lights: &[RsmLight], view: OutputView, subtract_blocked: bool) -> Self {
+    /// the blocked fraction is taken away (mode shadowed).
+    pub fn new(lights: &[RsmLight], view: OutputView, shadowed: bool) -> Self {
         let mut shade = Self {
             light_view_proj: [[[0.0; 4]; 4]; MAX_LIGHTS],
             shadow: [[0.0; 4]; MAX_LIGHTS],
-            view: [view_code(view), u32::from(subtract_blocked), 0, 0],
+            view: [view_code(view), u32::from(shadowed), 0, 0],
         };
         for (i, light) in lights.iter().take(MAX_LIGHTS).enumerate() {
             if let Some(p) = light.projection {

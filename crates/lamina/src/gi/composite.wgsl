@@ -1,7 +1,11 @@
 // The GI variant of the opaque pass (composed after common.wgsl): direct light with shadows
-// from each light's RSM depth, plus the upsampled indirect light minus the blocked light
-// (clamped at zero) times the albedo, at the fragment's pixel; no ambient term. Drawing it as
-// the opaque pass keeps MSAA, depth and stencil exactly as without GI.
+// from each light's RSM depth, plus the upsampled indirect light times the albedo, at the
+// fragment's pixel; no ambient term. In mode shadowed the indirect light is scaled by
+// 1 − f, f = clamp(luminance(blocked.rgb) / blocked.a, 0, 1) the blocked fraction of the
+// shadow rays (blocked.rgb their blocked light, blocked.a their unshadowed luminance, both
+// upsampled alike; f = 0 where blocked.a is 0): a ratio estimator instead of the plain
+// subtraction of Gruen (GPU Pro 2) and Yang & McKee (SIGGRAPH 2010), see composite.rs.
+// Drawing it as the opaque pass keeps MSAA, depth and stencil exactly as without GI.
 
 struct GiShade {
     // World → clip of each light's RSM (all zero for a light without one).
@@ -10,7 +14,7 @@ struct GiShade {
     // (orthographic); y: 1 for perspective.
     shadow: array<vec4<f32>, MAX_LIGHTS>,
     // x: output view (0 final, 1 direct, 2 indirect, 3 blocked: the part of the indirect light
-    // subtracted, min(blocked, gathered)); y: 1 when the blocked light is subtracted (mode
+    // taken away, albedo × gathered × f); y: 1 when the blocked fraction is taken away (mode
     // shadowed).
     view: vec4<u32>,
 }
@@ -25,6 +29,17 @@ const VIEW_FINAL: u32 = 0u;
 const VIEW_DIRECT: u32 = 1u;
 const VIEW_INDIRECT: u32 = 2u;
 const VIEW_BLOCKED: u32 = 3u;
+// Rec. 709 luminance weights (as the trace's unshadowed sum).
+const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
+
+// The blocked fraction of the shadow rays at a pixel: the luminance of their blocked light
+// over their unshadowed luminance, in [0, 1]; 0 where the rays carried no light.
+fn blocked_fraction(rays: vec4<f32>) -> f32 {
+    if !(rays.a > 0.0) {
+        return 0.0;
+    }
+    return clamp(dot(rays.rgb, LUMINANCE) / rays.a, 0.0, 1.0);
+}
 
 // 1 where light `i` reaches `world` (offset along the normal by 1.5 shadow-map texels), 0 in
 // its shadow; 1 outside its map.
@@ -69,18 +84,19 @@ fn fs_opaque_gi(in: VertexOut) -> @location(0) vec4<f32> {
     }
     let pixel = vec2<i32>(in.clip.xy);
     let gathered = textureLoad(gi_indirect, pixel, 0).rgb;
-    var blocked = vec3<f32>(0.0);
+    var fraction = 0.0;
     if gi.view.y == 1u {
-        blocked = textureLoad(gi_blocked, pixel, 0).rgb;
+        fraction = blocked_fraction(textureLoad(gi_blocked, pixel, 0));
     }
-    let indirect = c.rgb * max(gathered - blocked, vec3<f32>(0.0));
+    let unshadowed = c.rgb * gathered;
+    let indirect = unshadowed * (1.0 - fraction);
     var out = c.rgb * direct + indirect;
     if view == VIEW_DIRECT {
         out = c.rgb * direct;
     } else if view == VIEW_INDIRECT {
         out = indirect;
     } else if view == VIEW_BLOCKED {
-        out = c.rgb * min(blocked, gathered);
+        out = unshadowed * fraction;
     }
     return vec4<f32>(out, 1.0);
 }

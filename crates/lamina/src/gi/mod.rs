@@ -11,10 +11,12 @@
 //! 3. `gather`: at `frame / gather_divisor`, each pixel sums the dithered 1-in-`N²` subset of
 //!    its `K × K` RSM kernel (the VPL term of [`lamina_core::gi`]);
 //! 4. `grid` and `trace` (indirect shadows): blocker triangles binned into a `G³` grid of
-//!    per-cell linked lists, rays toward kernel texels, and the light they find blocked;
-//! 5. `upsample`: a joint bilateral upsample over the `N × N` dither neighbourhood;
+//!    per-cell linked lists, rays toward kernel texels, the light they find blocked and the
+//!    unshadowed luminance of the same rays;
+//! 5. `upsample`: a joint bilateral upsample over the `N × N` dither neighbourhood (of the
+//!    gather, and of the trace's two sums alike);
 //! 6. `composite`: the opaque pass shades direct light with shadows from the RSM depth and adds
-//!    the upsampled indirect light minus the blocked light at its pixel, so MSAA and stencil
+//!    the upsampled indirect light at its pixel less its blocked fraction, so MSAA and stencil
 //!    keep working unchanged.
 //!
 //! # Conventions shared by the passes
@@ -23,8 +25,16 @@
 //!   colour) and block but receive no light.
 //! - The gather and the blocked light carry the VPL sum **without the receiver's albedo**:
 //!   `(1/π) Σ Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)` (times `N²` for the dithered subset,
-//!   times `kernel texels / rays` for the rays). The composite multiplies by the receiver's
-//!   full-resolution albedo, so texture detail survives the low-resolution passes.
+//!   each ray weighted by its stratum's texel count). The composite multiplies by the
+//!   receiver's full-resolution albedo, so texture detail survives the low-resolution passes.
+//! - The indirect shadow is a blocked *fraction*, not a subtraction: Gruen (GPU Pro 2) and Yang
+//!   & McKee subtract the blocked light from the gathered light, clamped at zero, which with
+//!   few rays over a large kernel throws away over-estimates and keeps the leak where the rays
+//!   miss. We deviate, for variance: with `B` the upsampled blocked light of the rays and `A`
+//!   the upsampled unshadowed luminance of the same rays, `f = clamp(Y(B) / A, 0, 1)` (0 where
+//!   `A = 0`, `Y` the Rec. 709 luminance), the shadowed light is `albedo × indirect × (1 − f)`
+//!   and the `blocked` view `albedo × indirect × f`; they add up to the unshadowed light
+//!   exactly and neither is negative ([`composite`]).
 //!
 //! # Texture formats (fixed; every GI pass codes against them)
 //!
@@ -39,7 +49,8 @@
 //! - `lights`: a storage buffer of [`lamina_core::layout::GpuRsmLight`], one per light; light
 //!   `i` is RSM layer `i`.
 //! - `blocked` (written by the indirect shadow at `frame / shadow_divisor`): `Rgba16Float`, rgb
-//!   the blocked VPL sum without the receiver's albedo (see above), never negative.
+//!   the blocked VPL sum of the rays, a the luminance of the VPL sum of all the same rays, both
+//!   without the receiver's albedo (see above), never negative; upsampled channel by channel.
 //! - A low-resolution pass at `frame / divisor` has `ceil(width / divisor) × ceil(height /
 //!   divisor)` pixels ([`lowres_size`]); its pixel `g` stands for the full-resolution pixel
 //!   `min(g·divisor + divisor/2, size − 1)` (`lowres.wgsl`, [`gather::LOWRES`]), whose
@@ -221,7 +232,7 @@ pub fn compute_pipeline(
 /// Mode `shadowed` (and the grid view) also build, every frame, the blocker grid over the
 /// scene's blocker triangles ([`GpuScene::blockers`], uploaded by [`crate::Renderer::upload`])
 /// with bounds fitted to them that frame, trace the indirect shadow through it and upsample
-/// its blocked light like the gather; the composite subtracts it, clamped at zero.
+/// its sums like the gather; the composite takes their blocked fraction of the indirect light.
 pub struct GiFrame {
     settings: GiSettings,
     view: OutputView,
@@ -234,7 +245,8 @@ pub struct GiFrame {
     pub gather: gather::Gather,
     /// The gather upsampled to the frame size.
     pub indirect: upsample::Upsample,
-    /// The blocked light upsampled to the frame size (written in mode shadowed only).
+    /// The trace's sums (blocked light, unshadowed luminance) upsampled to the frame size
+    /// (written in mode shadowed only).
     pub blocked: upsample::Upsample,
     /// The GI opaque pipelines.
     pub composite: composite::Composite,

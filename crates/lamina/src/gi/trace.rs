@@ -3,7 +3,11 @@
 //! Illumination and Shadows using Ray Tracing", GPU Pro 2): at `frame / shadow_divisor`, each
 //! pixel traces [`GiSettings::rays`] segments per light from its receiver toward texels of its
 //! `K × K` RSM kernel through the blocker grid ([`super::grid`]) and sums the VPL term of those
-//! a blocker triangle crosses: the light the gather counted but should not have.
+//! a blocker triangle crosses (the light the gather counted but should not have) and, beside
+//! it, the luminance of the term of all of them (the same rays' unshadowed estimate). The
+//! composite shades the indirect light less the blocked *fraction* of the two, a ratio
+//! estimator we use instead of the talk's subtraction of the blocked light, for variance (see
+//! [`super::composite`]).
 //!
 //! # Implementation details
 //!
@@ -12,8 +16,10 @@
 //!   receiver. Receivers outside a light's RSM get nothing from it, as in the gather.
 //! - The kernel is the gather's, clipped to the map ([`clipped_kernel`]): `kw × kh` texels.
 //!   [`strata`] cuts it into `min(rays, kw·kh)` rectangles that partition it; each gets one ray,
-//!   to the texel at the pixel's position modulo the stratum's size ([`ray_texels`]; the shader
-//!   implements the same rule), and a blocked ray adds its VPL's term times its stratum's texel
+//!   to the texel `(position · stride) mod size` per axis of the stratum, `position` the pixel's
+//!   and `stride` about `size / φ` and prime to it ([`stratum_step`], [`ray_texels`]; the shader
+//!   implements the same rule), so that neighbouring pixels' rays spread over the whole
+//!   stratum rather than a corner of it; a blocked ray adds its VPL's term times its stratum's texel
 //!   count. The weights add up to the kernel's texels exactly, so the sum is an unbiased
 //!   stratified estimate of the kernel's blocked light whatever the strata's sizes (a kernel
 //!   clipped at the map's edge, a ray count that does not divide it); neighbouring pixels
@@ -22,9 +28,12 @@
 //! - A ray is the open segment from the receiver to the VPL, both moved along their normals by
 //!   [`NORMAL_OFFSET`] of the grid's diagonal so neither surface blocks its own ray. It walks
 //!   the grid with `grid_walk.wgsl` (3D DDA, Möller–Trumbore, a mailbox of recent triangles).
-//! - `blocked` holds `(1/π) Σ_blocked w Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)` (`w` the
-//!   ray's stratum's texel count) summed over the lights, without the receiver's albedo (see
-//!   [`crate::gi`]); never negative.
+//! - `blocked` holds in rgb `(1/π) Σ_blocked w Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)`
+//!   (`w` the ray's stratum's texel count) and in a `(1/π) Σ_all w Y(Φ sat(N_p·D) sat(N_L·−D)
+//!   / max(d², r_min²))` (`Y` the Rec. 709 luminance `0.2126 r + 0.7152 g + 0.0722 b`), both
+//!   summed over the lights, without the receiver's albedo (see [`crate::gi`]); never
+//!   negative. A receiver with nothing traced (the background, no blocker triangles) has 0 in
+//!   both.
 
 use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
 use super::{compute_layout_entry, lowres_size, GiResources, LIGHT_FORMAT};
@@ -49,6 +58,10 @@ pub const TRACE_PROGRAM: Program = Program {
     ],
     requires: Requires::NONE,
 };
+
+/// The Rec. 709 luminance weights of the trace's unshadowed sum and the composite's blocked
+/// fraction (`LUMINANCE` in `trace.wgsl` and `composite.wgsl`).
+pub const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
 
 /// How far a ray's ends move off their surfaces along the normals, as a fraction of the
 /// blocker grid's diagonal.
@@ -141,6 +154,33 @@ pub fn clipped_kernel(centre: [i64; 2], kernel: u32, size: u32) -> Option<([u32;
     ))
 }
 
+/// The step between the texels that neighbouring pixels visit in a stratum `size` texels
+/// wide: the integer nearest `size / φ` (φ the golden ratio) that is prime to `size`, at least
+/// one. `stratum_stride` in `trace.wgsl`.
+pub fn stratum_stride(size: u32) -> u32 {
+    let gcd = |mut a: u32, mut b: u32| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    // 1/φ in 16-bit fixed point: 0.6180 × 65536 = 40503.
+    let mut stride = ((u64::from(size) * 40503 + 32768) >> 16).max(1) as u32;
+    while gcd(stride, size) != 1 {
+        stride += 1;
+    }
+    stride
+}
+
+/// The texel a pixel at dither coordinate `pixel` visits in a stratum `size` texels wide along
+/// one axis: `(pixel · stride) mod size` ([`stratum_stride`]). As `pixel` runs over any `size`
+/// consecutive values it visits every texel once (the stride is prime to `size`), and any few
+/// consecutive pixels visit texels spread over the whole stratum (a golden-ratio Weyl
+/// sequence), so a small upsample neighbourhood already samples every part of each stratum.
+pub fn stratum_step(pixel: u32, size: u32) -> u32 {
+    (pixel % size) * stratum_stride(size) % size
+}
+
 /// One shadow ray of a pixel: the kernel texel it goes to and its weight, the texel count of
 /// the stratum it stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -153,7 +193,7 @@ pub struct RayTexel {
 
 /// The rays of one pixel for a kernel clipped to the map whose first texel is `first` and
 /// whose size is `extent`, `rays` asked for, at dither position `pixel` (the pass's pixel):
-/// one per stratum of [`strata`], to the texel at `pixel` modulo the stratum's size within it,
+/// one per stratum of [`strata`], to the texel [`stratum_step`] picks within it per axis,
 /// weighted by the stratum's texel count. Over the pixels of a stratum-sized block every texel
 /// of a stratum is visited once, so the weighted sum is an unbiased stratified estimate of the
 /// kernel's sum (weights add up to `kw·kh` exactly).
@@ -161,7 +201,7 @@ pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2])
     strata(extent, rays)
         .into_iter()
         .map(|s| RayTexel {
-            texel: [0, 1].map(|a| first[a] + s.offset[a] + pixel[a] % s.size[a]),
+            texel: [0, 1].map(|a| first[a] + s.offset[a] + stratum_step(pixel[a], s.size[a])),
             weight: s.texels(),
         })
         .collect()
@@ -175,7 +215,8 @@ pub struct IndirectShadow {
     params: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
-    /// The blocked light (`Rgba16Float`, rgb without the receiver's albedo).
+    /// The rays' sums (`Rgba16Float`, without the receiver's albedo): rgb the blocked light,
+    /// a the unshadowed luminance.
     pub texture: wgpu::Texture,
     /// View of `texture`.
     pub view: wgpu::TextureView,
@@ -244,7 +285,7 @@ impl IndirectShadow {
         self.size
     }
 
-    /// The blocked light.
+    /// The rays' sums: rgb the blocked light, a the unshadowed luminance.
     pub fn blocked_view(&self) -> &wgpu::TextureView {
         &self.view
     }
@@ -417,6 +458,40 @@ mod tests {
             a
         };
         a / gcd(a, b) * b
+    }
+
+    /// For every stratum width from 1 to 200: the stride is prime to the width (so any `width`
+    /// consecutive pixels visit every texel once), and any 4 consecutive pixels (a dither
+    /// neighbourhood's row) leave no gap between the texels they visit wider than half the
+    /// stratum plus a texel, where `pixel mod width` leaves `width − 4`.
+    #[test]
+    fn stratum_steps_permute_the_stratum_and_spread_over_it() {
+        assert_eq!(stratum_stride(1), 1);
+        assert_eq!(stratum_stride(21), 13);
+        for width in 1u32..=200 {
+            let mut seen = vec![false; width as usize];
+            for pixel in 1000..1000 + width {
+                let t = stratum_step(pixel, width);
+                assert!(t < width && !seen[t as usize], "{width}: {pixel} -> {t}");
+                seen[t as usize] = true;
+            }
+            if width < 8 {
+                continue;
+            }
+            for start in 0..width {
+                let mut visited: Vec<u32> =
+                    (start..start + 4).map(|p| stratum_step(p, width)).collect();
+                visited.sort_unstable();
+                // Gaps between the visited texels, the wrap-around one included.
+                let gap = visited
+                    .windows(2)
+                    .map(|w| w[1] - w[0])
+                    .chain([visited[0] + width - visited[3]])
+                    .max()
+                    .expect("four texels");
+                assert!(gap <= width / 2 + 1, "{width} from {start}: {visited:?}");
+            }
+        }
     }
 
     #[test]

@@ -1,14 +1,17 @@
 // The indirect shadow (Yang & McKee, SIGGRAPH 2010 course; Gruen, GPU Pro 2), composed after
 // lowres.wgsl, grid_types.wgsl, the list types, lists_read.wgsl and grid_walk.wgsl: each pixel
 // of the pass traces `rays` segments from its receiver toward texels of its K×K RSM kernel per
-// light through the blocker grid, and sums the VPL term of the blocked ones,
-//   (1/π) Σ_rays w_j [blocked_j] Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
-// without the receiver's albedo (the composite applies it).
+// light through the blocker grid and writes, without the receiver's albedo (the composite
+// applies it),
+//   rgb = (1/π) Σ_rays w_j [blocked_j] Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
+//   a   = (1/π) Σ_rays w_j luminance(Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²)),
+// the blocked light of its rays and the unshadowed estimate of the same rays (Rec. 709
+// luminance), so that the composite can take the blocked fraction of the two (trace.rs).
 //
 // The rays: the kernel (clipped to the map) is cut into min(rays, kernel texels) strata that
 // partition it (`strata_rows` bands of rows, each split into columns; see `strata` in
-// trace.rs). Each stratum gets one ray, to the texel at the pixel's position modulo the
-// stratum's size (the dither), weighted by w_j = the stratum's texel count: an unbiased
+// trace.rs). Each stratum gets one ray, to the texel (position · stride) mod size per axis
+// (`stratum_step`: the dither, spread over the stratum), weighted by w_j = the stratum's texel count: an unbiased
 // stratified estimate whose weights add up to the kernel's texels.
 
 struct TraceParams {
@@ -28,6 +31,8 @@ struct RsmLight {
 }
 
 const PI: f32 = 3.14159265358979;
+// Rec. 709 luminance weights.
+const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
 @group(0) @binding(0) var<uniform> params: TraceParams;
 @group(0) @binding(1) var g_position: texture_2d<f32>;
@@ -49,16 +54,42 @@ fn strata_rows(kw: u32, kh: u32, n: u32) -> u32 {
     return clamp(rows, (n + kw - 1u) / kw, min(n, kh));
 }
 
+// The step between the texels neighbouring pixels visit in a stratum `size` texels wide: the
+// integer nearest size / φ prime to size, at least 1. `stratum_stride` in trace.rs.
+fn stratum_stride(size: u32) -> u32 {
+    var stride = max((size * 40503u + 32768u) >> 16u, 1u);
+    loop {
+        var a = stride;
+        var b = size;
+        while b != 0u {
+            let r = a % b;
+            a = b;
+            b = r;
+        }
+        if a == 1u {
+            break;
+        }
+        stride += 1u;
+    }
+    return stride;
+}
+
+// The texel pixel coordinate `pixel` visits along one axis of a stratum `size` texels wide.
+fn stratum_step(pixel: u32, size: u32) -> u32 {
+    return (pixel % size) * stratum_stride(size) % size;
+}
+
 // Part `i` of `parts` equal-as-can-be parts of `total`: [start, end).
 fn split(i: u32, parts: u32, total: u32) -> vec2<u32> {
     return vec2<u32>(i * total / parts, (i + 1u) * total / parts);
 }
 
 // The VPL term Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²) of RSM texel `t` of light `layer` at
-// the receiver (p, n) when a blocker crosses the segment from `p0` (the receiver moved off its
-// surface) to the VPL moved `offset` along its normal; zero for an empty texel, a zero term or
-// an open segment.
-fn blocked_term(
+// the receiver (p, n): rgb the term where a blocker crosses the segment from `p0` (the
+// receiver moved off its surface) to the VPL moved `offset` along its normal (zero where the
+// segment is open), a the term's luminance whether blocked or not; both zero for an empty
+// texel or a zero term, which trace no segment.
+fn ray_term(
     layer: u32,
     t: vec2<i32>,
     p: vec3<f32>,
@@ -66,34 +97,40 @@ fn blocked_term(
     p0: vec3<f32>,
     offset: f32,
     r2: f32,
-) -> vec3<f32> {
+) -> vec4<f32> {
     let vpl = textureLoad(rsm_position, t, layer, 0);
     if vpl.w < 0.5 {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
     let d = vpl.xyz - p;
     let d2 = dot(d, d);
     if !(d2 > 0.0) {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
     let dir = d * inverseSqrt(d2);
     let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
     let weight = max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0);
-    if !(weight > 0.0) || !grid_segment_blocked(p0, vpl.xyz + vn * offset).blocked {
-        return vec3<f32>(0.0);
+    if !(weight > 0.0) {
+        return vec4<f32>(0.0);
     }
-    return textureLoad(rsm_flux, t, layer, 0).rgb * (weight / max(d2, r2));
+    let term = textureLoad(rsm_flux, t, layer, 0).rgb * (weight / max(d2, r2));
+    let lum = dot(term, LUMINANCE);
+    if !grid_segment_blocked(p0, vpl.xyz + vn * offset).blocked {
+        return vec4<f32>(0.0, 0.0, 0.0, lum);
+    }
+    return vec4<f32>(term, lum);
 }
 
-// The blocked VPL sum of light `layer` at a receiver (p, n), before the 1/π.
-fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec3<f32> {
+// The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
+// at a receiver (p, n), before the 1/π.
+fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
     let clip = lights[layer].view_proj * vec4<f32>(p, 1.0);
     if !(clip.w > 0.0) {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
     let ndc = clip.xy / clip.w;
     if any(abs(ndc) > vec2<f32>(1.0)) {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
     let size = i32(params.kernel.w);
     let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
@@ -102,7 +139,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let lo = max(centre - vec2<i32>(k / 2), vec2<i32>(0));
     let hi = min(centre + vec2<i32>(k - k / 2 - 1), vec2<i32>(size - 1));
     if any(hi < lo) {
-        return vec3<f32>(0.0);
+        return vec4<f32>(0.0);
     }
     let extent = vec2<u32>(hi - lo) + vec2<u32>(1u);
     let texels = extent.x * extent.y;
@@ -111,17 +148,17 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let r2 = params.guard.x * params.guard.x;
     let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
     let p0 = p + n * offset;
-    var sum = vec3<f32>(0.0);
+    var sum = vec4<f32>(0.0);
     for (var i = 0u; i < rows; i++) {
         let band = split(i, rows, extent.y);
         let bounds = split(i, rows, count);
         let cols = bounds.y - bounds.x;
-        let y = band.x + dither.y % (band.y - band.x);
+        let y = band.x + stratum_step(dither.y, band.y - band.x);
         for (var c = 0u; c < cols; c++) {
             let span = split(c, cols, extent.x);
-            let t = lo + vec2<i32>(vec2<u32>(span.x + dither.x % (span.y - span.x), y));
+            let t = lo + vec2<i32>(vec2<u32>(span.x + stratum_step(dither.x, span.y - span.x), y));
             let weight = f32((span.y - span.x) * (band.y - band.x));
-            sum += blocked_term(layer, t, p, n, p0, offset, r2) * weight;
+            sum += ray_term(layer, t, p, n, p0, offset, r2) * weight;
         }
     }
     return sum;
@@ -134,7 +171,7 @@ fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let pixel = lowres_pixel(id.xy, params.kernel.x, params.size.zw);
     let position = textureLoad(g_position, pixel, 0);
-    var sum = vec3<f32>(0.0);
+    var sum = vec4<f32>(0.0);
     if position.w > 0.5 && grid.triangles > 0u {
         let n = textureLoad(g_normal, pixel, 0).xyz;
         for (var layer = 0u; layer < params.counts.x; layer++) {
@@ -142,5 +179,5 @@ fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         sum /= PI;
     }
-    textureStore(blocked_out, id.xy, vec4<f32>(sum, 1.0));
+    textureStore(blocked_out, id.xy, sum);
 }

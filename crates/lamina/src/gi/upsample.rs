@@ -1,13 +1,20 @@
 //! The joint bilateral upsample (Kopf, Cohen, Lischinski & Uyttendaele, "Joint Bilateral
 //! Upsampling", SIGGRAPH 2007, as used by Yang & McKee, SIGGRAPH 2010) of a low-resolution GI
-//! image (the gather, or the indirect shadow's blocked light) to the full frame size.
+//! image (the gather, or the indirect shadow's blocked and unshadowed ray sums) to the full
+//! frame size.
 //!
 //! # Implementation details
 //!
-//! Each full-resolution pixel averages the `N × N` low-resolution pixels around its own (`N`
-//! the dither), so every dither subset enters exactly once and the subsets average back to the
-//! whole kernel on smooth surfaces. A sample's weight is `max(n·n', 0)¹⁶ × exp(−(δ/τ)²)`, with
-//! `δ` its distance from the pixel's tangent plane and `τ` 2 % of the pixel's eye distance;
+//! Each full-resolution pixel averages all four channels of the `N × N` low-resolution pixels
+//! around its own (`N` the dither) with the same weights, so every dither subset of the gather
+//! enters exactly once and the subsets average back to the whole kernel on smooth surfaces;
+//! the indirect shadow's rgb (blocked light) and a (unshadowed luminance), sums over the same
+//! rays, stay sums over the same rays, which the composite divides. Its rays spread over their
+//! strata from pixel to pixel ([`super::trace::stratum_step`]), so `N × N` pixels already
+//! sample every part of each stratum: on the thin wall at 9 rays a 2N × 2N neighbourhood
+//! measured worse (leak behind the plate 5.5 % against 2.4 %, RMSE against R1 exact 8.9
+//! against 7.8 sRGB steps), blurring the shadow's edge. A sample's weight is
+//! `max(n·n', 0)¹⁶ × exp(−(δ/τ)²)`, with `δ` its distance from the pixel's tangent plane and `τ` 2 % of the pixel's eye distance;
 //! there is no spatial fall-off inside the neighbourhood, which keeps the subsets equally
 //! weighted. A pixel with no matching sample takes its own low-resolution pixel.
 

@@ -1,8 +1,9 @@
 // Joint bilateral upsample (Kopf et al. 2007, as in Yang & McKee, SIGGRAPH 2010), composed
-// after lowres.wgsl: each full-resolution pixel averages the N×N low-resolution pixels around
-// its own, so every dither subset of the gather (and every ray pattern of the indirect shadow)
-// enters once, weighted by how well each sample's surface matches the pixel's: its normal
-// (cos^16) and its distance from the pixel's tangent plane relative to the eye distance.
+// after lowres.wgsl: each full-resolution pixel averages all four channels of the N×N
+// low-resolution pixels around its own, so every dither subset of the gather (and every ray
+// pattern of the indirect shadow, whose blocked and unshadowed sums average alike) enters
+// once, weighted by how well each sample's surface matches the pixel's: its normal (cos^16)
+// and its distance from the pixel's tangent plane relative to the eye distance.
 
 struct UpsampleParams {
     // x: divisor of the low-resolution input; y: dither N; z, w: the frame's size.
@@ -25,7 +26,7 @@ fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let position = textureLoad(g_position, id.xy, 0);
     if position.w < 0.5 {
-        textureStore(upsampled, id.xy, vec4<f32>(0.0, 0.0, 0.0, 1.0));
+        textureStore(upsampled, id.xy, vec4<f32>(0.0));
         return;
     }
     let n = textureLoad(g_normal, id.xy, 0).xyz;
@@ -34,7 +35,7 @@ fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let low_size = vec2<i32>(textureDimensions(low));
     let own = min(vec2<i32>(id.xy / divisor), low_size - vec2<i32>(1));
     let tolerance = max(params.eye.w * distance(position.xyz, params.eye.xyz), 1e-6);
-    var sum = vec3<f32>(0.0);
+    var sum = vec4<f32>(0.0);
     var weight = 0.0;
     for (var dy = -(dither / 2); dy < dither - dither / 2; dy++) {
         for (var dx = -(dither / 2); dx < dither - dither / 2; dx++) {
@@ -54,15 +55,13 @@ fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {
             let c8 = c4 * c4;
             let plane = dot(n, qp.xyz - position.xyz) / tolerance;
             let w = c8 * c8 * exp(-plane * plane);
-            sum += w * textureLoad(low, g, 0).rgb;
+            sum += w * textureLoad(low, g, 0);
             weight += w;
         }
     }
-    var result = vec3<f32>(0.0);
+    var result = textureLoad(low, own, 0);
     if weight > 1e-6 {
         result = sum / weight;
-    } else {
-        result = textureLoad(low, own, 0).rgb;
     }
-    textureStore(upsampled, id.xy, vec4<f32>(result, 1.0));
+    textureStore(upsampled, id.xy, result);
 }
