@@ -8,22 +8,25 @@
 //! RSM draw leaked one LLVM-compiled shader (7 draws a frame in the cornell box, about
 //! 3 MiB a frame). See `lamina::gi::rsm`.
 //!
+//! The compute passes' parameters had the same trouble (loop bounds read from a uniform buffer:
+//! one compute shader rebuilt and leaked a frame); they now live in read-only storage buffers,
+//! which lavapipe never inlines (`lamina::gi::compute_layout_entry::params`).
+//!
 //! Measured on lavapipe (llvmpipe, Mesa 22.3.6), cornell box, 128 × 96 frame, RSM 128², 30
-//! frames after 3 warm-up frames: 89.6 MiB before the fix, 9.1–9.3 MiB after. What is left after
-//! the fix (about 0.3 MiB and one compute shader build a frame) is outside the RSM pass. The
-//! bound below, 1 MiB a frame, fails the RSM leak by a factor of three and leaves the rest
-//! headroom; a GPU driver that does not leak shows about zero.
+//! frames after 3 warm-up frames, mode indirect: 89.6 MiB with both leaks, 9.1–9.3 MiB with the
+//! compute one alone, +0.0 to +0.1 MiB now, in modes indirect and shadowed and the grid view.
+//! The bound, 0.1 MiB a frame, fails either leak by a factor of three or more.
 
 mod common;
 
 use common::{context, settings};
 use lamina::{Renderer, Settings};
-use lamina_core::gi::{GiMode, GiSettings};
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
 
 const FRAMES: u32 = 30;
 const WARM_UP: u32 = 3;
 /// The allowed resident-set growth over [`FRAMES`] frames.
-const BOUND_MIB: f64 = FRAMES as f64;
+const BOUND_MIB: f64 = 0.1 * FRAMES as f64;
 
 /// Resident set of this process in MiB (`VmRSS` of `/proc/self/status`, in kB).
 fn resident_mib() -> f64 {
@@ -36,16 +39,17 @@ fn resident_mib() -> f64 {
     kib / 1024.0
 }
 
-#[test]
-fn gi_frames_do_not_grow_the_resident_set() {
+/// The resident-set growth over [`FRAMES`] frames of one renderer in `mode` with `output`.
+fn growth_over_frames(mode: GiMode, output: OutputView) -> f64 {
     let ctx = context();
     let scene = lamina_core::scene::procedural::builtin("cornell").expect("cornell");
     let settings = Settings {
         gi: GiSettings {
-            mode: GiMode::Indirect,
+            mode,
             rsm_size: 128,
             ..GiSettings::default()
         },
+        output,
         ..settings(128, 96)
     };
     let mut renderer = Renderer::new(&ctx, settings).expect("renderer");
@@ -61,10 +65,22 @@ fn gi_frames_do_not_grow_the_resident_set() {
             .render(&ctx, &gpu_scene, &scene.camera)
             .expect("render");
     }
-    let growth = resident_mib() - before;
-    eprintln!("resident set: +{growth:.1} MiB over {FRAMES} GI frames");
-    assert!(
-        growth < BOUND_MIB,
-        "the resident set grew {growth:.1} MiB over {FRAMES} GI frames (bound {BOUND_MIB} MiB)"
-    );
+    resident_mib() - before
+}
+
+#[test]
+fn gi_frames_do_not_grow_the_resident_set() {
+    for (mode, output) in [
+        (GiMode::Indirect, OutputView::Final),
+        (GiMode::Shadowed, OutputView::Final),
+        (GiMode::Shadowed, OutputView::Grid),
+    ] {
+        let growth = growth_over_frames(mode, output);
+        eprintln!("{mode} {output}: resident set +{growth:.1} MiB over {FRAMES} frames");
+        assert!(
+            growth < BOUND_MIB,
+            "{mode} {output}: the resident set grew {growth:.1} MiB over {FRAMES} frames \
+             (bound {BOUND_MIB} MiB)"
+        );
+    }
 }

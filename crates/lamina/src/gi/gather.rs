@@ -62,7 +62,7 @@ impl Gather {
             device,
             "gi.gather.layout",
             &[
-                compute_layout_entry::uniform(0),
+                compute_layout_entry::params(0),
                 compute_layout_entry::texture(1, D::D2),
                 compute_layout_entry::texture(2, D::D2),
                 compute_layout_entry::texture(3, D::D2Array),
@@ -73,12 +73,11 @@ impl Gather {
             ],
         );
         let pipeline = compute_pipeline(ctx, &module, "cs_gather", &layout, "gi.gather.pipeline");
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gi.gather.params"),
-            size: std::mem::size_of::<GatherParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let params = super::params_buffer(
+            device,
+            "gi.gather.params",
+            std::mem::size_of::<GatherParams>(),
+        );
         let (texture, view) = binding::screen_texture(
             device,
             "gi.gather.light",

@@ -22,7 +22,7 @@ struct RsmLight {
 
 const PI: f32 = 3.14159265358979;
 
-@group(0) @binding(0) var<uniform> params: GatherParams;
+@group(0) @binding(0) var<storage, read> params: GatherParams;
 @group(0) @binding(1) var g_position: texture_2d<f32>;
 @group(0) @binding(2) var g_normal: texture_2d<f32>;
 @group(0) @binding(3) var rsm_position: texture_2d_array<f32>;

@@ -60,7 +60,7 @@ impl GridView {
             device,
             "gi.grid.view.layout",
             &[
-                compute_layout_entry::uniform(0),
+                compute_layout_entry::params(0),
                 compute_layout_entry::texture(1, wgpu::TextureViewDimension::D2),
                 compute_layout_entry::storage_texture(2, LIGHT_FORMAT),
             ],
@@ -76,12 +76,11 @@ impl GridView {
                 Some(&BlockerGrid::lists_layout(ctx)),
             ],
         )?;
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gi.grid.view.params"),
-            size: std::mem::size_of::<GridViewParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let params = super::params_buffer(
+            device,
+            "gi.grid.view.params",
+            std::mem::size_of::<GridViewParams>(),
+        );
         let (texture, view) = binding::screen_texture(
             device,
             "gi.grid.view.heat",

@@ -17,7 +17,7 @@ struct GridViewParams {
     size: vec4<u32>,
 }
 
-@group(0) @binding(0) var<uniform> params: GridViewParams;
+@group(0) @binding(0) var<storage, read> params: GridViewParams;
 @group(0) @binding(1) var g_position: texture_2d<f32>;
 @group(0) @binding(2) var heat_out: texture_storage_2d<rgba16float, write>;
 

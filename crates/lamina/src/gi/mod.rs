@@ -159,6 +159,15 @@ pub mod compute_layout_entry {
         crate::gpu::binding::uniform(binding, wgpu::ShaderStages::COMPUTE)
     }
 
+    /// A pass's parameters: a read-only storage buffer, not a uniform buffer. Lavapipe (Mesa
+    /// 22.3) specialises a large shader on the uniforms its loop bounds and branch conditions
+    /// read at fixed offsets, rebuilds it whenever the bind group is set and never frees the
+    /// old build (see [`super::rsm`]); storage buffers are never inlined. Pair with
+    /// [`super::params_buffer`].
+    pub fn params(binding: u32) -> wgpu::BindGroupLayoutEntry {
+        storage(binding)
+    }
+
     /// A read-only storage buffer.
     pub fn storage(binding: u32) -> wgpu::BindGroupLayoutEntry {
         crate::gpu::binding::buffer(
@@ -197,6 +206,17 @@ pub mod compute_layout_entry {
             },
         )
     }
+}
+
+/// The buffer of a pass's parameters, `size` bytes, written with `Queue::write_buffer` and bound
+/// with [`compute_layout_entry::params`] (`var<storage, read>` in the WGSL).
+pub fn params_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size as u64,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
 }
 
 /// A compute pipeline of one bind group, from `ctx`'s cache when built before under `label`.

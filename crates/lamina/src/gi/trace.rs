@@ -235,7 +235,7 @@ impl IndirectShadow {
             device,
             "gi.shadow.layout",
             &[
-                compute_layout_entry::uniform(0),
+                compute_layout_entry::params(0),
                 compute_layout_entry::texture(1, D::D2),
                 compute_layout_entry::texture(2, D::D2),
                 compute_layout_entry::texture(3, D::D2Array),
@@ -253,12 +253,11 @@ impl IndirectShadow {
             "cs_trace",
             &[Some(&layout), None, Some(&grid_layout), Some(&lists_layout)],
         )?;
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gi.shadow.params"),
-            size: std::mem::size_of::<TraceParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let params = super::params_buffer(
+            device,
+            "gi.shadow.params",
+            std::mem::size_of::<TraceParams>(),
+        );
         let (texture, view) = binding::screen_texture(
             device,
             "gi.shadow.blocked",

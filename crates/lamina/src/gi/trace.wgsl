@@ -34,7 +34,7 @@ const PI: f32 = 3.14159265358979;
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
-@group(0) @binding(0) var<uniform> params: TraceParams;
+@group(0) @binding(0) var<storage, read> params: TraceParams;
 @group(0) @binding(1) var g_position: texture_2d<f32>;
 @group(0) @binding(2) var g_normal: texture_2d<f32>;
 @group(0) @binding(3) var rsm_position: texture_2d_array<f32>;

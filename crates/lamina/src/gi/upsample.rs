@@ -76,7 +76,7 @@ impl Upsample {
             device,
             "gi.upsample.layout",
             &[
-                compute_layout_entry::uniform(0),
+                compute_layout_entry::params(0),
                 compute_layout_entry::texture(1, D::D2),
                 compute_layout_entry::texture(2, D::D2),
                 compute_layout_entry::texture(3, D::D2),
@@ -85,12 +85,11 @@ impl Upsample {
         );
         let pipeline =
             compute_pipeline(ctx, &module, "cs_upsample", &layout, "gi.upsample.pipeline");
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gi.upsample.params"),
-            size: std::mem::size_of::<UpsampleParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let params = super::params_buffer(
+            device,
+            "gi.upsample.params",
+            std::mem::size_of::<UpsampleParams>(),
+        );
         let (texture, view) = binding::screen_texture(
             device,
             &format!("gi.upsample.{label}"),

@@ -12,7 +12,7 @@ struct UpsampleParams {
     eye: vec4<f32>,
 }
 
-@group(0) @binding(0) var<uniform> params: UpsampleParams;
+@group(0) @binding(0) var<storage, read> params: UpsampleParams;
 @group(0) @binding(1) var g_position: texture_2d<f32>;
 @group(0) @binding(2) var g_normal: texture_2d<f32>;
 @group(0) @binding(3) var low: texture_2d<f32>;
