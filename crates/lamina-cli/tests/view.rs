@@ -124,10 +124,11 @@ fn rss_reports(stderr: &str) -> Vec<f64> {
 
 /// Most the resident memory may grow from the first resize/technique cycle to the last. The
 /// first cycle fills the pipeline and shader caches; later cycles rebuild only targets and
-/// buffers, which must be given back (measured on lavapipe: 147.0, 145.7, 145.7, 145.7, 147.1,
-/// 147.1 MiB over six cycles). GI is off here: with it on, each renderer rebuild keeps about
-/// 4 MiB on lavapipe (the GI passes' own resources, outside the viewer), which this test would
-/// otherwise attribute to the viewer.
+/// buffers, which must be given back. GI is on (shadowed: G-buffer, RSM, grid and shadow rays
+/// are rebuilt with the renderer). Measured on lavapipe: 184.0, 184.5, 185.2, 185.2, 186.2,
+/// 186.4 MiB over six cycles (with GI off: 147.0 … 147.1). Before the GI shaders stopped
+/// reading loop bounds and branch conditions from uniform buffers, lavapipe leaked about
+/// 3 MiB a GI frame (tests/gi_memory.rs in the lamina crate).
 const MAX_RSS_GROWTH_MIB: f64 = 8.0;
 
 #[test]
@@ -151,7 +152,7 @@ fn view_survives_resizes_and_technique_switches_without_leaking() {
         "--test-cycles",
         &cycles.to_string(),
         "--gi",
-        "off",
+        "shadowed",
     ]);
     let err = common::stderr(&o);
     assert!(o.status.success(), "lamina view failed:\n{err}");
