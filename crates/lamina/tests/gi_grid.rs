@@ -388,3 +388,89 @@ fn a_moving_scene_rebuilds_the_grid_over_its_new_bounds() {
         &grid.read(&ctx).expect("read"),
     );
 }
+
+/// Segments through random points of the diagonal shared by the two triangles of tilted quads:
+/// the GPU walk and the CPU BVH must both call every one blocked (the seam of the edge
+/// tolerance, `lamina_core::geometry::EDGE_TOLERANCE`); and the WGSL constant is the Rust one.
+/// Measured on lavapipe: with no tolerance the GPU missed 91 of these 2000 segments; with it, none.
+#[test]
+fn a_segment_through_the_shared_diagonal_of_a_quad_is_blocked_on_cpu_and_gpu() {
+    let source = PROBE_PROGRAM.source();
+    let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    let (_, constant) = module
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some("EDGE_TOLERANCE"))
+        .expect("EDGE_TOLERANCE in the walk");
+    match module.global_expressions[constant.init] {
+        naga::Expression::Literal(naga::Literal::F32(v)) => {
+            assert_eq!(v, lamina_core::geometry::EDGE_TOLERANCE)
+        }
+        ref e => panic!("EDGE_TOLERANCE is {e:?}"),
+    }
+
+    let ctx = common::context();
+    // Four tilted unit quads, each split along its diagonal corner → corner + u + v.
+    let quads: Vec<(Vec3, Vec3, Vec3)> = [
+        (Vec3::new(0.1, 0.2, 0.3), 0.4, 0.7),
+        (Vec3::new(1.3, 0.1, 0.2), 1.1, -0.3),
+        (Vec3::new(0.2, 1.2, 1.1), -0.6, 0.2),
+        (Vec3::new(1.2, 1.3, 1.0), 2.0, 1.3),
+    ]
+    .into_iter()
+    .map(|(corner, yaw, pitch)| {
+        let turn = glam::Mat3::from_rotation_y(yaw) * glam::Mat3::from_rotation_x(pitch);
+        (
+            corner,
+            turn * Vec3::new(0.9, 0.0, 0.0),
+            turn * Vec3::new(0.0, 0.0, 0.7),
+        )
+    })
+    .collect();
+    let triangles: Vec<Triangle> = quads
+        .iter()
+        .flat_map(|(c, u, v)| rect(*c, *u, *v))
+        .collect();
+    let (grid, _blockers, _cpu) = build(&ctx, &triangles, 6, None);
+    let mut rng = common::Rng(23);
+    let mut unit = || (rng.next() >> 40) as f32 / (1u64 << 24) as f32;
+    let mut segs = Vec::new();
+    for (corner, u, v) in &quads {
+        let normal = u.cross(*v).normalize();
+        let mut made = 0;
+        while made < 500 {
+            let on_diagonal = *corner + (*u + *v) * (0.05 + 0.9 * unit());
+            let dir = Vec3::new(unit(), unit(), unit()) * 2.0 - 1.0;
+            // Not grazing: rounding the point onto the diagonal is amplified by 1/cos.
+            if dir.length() < 0.2 || normal.dot(dir.normalize()).abs() < 0.1 {
+                continue;
+            }
+            let dir = dir.normalize() * 0.4;
+            segs.push((
+                on_diagonal - dir * (0.2 + unit()),
+                on_diagonal + dir * (0.2 + unit()),
+            ));
+            made += 1;
+        }
+    }
+    let probes = grid
+        .probe(
+            &ctx,
+            &segs
+                .iter()
+                .map(|(a, b)| ((*a).into(), (*b).into()))
+                .collect::<Vec<_>>(),
+        )
+        .expect("probe");
+    let bvh = Bvh::new(triangles.clone());
+    let gpu_missed = probes.iter().filter(|p| !p.blocked).count();
+    let cpu_missed = segs
+        .iter()
+        .filter(|(a, b)| !bvh.segment_blocked(*a, *b))
+        .count();
+    eprintln!(
+        "{} segments through shared diagonals: GPU missed {gpu_missed}, CPU missed {cpu_missed}",
+        segs.len()
+    );
+    assert_eq!((gpu_missed, cpu_missed), (0, 0));
+}

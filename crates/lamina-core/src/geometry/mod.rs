@@ -16,7 +16,7 @@ mod triangle;
 pub use bvh::Bvh;
 pub use grid::{bin_triangles, grid_bounds, Grid};
 pub use overlap::{segment_box_overlap, triangle_box_overlap};
-pub use triangle::{ray_triangle, Hit, Triangle};
+pub use triangle::{ray_triangle, Hit, Triangle, EDGE_TOLERANCE};
 
 use glam::Vec3;
 

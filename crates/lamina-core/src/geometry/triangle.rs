@@ -6,6 +6,13 @@ use glam::Vec3;
 /// A triangle's three corners in world space.
 pub type Triangle = [Vec3; 3];
 
+/// How far outside a triangle, in barycentric units, a crossing still counts as a hit: the two
+/// triangles of a quad compute the barycentrics of a point on their shared edge differently, and
+/// rounding can put it outside both (a segment through the diagonal would then see neither). The
+/// tolerance closes that seam and errs on the side of blocking; the GPU walk
+/// (`lamina/src/gi/grid_walk.wgsl`) uses the same value, so the two still agree exactly.
+pub const EDGE_TOLERANCE: f32 = 1e-5;
+
 /// Where a ray meets a triangle: `origin + t·dir = (1 − u − v)·v0 + u·v1 + v·v2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
@@ -19,8 +26,9 @@ pub struct Hit {
 
 /// Where the ray `origin + t·dir` meets the triangle, two-sided, for `t` strictly between
 /// `t_min` and `t_max`; `None` when it misses, hits outside that range, or runs parallel to the
-/// triangle's plane (a degenerate triangle is never hit). Points on the triangle's edges count
-/// as hits.
+/// triangle's plane (a degenerate triangle is never hit). Points on the triangle's edges, and
+/// within [`EDGE_TOLERANCE`] outside them (`u, v ≥ −ε`, `u + v ≤ 1 + ε`), count as hits, so that
+/// triangles sharing an edge leave no seam.
 pub fn ray_triangle(
     origin: Vec3,
     dir: Vec3,
@@ -40,12 +48,12 @@ pub fn ray_triangle(
     let inv = 1.0 / det;
     let s = origin - tri[0];
     let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
+    if !(-EDGE_TOLERANCE..=1.0 + EDGE_TOLERANCE).contains(&u) {
         return None;
     }
     let q = s.cross(e1);
     let v = dir.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
+    if v < -EDGE_TOLERANCE || u + v > 1.0 + EDGE_TOLERANCE {
         return None;
     }
     let t = e2.dot(q) * inv;
@@ -100,6 +108,49 @@ mod tests {
             assert_eq!(ray_triangle(origin, dir, &tri, 0.0, 0.99), None);
         }
         assert!(hits > 3000, "{hits}");
+    }
+
+    /// Segments through random points of the diagonal two triangles share, from random origins
+    /// on either side: each must be blocked by at least one of the two. Measured over the 18 593
+    /// non-grazing segments: with no tolerance both triangles missed 1 367 (7.4 %), with 1e-6
+    /// still 23, with [`EDGE_TOLERANCE`] = 1e-5 none.
+    #[test]
+    fn a_segment_through_a_shared_edge_is_blocked_by_one_of_its_triangles() {
+        let mut rng = TestRng(11);
+        let (mut both_missed, mut tested) = (0, 0);
+        for _ in 0..20_000 {
+            // A quad a, b, c, d split along its diagonal a–c.
+            let (a, b, c) = (
+                rng.point(-2.0, 2.0),
+                rng.point(-2.0, 2.0),
+                rng.point(-2.0, 2.0),
+            );
+            let d = a + c - b + rng.point(-0.2, 0.2);
+            let (first, second) = ([a, b, c], [a, c, d]);
+            let on_edge = a + (c - a) * rng.range(0.05, 0.95);
+            let origin = rng.point(-4.0, 4.0);
+            let end = origin + (on_edge - origin) * rng.range(1.1, 3.0);
+            let dir = end - origin;
+            // Skip grazing segments: rounding the point onto the edge is amplified by 1/cos.
+            let grazing = |t: &Triangle| {
+                let n = (t[1] - t[0]).cross(t[2] - t[0]).normalize();
+                n.dot(dir.normalize()).abs() < 0.05
+            };
+            if grazing(&first) || grazing(&second) {
+                continue;
+            }
+            tested += 1;
+            let hit = |t: &Triangle| ray_triangle(origin, dir, t, 0.0, 1.0).is_some();
+            if !hit(&first) && !hit(&second) {
+                both_missed += 1;
+            }
+        }
+        assert_eq!(
+            both_missed, 0,
+            "of {tested} segments through the shared edge"
+        );
+        eprintln!("{tested} segments through the shared edge, {both_missed} missed by both");
+        assert!(tested > 15_000, "{tested}");
     }
 
     #[test]

@@ -79,9 +79,15 @@ fn dda_next(w: ptr<function, Dda>) -> bool {
     return true;
 }
 
+// How far outside a triangle, in barycentric units, a crossing still counts: the two triangles
+// of a quad round a point on their shared diagonal differently, and without it a segment through
+// the diagonal could miss both. Errs on the side of blocking; the same value as
+// lamina_core::geometry::EDGE_TOLERANCE.
+const EDGE_TOLERANCE: f32 = 1e-5;
+
 // True when the segment o + t d, 0 < t < 1, crosses triangle (a, b, c) (Möller–Trumbore; both
-// faces; edges count; a triangle edge-on to the segment is never hit), as
-// lamina_core::geometry::ray_triangle decides it.
+// faces; edges, and EDGE_TOLERANCE beyond them, count; a triangle edge-on to the segment is
+// never hit), as lamina_core::geometry::ray_triangle decides it.
 fn segment_hits_triangle(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> bool {
     let e1 = b - a;
     let e2 = c - a;
@@ -94,12 +100,12 @@ fn segment_hits_triangle(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>,
     let inv = 1.0 / det;
     let s = o - a;
     let u = dot(s, p) * inv;
-    if u < 0.0 || u > 1.0 {
+    if u < -EDGE_TOLERANCE || u > 1.0 + EDGE_TOLERANCE {
         return false;
     }
     let q = cross(s, e1);
     let v = dot(d, q) * inv;
-    if v < 0.0 || u + v > 1.0 {
+    if v < -EDGE_TOLERANCE || u + v > 1.0 + EDGE_TOLERANCE {
         return false;
     }
     let t = dot(e2, q) * inv;
