@@ -1,0 +1,262 @@
+//! The GI composite's direct light (`gi/composite.wgsl`: one shadow-map tap per light from the
+//! RSM depth, Dachsbacher & Stamminger, "Reflective Shadow Maps", I3D 2005) against an
+//! independent CPU truth: each pixel's receiver from `reference::indirect::cpu_receivers`, its
+//! visibility toward the light from the exact BVH (`Bvh::segment_blocked` over
+//! `reference::indirect::blocker_bvh`, ends offset along the normal), and the closed form
+//! `albedo × radiance × max(N·L, 0)` (`gi::light_radiance_at` for the spot).
+//!
+//! Scene: a floor, an opaque square plate above it, one light (directional, then spot), 96²
+//! frame, RSM 64². Measured on lavapipe (see each test): lit/shadowed disagreements lie almost
+//! all within 2 pixels of a CPU shadow edge (the shadow map's stair steps), a few within 4, and
+//! one farther: pixel (16, 27), on the floor's far silhouette, which the GPU does not rasterize
+//! and the CPU ray hits (background there is black, so it reads as shadowed); the lit pixels'
+//! RMSE is under one sRGB step. No acne, peter-panning or misprojection was found, so
+//! `composite.wgsl` is unchanged.
+
+mod common;
+
+use common::{context, encode, output_dir, settings};
+use lamina::Renderer;
+use lamina_core::color::srgb_to_linear;
+use lamina_core::geometry::Bvh;
+use lamina_core::gi::{light_radiance_at, GiMode, GiSettings, OutputView};
+use lamina_core::reference::indirect::{blocker_bvh, cpu_receivers};
+use lamina_core::scene::procedural::quad;
+use lamina_core::scene::{Camera, Light, Material, Scene};
+
+use glam::{Mat4, Vec3};
+
+const SIZE: u32 = 96;
+const RSM: u32 = 64;
+/// How far the visibility segment's receiver end is moved along the normal.
+const OFFSET: f32 = 1e-3;
+
+/// A floor at y = 0 and a plate at y = 0.8 (both facing up), lit by `light`.
+fn scene(light: Light) -> Scene {
+    let up = Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    let mut floor = quad([0.0; 3], 2.0, Material::with_alpha([0.8, 0.7, 0.6], 1.0));
+    floor.transform_by(&up);
+    let mut plate = quad([0.0; 3], 0.5, Material::with_alpha([0.3, 0.6, 0.9], 1.0));
+    plate.transform_by(&(Mat4::from_translation(Vec3::new(0.2, 0.8, -0.1)) * up));
+    Scene {
+        camera: Camera {
+            eye: [0.5, 4.5, 3.5],
+            target: [0.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            fov_y_degrees: 45.0,
+            near: 0.5,
+            far: 30.0,
+        },
+        meshes: vec![floor, plate],
+        lights: vec![light],
+        background: [0.0; 3],
+        gi: None,
+    }
+}
+
+/// What one case measured.
+struct Measured {
+    /// Pixels whose light is meaningful (a lit receiver with unshadowed direct luminance above
+    /// a floor).
+    considered: usize,
+    /// Of those, how many the GPU classes lit/shadowed otherwise than the CPU.
+    disagree: usize,
+    /// Of the disagreements, how many lie within 2 pixels of a CPU shadow edge.
+    near_edge: usize,
+    /// Of the others, how many lie within 4 pixels of one (a 64² shadow map's texel covers
+    /// about 2–3 pixels of the floor here, so its stair steps reach that far).
+    within_4: usize,
+    /// RMSE in sRGB8 steps over the pixels both call lit.
+    lit_rmse: f64,
+    /// Pixels the CPU calls shadowed.
+    shadowed: usize,
+}
+
+/// Renders the `direct` view of `scene` and compares it with the CPU truth.
+fn measure(name: &str, scene: &Scene) -> Measured {
+    let ctx = context();
+    let s = lamina::Settings {
+        gi: GiSettings {
+            mode: GiMode::Shadowed,
+            rsm_size: RSM,
+            kernel: 16,
+            rays: 4,
+            grid: 8,
+            ..GiSettings::default()
+        },
+        output: OutputView::Direct,
+        ..settings(SIZE, SIZE)
+    };
+    let mut renderer = Renderer::new(&ctx, s).expect("renderer");
+    let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
+    let out = renderer
+        .render(&ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    let gpu: Vec<[f32; 3]> = out
+        .rgba8
+        .chunks_exact(4)
+        .map(|p| [0, 1, 2].map(|k| srgb_to_linear(f32::from(p[k]) / 255.0)))
+        .collect();
+
+    let light = &scene.lights[0];
+    let bvh: Bvh = blocker_bvh(scene);
+    let receivers = cpu_receivers(scene, &scene.camera, SIZE, SIZE);
+    // Per pixel: the unshadowed direct light and the exact visibility (None: not considered).
+    let truth: Vec<Option<([f32; 3], bool)>> = receivers
+        .iter()
+        .map(|r| {
+            let r = r.as_ref().filter(|r| r.lit)?;
+            let (to_light, far) = match *light {
+                Light::Directional { direction, .. } => {
+                    let l = -Vec3::from(direction).normalize();
+                    (l, r.position + l * 100.0)
+                }
+                Light::Point { position, .. } | Light::Spot { position, .. } => {
+                    let p = Vec3::from(position);
+                    ((p - r.position).normalize(), p)
+                }
+            };
+            let lambert = r.normal.dot(to_light).max(0.0);
+            let radiance = Vec3::from(light_radiance_at(light, r.position.into()));
+            let unshadowed = r.albedo * radiance * lambert;
+            if unshadowed.dot(Vec3::splat(1.0 / 3.0)) < 0.05 {
+                return None;
+            }
+            let visible = !bvh.segment_blocked(r.position + r.normal * OFFSET, far);
+            Some((unshadowed.into(), visible))
+        })
+        .collect();
+
+    let w = SIZE as i32;
+    let near_edge = |i: usize, visible: bool, r: i32| {
+        let (x, y) = (i as i32 % w, i as i32 / w);
+        (-r..=r).any(|dy| {
+            (-r..=r).any(|dx| {
+                let (nx, ny) = (x + dx, y + dy);
+                (0..w).contains(&nx)
+                    && (0..w).contains(&ny)
+                    && matches!(truth[(ny * w + nx) as usize], Some((_, v)) if v != visible)
+            })
+        })
+    };
+    let mut m = Measured {
+        considered: 0,
+        disagree: 0,
+        near_edge: 0,
+        within_4: 0,
+        lit_rmse: 0.0,
+        shadowed: 0,
+    };
+    let (mut sum_sq, mut lit) = (0.0f64, 0usize);
+    let mut expected = vec![[0.0f32; 3]; gpu.len()];
+    for (i, t) in truth.iter().enumerate() {
+        let Some((unshadowed, visible)) = *t else {
+            expected[i] = gpu[i];
+            continue;
+        };
+        expected[i] = if visible { unshadowed } else { [0.0; 3] };
+        m.considered += 1;
+        m.shadowed += usize::from(!visible);
+        let luminance = |c: [f32; 3]| c[0] + c[1] + c[2];
+        let gpu_lit = luminance(gpu[i]) > 0.5 * luminance(unshadowed);
+        if gpu_lit != visible {
+            m.disagree += 1;
+            if near_edge(i, visible, 2) {
+                m.near_edge += 1;
+            } else if near_edge(i, visible, 4) {
+                m.within_4 += 1;
+            } else {
+                eprintln!(
+                    "{name}: pixel ({}, {}) GPU {:?}, unshadowed {unshadowed:?}, visible {visible}",
+                    i as u32 % SIZE,
+                    i as u32 / SIZE,
+                    gpu[i]
+                );
+            }
+        } else if visible {
+            let (a, e) = (encode(&[gpu[i]]), encode(&[unshadowed]));
+            for k in 0..3 {
+                sum_sq += (f64::from(a[k]) - f64::from(e[k])).powi(2);
+            }
+            lit += 1;
+        }
+    }
+    m.lit_rmse = (sum_sq / (3 * lit.max(1)) as f64).sqrt();
+    eprintln!(
+        "{name}: {} pixels considered, {} shadowed by the CPU, {} disagree ({} within 2 px of an edge, {} within 2–4 px, {} farther), lit RMSE {:.3} sRGB steps over {lit} pixels",
+        m.considered,
+        m.shadowed,
+        m.disagree,
+        m.near_edge,
+        m.within_4,
+        m.disagree - m.near_edge - m.within_4,
+        m.lit_rmse
+    );
+    let dir = output_dir();
+    for (suffix, data) in [
+        ("actual", out.rgba8.clone()),
+        ("expected", encode(&expected)),
+    ] {
+        let path = dir.join(format!("{name}.{suffix}.png"));
+        lamina::image::write_png(&path, SIZE, SIZE, &data).expect("write test image");
+    }
+    m
+}
+
+/// Checks the bounds shared by both lights; `name`'s images are under `target/test-output/`.
+fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64) {
+    let where_ = output_dir().join(format!("{name}.actual.png"));
+    assert!(
+        m.considered > 2000 && m.shadowed > 200,
+        "{name}: the scene has no shadow to test"
+    );
+    let farther = m.disagree - m.near_edge - m.within_4;
+    assert!(
+        farther <= 2 && m.within_4 <= max_near_edge / 4,
+        "{name}: {} pixels 2–4 px and {farther} farther from the shadow's edge are misclassified (see {})",
+        m.within_4,
+        where_.display()
+    );
+    assert!(
+        m.near_edge <= max_near_edge,
+        "{name}: {} edge pixels misclassified > {max_near_edge} (see {})",
+        m.near_edge,
+        where_.display()
+    );
+    assert!(
+        m.lit_rmse <= max_rmse,
+        "{name}: lit RMSE {:.3} > {max_rmse} (see {})",
+        m.lit_rmse,
+        where_.display()
+    );
+}
+
+/// Measured: 5601 pixels considered, 349 shadowed, 113 disagree (104 within 2 px of an edge, 8
+/// within 2–4, 1 farther), lit RMSE 0.685 sRGB steps. Bounds: 210 near the edge (2×), 52 within
+/// 2–4 px, 2 farther, RMSE 1.5.
+#[test]
+fn a_directional_lights_shadow_matches_exact_visibility() {
+    let scene = scene(Light::Directional {
+        direction: [-0.9, -1.0, 0.5],
+        color: [1.0, 1.0, 1.0],
+        intensity: 1.2,
+    });
+    let m = measure("gi_direct_directional", &scene);
+    check("gi_direct_directional", &m, 210, 1.5);
+}
+
+/// Measured: 5537 pixels considered, 642 shadowed, 128 disagree (120 within 2 px of an edge, 7
+/// within 2–4, 1 farther), lit RMSE 0.554 sRGB steps. Bounds: 240 near the edge (2×), 60 within
+/// 2–4 px, 2 farther, RMSE 1.5.
+#[test]
+fn a_spot_lights_shadow_matches_exact_visibility() {
+    let scene = scene(Light::Spot {
+        position: [1.2, 2.5, -0.6],
+        direction: [-0.4, -1.0, 0.2],
+        color: [1.0, 1.0, 1.0],
+        intensity: 8.0,
+        cone_degrees: 45.0,
+    });
+    let m = measure("gi_direct_spot", &scene);
+    check("gi_direct_spot", &m, 240, 1.5);
+}
