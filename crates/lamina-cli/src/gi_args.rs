@@ -3,6 +3,21 @@
 
 use clap::Args;
 use lamina_core::gi::{GiMode, GiSettings};
+use lamina_core::scene::Scene;
+
+/// The GI settings a scene asks for: its own (a scene TOML's `[gi]` table, or a built-in GI
+/// scene's), else the defaults with mode `shadowed` when it has lights and `off` when it has
+/// none. `lamina render`, `lamina view` and `lamina bench --gi` start from these.
+pub fn scene_default(scene: &Scene) -> GiSettings {
+    scene.gi.unwrap_or(GiSettings {
+        mode: if scene.lights.is_empty() {
+            GiMode::Off
+        } else {
+            GiMode::Shadowed
+        },
+        ..GiSettings::default()
+    })
+}
 
 /// GI settings given on the command line; unset flags keep the base value.
 #[derive(Args, Debug, Clone, Default)]

@@ -95,16 +95,8 @@ pub struct RenderArgs {
 /// The GI settings of a render: the scene's own (or, without them, the defaults with mode
 /// shadowed when the scene has lights and off when it has none), each overridden by its flag.
 fn gi_settings(args: &RenderArgs, scene: &lamina_core::scene::Scene) -> Result<GiSettings> {
-    let base = scene.gi.unwrap_or(GiSettings {
-        mode: if scene.lights.is_empty() {
-            GiMode::Off
-        } else {
-            GiMode::Shadowed
-        },
-        ..GiSettings::default()
-    });
     args.gi_flags
-        .apply(base, args.gi)
+        .apply(crate::gi_args::scene_default(scene), args.gi)
         .map_err(anyhow::Error::msg)
 }
 

@@ -257,7 +257,7 @@ pub fn measure_scene(
 ) -> Result<GiSceneRun> {
     let base = bench
         .flags
-        .apply(scene.gi.unwrap_or_default(), Some(bench.mode))
+        .apply(crate::gi_args::scene_default(scene), Some(bench.mode))
         .map_err(|e| anyhow!("{label}: {e}"))?;
     let (width, height) = bench.size;
     let frame_settings = |gi| Settings {

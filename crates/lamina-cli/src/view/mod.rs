@@ -66,8 +66,9 @@ pub struct ViewArgs {
     /// MSAA samples per pixel to start with.
     #[arg(long, default_value_t = 1, value_name = "N")]
     msaa: u32,
-    /// One-bounce indirect illumination to start with: off, indirect or shadowed [default:
-    /// shadowed when the scene has lights, else off, as `lamina render`].
+    /// One-bounce indirect illumination to start with: off, indirect or shadowed [default: the
+    /// scene's own GI settings, else shadowed when the scene has lights, else off, as `lamina
+    /// render`].
     #[arg(long, value_name = "MODE", value_parser = lamina_core::gi::GiMode::from_name)]
     gi: Option<lamina_core::gi::GiMode>,
     /// Animation time to start at, in seconds.
@@ -298,13 +299,12 @@ impl Viewer {
                 pool_fragments: None,
                 pool_growth: true,
                 capture_lists: false,
-                gi: lamina_core::gi::GiSettings {
-                    mode: args.gi.unwrap_or(if scene.lights.is_empty() {
-                        lamina_core::gi::GiMode::Off
-                    } else {
-                        lamina_core::gi::GiMode::Shadowed
-                    }),
-                    ..Default::default()
+                gi: {
+                    let base = crate::gi_args::scene_default(scene);
+                    lamina_core::gi::GiSettings {
+                        mode: args.gi.unwrap_or(base.mode),
+                        ..base
+                    }
                 },
                 output: lamina_core::gi::OutputView::Final,
             },
