@@ -1,34 +1,10 @@
 // The indirect gather (Yang & McKee, SIGGRAPH 2010; Dachsbacher & Stamminger, I3D 2005),
-// composed after lowres.wgsl: each low-resolution pixel sums, over every light, the VPLs of the
-// dithered 1-in-N² subset of its K×K RSM kernel (offsets congruent to the pixel's position
-// modulo N), scaled by N²:
+// composed after lowres.wgsl and rsm_kernel.wgsl: each low-resolution pixel sums, over every
+// light, the VPLs of the dithered 1-in-N² subset of its K×K RSM kernel (offsets congruent to
+// the pixel's position modulo N), scaled by N²:
 //   (N² / π) Σ Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)
 // without the receiver's albedo, which the composite applies at full resolution.
 
-struct GatherParams {
-    // x, y: this pass's size; z, w: the frame's size.
-    size: vec4<u32>,
-    // x: divisor; y: kernel K; z: dither N; w: RSM size.
-    kernel: vec4<u32>,
-    // x: light count.
-    counts: vec4<u32>,
-    // x: r_min.
-    guard: vec4<f32>,
-}
-
-struct RsmLight {
-    view_proj: mat4x4<f32>,
-}
-
-const PI: f32 = 3.14159265358979;
-
-@group(0) @binding(0) var<storage, read> params: GatherParams;
-@group(0) @binding(1) var g_position: texture_2d<f32>;
-@group(0) @binding(2) var g_normal: texture_2d<f32>;
-@group(0) @binding(3) var rsm_position: texture_2d_array<f32>;
-@group(0) @binding(4) var rsm_normal: texture_2d_array<f32>;
-@group(0) @binding(5) var rsm_flux: texture_2d_array<f32>;
-@group(0) @binding(6) var<storage, read> lights: array<RsmLight>;
 @group(0) @binding(7) var gathered: texture_storage_2d<rgba16float, write>;
 
 // x mod n for n > 0, in 0..n.
@@ -38,17 +14,12 @@ fn positive_mod(x: i32, n: i32) -> i32 {
 
 // The VPL sum of light `layer`'s dithered kernel at a receiver.
 fn gather_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32>) -> vec3<f32> {
-    let clip = lights[layer].view_proj * vec4<f32>(p, 1.0);
-    if !(clip.w > 0.0) {
-        return vec3<f32>(0.0);
-    }
-    let ndc = clip.xy / clip.w;
-    if any(abs(ndc) > vec2<f32>(1.0)) {
+    let kernel = kernel_centre(layer, p);
+    if !kernel.inside {
         return vec3<f32>(0.0);
     }
     let size = i32(params.kernel.w);
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    let centre = min(vec2<i32>(floor(uv * f32(size))), vec2<i32>(size - 1));
+    let centre = kernel.texel;
     let k = i32(params.kernel.y);
     let step = i32(params.kernel.z);
     let lo = -(k / 2);
@@ -69,20 +40,7 @@ fn gather_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32>) -> ve
             if tx < 0 || tx >= size {
                 continue;
             }
-            let t = vec2<i32>(tx, ty);
-            let vpl = textureLoad(rsm_position, t, layer, 0);
-            if vpl.w < 0.5 {
-                continue;
-            }
-            let d = vpl.xyz - p;
-            let d2 = dot(d, d);
-            if !(d2 > 0.0) {
-                continue;
-            }
-            let dir = d * inverseSqrt(d2);
-            let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
-            let flux = textureLoad(rsm_flux, t, layer, 0).rgb;
-            sum += flux * (max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0) / max(d2, r2));
+            sum += vpl_term(layer, vec2<i32>(tx, ty), p, n, r2).term;
         }
     }
     return sum;

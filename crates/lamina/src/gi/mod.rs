@@ -247,6 +247,152 @@ pub fn compute_pipeline(
     })
 }
 
+/// The WGSL the passes over a receiver's RSM kernel (the gather and the indirect shadow)
+/// share: their parameters, the G-buffer, RSM and light bindings at group 0 bindings 0–6,
+/// `kernel_centre` (the receiver's RSM texel) and `vpl_term` (the VPL term of
+/// [`lamina_core::gi`]). Composed after `lowres.wgsl`, before the pass's own part.
+pub const RSM_KERNEL: &str = include_str!("rsm_kernel.wgsl");
+
+/// `KernelParams` in `rsm_kernel.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct KernelParams {
+    /// This pass's size, then the frame's size.
+    pub size: [u32; 4],
+    /// The divisor, the kernel `K`, the dither `N` (gather) or the rays (trace), the RSM size.
+    pub kernel: [u32; 4],
+    /// The light count.
+    pub counts: [u32; 4],
+    /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal.
+    pub guard: [f32; 4],
+}
+
+impl KernelParams {
+    /// The parameters of a `size` pass over a `frame_size` frame with `light_count` lights.
+    pub fn new(
+        size: (u32, u32),
+        frame_size: (u32, u32),
+        kernel: [u32; 4],
+        light_count: u32,
+        guard: [f32; 2],
+    ) -> Self {
+        Self {
+            size: [size.0, size.1, frame_size.0, frame_size.1],
+            kernel,
+            counts: [light_count, 0, 0, 0],
+            guard: [guard[0], guard[1], 0.0, 0.0],
+        }
+    }
+}
+
+/// Group 0 of a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`): its parameters
+/// buffer and layout; binding 7 is the pass's `Rgba16Float` output.
+pub struct KernelBindings {
+    params: wgpu::Buffer,
+    /// The bind group layout.
+    pub layout: wgpu::BindGroupLayout,
+}
+
+impl KernelBindings {
+    /// The buffer and layout, labelled `<label>.params` and `<label>.layout`.
+    pub fn new(device: &wgpu::Device, label: &str) -> Self {
+        use wgpu::TextureViewDimension as D;
+        let layout = crate::gpu::binding::layout(
+            device,
+            &format!("{label}.layout"),
+            &[
+                compute_layout_entry::params(0),
+                compute_layout_entry::texture(1, D::D2),
+                compute_layout_entry::texture(2, D::D2),
+                compute_layout_entry::texture(3, D::D2Array),
+                compute_layout_entry::texture(4, D::D2Array),
+                compute_layout_entry::texture(5, D::D2Array),
+                compute_layout_entry::storage(6),
+                compute_layout_entry::storage_texture(7, LIGHT_FORMAT),
+            ],
+        );
+        let params = params_buffer(
+            device,
+            &format!("{label}.params"),
+            std::mem::size_of::<KernelParams>(),
+        );
+        Self { params, layout }
+    }
+
+    /// Bytes of the parameters buffer.
+    pub fn memory_bytes(&self) -> u64 {
+        self.params.size()
+    }
+
+    /// Writes `params` and binds them with `res`'s G-buffer, RSMs and lights and `output`.
+    pub fn group(
+        &self,
+        ctx: &Context,
+        label: &str,
+        params: &KernelParams,
+        res: &GiResources,
+        output: &wgpu::TextureView,
+    ) -> wgpu::BindGroup {
+        ctx.queue
+            .write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+        use wgpu::BindingResource as R;
+        crate::gpu::binding::group(
+            &ctx.device,
+            &format!("{label}.bind_group"),
+            &self.layout,
+            &[
+                (0, self.params.as_entire_binding()),
+                (1, R::TextureView(res.gbuffer_position)),
+                (2, R::TextureView(res.gbuffer_normal)),
+                (3, R::TextureView(res.rsm_position)),
+                (4, R::TextureView(res.rsm_normal)),
+                (5, R::TextureView(res.rsm_flux)),
+                (6, res.lights.as_entire_binding()),
+                (7, R::TextureView(output)),
+            ],
+        )
+    }
+}
+
+/// A GI compute pass's output: an [`LIGHT_FORMAT`] texture of `size` written as a storage
+/// texture and read back as a texture (or copied, by the tests), and its view.
+pub fn light_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+) -> (wgpu::Texture, wgpu::TextureView) {
+    crate::gpu::binding::screen_texture(
+        device,
+        label,
+        size,
+        LIGHT_FORMAT,
+        wgpu::TextureUsages::STORAGE_BINDING
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+    )
+}
+
+/// Records a compute pass `label` (timestamp scope `label`) running `pipeline` with `groups`
+/// bound at their indices over `size` pixels, one invocation each in 8 × 8 workgroups.
+pub fn dispatch_pixels(
+    encoder: &mut wgpu::CommandEncoder,
+    timer: &PassTimer,
+    label: &'static str,
+    pipeline: &wgpu::ComputePipeline,
+    groups: &[(u32, &wgpu::BindGroup)],
+    size: (u32, u32),
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label: Some(label),
+        timestamp_writes: timer.compute_pass(label),
+    });
+    pass.set_pipeline(pipeline);
+    for &(index, group) in groups {
+        pass.set_bind_group(index, group, &[]);
+    }
+    pass.dispatch_workgroups(size.0.div_ceil(8), size.1.div_ceil(8), 1);
+}
+
 /// Every GI pass of one frame size, in frame order, and the bind group of the GI opaque pass.
 ///
 /// Mode `shadowed` (and the grid view) also build, every frame, the blocker grid over the

@@ -36,7 +36,10 @@
 //!   both.
 
 use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
-use super::{compute_layout_entry, lowres_size, GiResources, LIGHT_FORMAT};
+use super::{
+    dispatch_pixels, light_texture, lowres_size, GiResources, KernelBindings, KernelParams,
+    LIGHT_FORMAT, RSM_KERNEL,
+};
 use crate::gpu::{binding, Context};
 use crate::ppll::lists::{READ_WGSL, TYPES_WGSL};
 use crate::shader::{Program, Requires};
@@ -50,6 +53,7 @@ pub const TRACE_PROGRAM: Program = Program {
     label: "gi.shadow",
     parts: &[
         super::gather::LOWRES,
+        RSM_KERNEL,
         GRID_TYPES,
         TYPES_WGSL,
         READ_WGSL,
@@ -66,16 +70,6 @@ pub const LUMINANCE: [f32; 3] = [0.2126, 0.7152, 0.0722];
 /// How far a ray's ends move off their surfaces along the normals, as a fraction of the
 /// blocker grid's diagonal.
 pub const NORMAL_OFFSET: f32 = 1e-3;
-
-/// `TraceParams` in `trace.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct TraceParams {
-    size: [u32; 4],
-    kernel: [u32; 4],
-    counts: [u32; 4],
-    guard: [f32; 4],
-}
 
 /// One stratum of a clipped kernel: its first texel and its size, both relative to the
 /// kernel's first texel. `strata` in `trace.wgsl` enumerates the same ones in the same order.
@@ -212,8 +206,7 @@ pub struct IndirectShadow {
     settings: GiSettings,
     size: (u32, u32),
     frame_size: (u32, u32),
-    params: wgpu::Buffer,
-    layout: wgpu::BindGroupLayout,
+    bindings: KernelBindings,
     pipeline: wgpu::ComputePipeline,
     /// The rays' sums (`Rgba16Float`, without the receiver's albedo): rgb the blocked light,
     /// a the unshadowed luminance.
@@ -230,49 +223,26 @@ impl IndirectShadow {
         ctx.check_size(width, height)?;
         let device = &ctx.device;
         let size = lowres_size(width, height, settings.shadow_divisor);
-        use wgpu::TextureViewDimension as D;
-        let layout = binding::layout(
-            device,
-            "gi.shadow.layout",
-            &[
-                compute_layout_entry::params(0),
-                compute_layout_entry::texture(1, D::D2),
-                compute_layout_entry::texture(2, D::D2),
-                compute_layout_entry::texture(3, D::D2Array),
-                compute_layout_entry::texture(4, D::D2Array),
-                compute_layout_entry::texture(5, D::D2Array),
-                compute_layout_entry::storage(6),
-                compute_layout_entry::storage_texture(7, LIGHT_FORMAT),
-            ],
-        );
+        let bindings = KernelBindings::new(device, "gi.shadow");
         let grid_layout = BlockerGrid::layout(ctx);
         let lists_layout = BlockerGrid::lists_layout(ctx);
         let pipeline = grid_pipeline(
             ctx,
             &TRACE_PROGRAM,
             "cs_trace",
-            &[Some(&layout), None, Some(&grid_layout), Some(&lists_layout)],
+            &[
+                Some(&bindings.layout),
+                None,
+                Some(&grid_layout),
+                Some(&lists_layout),
+            ],
         )?;
-        let params = super::params_buffer(
-            device,
-            "gi.shadow.params",
-            std::mem::size_of::<TraceParams>(),
-        );
-        let (texture, view) = binding::screen_texture(
-            device,
-            "gi.shadow.blocked",
-            size,
-            LIGHT_FORMAT,
-            wgpu::TextureUsages::STORAGE_BINDING
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-        );
+        let (texture, view) = light_texture(device, "gi.shadow.blocked", size);
         Ok(Self {
             settings: *settings,
             size,
             frame_size: (width, height),
-            params,
-            layout,
+            bindings,
             pipeline,
             texture,
             view,
@@ -291,7 +261,7 @@ impl IndirectShadow {
 
     /// Bytes of the output texture and the uniforms.
     pub fn memory_bytes(&self) -> u64 {
-        binding::texture_bytes(self.size, LIGHT_FORMAT) + self.params.size()
+        binding::texture_bytes(self.size, LIGHT_FORMAT) + self.bindings.memory_bytes()
     }
 
     /// Records the trace (timestamp scope `gi.shadow`) against `grid` as built earlier in the
@@ -307,44 +277,24 @@ impl IndirectShadow {
             Error::InvalidSetting("the indirect shadow needs a built blocker grid".into())
         })?;
         let s = &self.settings;
-        let params = TraceParams {
-            size: [
-                self.size.0,
-                self.size.1,
-                self.frame_size.0,
-                self.frame_size.1,
-            ],
-            kernel: [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
-            counts: [res.light_count, 0, 0, 0],
-            guard: [s.distance_guard, NORMAL_OFFSET, 0.0, 0.0],
-        };
-        ctx.queue
-            .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
-        use wgpu::BindingResource as R;
-        let group = binding::group(
-            &ctx.device,
-            "gi.shadow.bind_group",
-            &self.layout,
-            &[
-                (0, self.params.as_entire_binding()),
-                (1, R::TextureView(res.gbuffer_position)),
-                (2, R::TextureView(res.gbuffer_normal)),
-                (3, R::TextureView(res.rsm_position)),
-                (4, R::TextureView(res.rsm_normal)),
-                (5, R::TextureView(res.rsm_flux)),
-                (6, res.lights.as_entire_binding()),
-                (7, R::TextureView(&self.view)),
-            ],
+        let params = KernelParams::new(
+            self.size,
+            self.frame_size,
+            [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
+            res.light_count,
+            [s.distance_guard, NORMAL_OFFSET],
         );
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("gi.shadow"),
-            timestamp_writes: res.timer.compute_pass("gi.shadow"),
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.set_bind_group(2, &grid_group, &[]);
-        pass.set_bind_group(3, &lists_group, &[]);
-        pass.dispatch_workgroups(self.size.0.div_ceil(8), self.size.1.div_ceil(8), 1);
+        let group = self
+            .bindings
+            .group(ctx, "gi.shadow", &params, res, &self.view);
+        dispatch_pixels(
+            encoder,
+            res.timer,
+            "gi.shadow",
+            &self.pipeline,
+            &[(0, &group), (2, &grid_group), (3, &lists_group)],
+            self.size,
+        );
         Ok(())
     }
 }

@@ -1,8 +1,8 @@
 // The indirect shadow (Yang & McKee, SIGGRAPH 2010 course; Gruen, GPU Pro 2), composed after
-// lowres.wgsl, grid_types.wgsl, the list types, lists_read.wgsl and grid_walk.wgsl: each pixel
-// of the pass traces `rays` segments from its receiver toward texels of its K×K RSM kernel per
-// light through the blocker grid and writes, without the receiver's albedo (the composite
-// applies it),
+// lowres.wgsl, rsm_kernel.wgsl, grid_types.wgsl, the list types, lists_read.wgsl and
+// grid_walk.wgsl: each pixel of the pass traces `rays` segments from its receiver toward
+// texels of its K×K RSM kernel per light through the blocker grid and writes, without the
+// receiver's albedo (the composite applies it),
 //   rgb = (1/π) Σ_rays w_j [blocked_j] Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
 //   a   = (1/π) Σ_rays w_j luminance(Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²)),
 // the blocked light of its rays and the unshadowed estimate of the same rays (Rec. 709
@@ -14,33 +14,9 @@
 // (`stratum_step`: the dither, spread over the stratum), weighted by w_j = the stratum's texel count: an unbiased
 // stratified estimate whose weights add up to the kernel's texels.
 
-struct TraceParams {
-    // x, y: this pass's size; z, w: the frame's size.
-    size: vec4<u32>,
-    // x: divisor; y: kernel K; z: rays; w: RSM size.
-    kernel: vec4<u32>,
-    // x: light count.
-    counts: vec4<u32>,
-    // x: r_min; y: the receiver's and the VPL's offset along their normals, as a fraction of
-    // the grid's diagonal.
-    guard: vec4<f32>,
-}
-
-struct RsmLight {
-    view_proj: mat4x4<f32>,
-}
-
-const PI: f32 = 3.14159265358979;
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
-@group(0) @binding(0) var<storage, read> params: TraceParams;
-@group(0) @binding(1) var g_position: texture_2d<f32>;
-@group(0) @binding(2) var g_normal: texture_2d<f32>;
-@group(0) @binding(3) var rsm_position: texture_2d_array<f32>;
-@group(0) @binding(4) var rsm_normal: texture_2d_array<f32>;
-@group(0) @binding(5) var rsm_flux: texture_2d_array<f32>;
-@group(0) @binding(6) var<storage, read> lights: array<RsmLight>;
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
 
 // The row bands of the strata of a kw × kh kernel cut into n ≤ kw·kh strata: the most rows
@@ -84,11 +60,10 @@ fn split(i: u32, parts: u32, total: u32) -> vec2<u32> {
     return vec2<u32>(i * total / parts, (i + 1u) * total / parts);
 }
 
-// The VPL term Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²) of RSM texel `t` of light `layer` at
-// the receiver (p, n): rgb the term where a blocker crosses the segment from `p0` (the
-// receiver moved off its surface) to the VPL moved `offset` along its normal (zero where the
-// segment is open), a the term's luminance whether blocked or not; both zero for an empty
-// texel or a zero term, which trace no segment.
+// The VPL term of RSM texel `t` of light `layer` at the receiver (p, n) (`vpl_term`): rgb the
+// term where a blocker crosses the segment from `p0` (the receiver moved off its surface) to
+// the VPL moved `offset` along its normal (zero where the segment is open), a the term's
+// luminance whether blocked or not; both zero for an unlit VPL, which traces no segment.
 fn ray_term(
     layer: u32,
     t: vec2<i32>,
@@ -98,43 +73,26 @@ fn ray_term(
     offset: f32,
     r2: f32,
 ) -> vec4<f32> {
-    let vpl = textureLoad(rsm_position, t, layer, 0);
-    if vpl.w < 0.5 {
+    let vpl = vpl_term(layer, t, p, n, r2);
+    if !vpl.lit {
         return vec4<f32>(0.0);
     }
-    let d = vpl.xyz - p;
-    let d2 = dot(d, d);
-    if !(d2 > 0.0) {
-        return vec4<f32>(0.0);
-    }
-    let dir = d * inverseSqrt(d2);
-    let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
-    let weight = max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0);
-    if !(weight > 0.0) {
-        return vec4<f32>(0.0);
-    }
-    let term = textureLoad(rsm_flux, t, layer, 0).rgb * (weight / max(d2, r2));
-    let lum = dot(term, LUMINANCE);
-    if !grid_segment_blocked(p0, vpl.xyz + vn * offset).blocked {
+    let lum = dot(vpl.term, LUMINANCE);
+    if !grid_segment_blocked(p0, vpl.position + vpl.normal * offset).blocked {
         return vec4<f32>(0.0, 0.0, 0.0, lum);
     }
-    return vec4<f32>(term, lum);
+    return vec4<f32>(vpl.term, lum);
 }
 
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
 // at a receiver (p, n), before the 1/π.
 fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
-    let clip = lights[layer].view_proj * vec4<f32>(p, 1.0);
-    if !(clip.w > 0.0) {
-        return vec4<f32>(0.0);
-    }
-    let ndc = clip.xy / clip.w;
-    if any(abs(ndc) > vec2<f32>(1.0)) {
+    let kernel = kernel_centre(layer, p);
+    if !kernel.inside {
         return vec4<f32>(0.0);
     }
     let size = i32(params.kernel.w);
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    let centre = min(vec2<i32>(floor(uv * f32(size))), vec2<i32>(size - 1));
+    let centre = kernel.texel;
     let k = i32(params.kernel.y);
     let lo = max(centre - vec2<i32>(k / 2), vec2<i32>(0));
     let hi = min(centre + vec2<i32>(k - k / 2 - 1), vec2<i32>(size - 1));
