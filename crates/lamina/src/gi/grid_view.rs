@@ -14,7 +14,7 @@
 //! (exact up to 2048 in `Rgba16Float`).
 
 use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
-use super::{compute_layout_entry, LIGHT_FORMAT};
+use super::{compute_layout_entry, dispatch_pixels, light_texture, LIGHT_FORMAT};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::ppll::lists::{READ_WGSL, TYPES_WGSL};
@@ -81,15 +81,7 @@ impl GridView {
             "gi.grid.view.params",
             std::mem::size_of::<GridViewParams>(),
         );
-        let (texture, view) = binding::screen_texture(
-            device,
-            "gi.grid.view.heat",
-            (width, height),
-            LIGHT_FORMAT,
-            wgpu::TextureUsages::STORAGE_BINDING
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-        );
+        let (texture, view) = light_texture(device, "gi.grid.view.heat", (width, height));
         Ok(Self {
             size: (width, height),
             params,
@@ -132,15 +124,14 @@ impl GridView {
                 (2, wgpu::BindingResource::TextureView(&self.view)),
             ],
         );
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("gi.grid.view"),
-            timestamp_writes: timer.compute_pass("gi.grid.view"),
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.set_bind_group(2, &grid_group, &[]);
-        pass.set_bind_group(3, &lists_group, &[]);
-        pass.dispatch_workgroups(self.size.0.div_ceil(8), self.size.1.div_ceil(8), 1);
+        dispatch_pixels(
+            encoder,
+            timer,
+            "gi.grid.view",
+            &self.pipeline,
+            &[(0, &group), (2, &grid_group), (3, &lists_group)],
+            self.size,
+        );
         Ok(())
     }
 }

@@ -18,7 +18,10 @@
 //! there is no spatial fall-off inside the neighbourhood, which keeps the subsets equally
 //! weighted. A pixel with no matching sample takes its own low-resolution pixel.
 
-use super::{compute_layout_entry, compute_pipeline, GiResources, LIGHT_FORMAT};
+use super::{
+    compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture, GiResources,
+    LIGHT_FORMAT,
+};
 use crate::gpu::{binding, Context};
 use crate::shader::{Program, Requires};
 use crate::Result;
@@ -90,15 +93,8 @@ impl Upsample {
             "gi.upsample.params",
             std::mem::size_of::<UpsampleParams>(),
         );
-        let (texture, view) = binding::screen_texture(
-            device,
-            &format!("gi.upsample.{label}"),
-            (width, height),
-            LIGHT_FORMAT,
-            wgpu::TextureUsages::STORAGE_BINDING
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-        );
+        let (texture, view) =
+            light_texture(device, &format!("gi.upsample.{label}"), (width, height));
         Ok(Self {
             label,
             divisor,
@@ -145,16 +141,13 @@ impl Upsample {
                 (4, R::TextureView(&self.view)),
             ],
         );
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: Some("gi.upsample"),
-            timestamp_writes: res.timer.compute_pass("gi.upsample"),
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &group, &[]);
-        pass.dispatch_workgroups(
-            self.frame_size.0.div_ceil(8),
-            self.frame_size.1.div_ceil(8),
-            1,
+        dispatch_pixels(
+            encoder,
+            res.timer,
+            "gi.upsample",
+            &self.pipeline,
+            &[(0, &group)],
+            self.frame_size,
         );
     }
 }
