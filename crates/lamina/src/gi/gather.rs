@@ -10,10 +10,7 @@
 //!   which the bilateral upsample ([`super::upsample`]) averages back together.
 //! - The result leaves out the receiver's albedo: see [`crate::gi`].
 
-use super::{
-    compute_pipeline, dispatch_pixels, light_texture, lowres_size, GiResources, KernelBindings,
-    KernelParams, RSM_KERNEL,
-};
+use super::{compute_pipeline, light_texture, GiResources, KernelPass, RSM_KERNEL};
 use crate::gpu::Context;
 use crate::shader::{Program, Requires};
 use crate::Result;
@@ -32,11 +29,7 @@ pub const GATHER_PROGRAM: Program = Program {
 
 /// The gather pass and its output at `frame / gather_divisor`.
 pub struct Gather {
-    settings: GiSettings,
-    size: (u32, u32),
-    frame_size: (u32, u32),
-    bindings: KernelBindings,
-    pipeline: wgpu::ComputePipeline,
+    pass: KernelPass,
     /// The gathered light (`Rgba16Float`, rgb without the receiver's albedo).
     pub texture: wgpu::Texture,
     /// View of `texture`.
@@ -47,23 +40,26 @@ impl Gather {
     /// The pass for a `width × height` frame.
     pub fn new(ctx: &Context, settings: &GiSettings, width: u32, height: u32) -> Result<Self> {
         let module = GATHER_PROGRAM.module(ctx)?;
-        let device = &ctx.device;
-        let size = lowres_size(width, height, settings.gather_divisor);
-        let bindings = KernelBindings::new(device, "gi.gather");
-        let pipeline = compute_pipeline(
+        let s = settings;
+        let pass = KernelPass::new(
             ctx,
-            &module,
-            "cs_gather",
-            &bindings.layout,
-            "gi.gather.pipeline",
-        );
-        let (texture, view) = light_texture(device, "gi.gather.light", size);
+            "gi.gather",
+            (width, height),
+            [s.gather_divisor, s.kernel, s.dither, s.rsm_size],
+            [s.distance_guard, 0.0],
+            |layout| {
+                Ok(compute_pipeline(
+                    ctx,
+                    &module,
+                    "cs_gather",
+                    layout,
+                    "gi.gather.pipeline",
+                ))
+            },
+        )?;
+        let (texture, view) = light_texture(&ctx.device, "gi.gather.light", pass.size());
         Ok(Self {
-            settings: *settings,
-            size,
-            frame_size: (width, height),
-            bindings,
-            pipeline,
+            pass,
             texture,
             view,
         })
@@ -71,29 +67,11 @@ impl Gather {
 
     /// The gather's size in pixels.
     pub fn size(&self) -> (u32, u32) {
-        self.size
+        self.pass.size()
     }
 
     /// Records the gather (timestamp scope `gi.gather`).
     pub fn encode(&self, ctx: &Context, encoder: &mut wgpu::CommandEncoder, res: &GiResources) {
-        let s = &self.settings;
-        let params = KernelParams::new(
-            self.size,
-            self.frame_size,
-            [s.gather_divisor, s.kernel, s.dither, s.rsm_size],
-            res.light_count,
-            [s.distance_guard, 0.0],
-        );
-        let group = self
-            .bindings
-            .group(ctx, "gi.gather", &params, res, &self.view);
-        dispatch_pixels(
-            encoder,
-            res.timer,
-            "gi.gather",
-            &self.pipeline,
-            &[(0, &group)],
-            self.size,
-        );
+        self.pass.record(ctx, encoder, res, &self.view, &[]);
     }
 }

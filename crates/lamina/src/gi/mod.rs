@@ -256,46 +256,43 @@ pub const RSM_KERNEL: &str = include_str!("rsm_kernel.wgsl");
 /// `KernelParams` in `rsm_kernel.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct KernelParams {
+struct KernelParams {
     /// This pass's size, then the frame's size.
-    pub size: [u32; 4],
+    size: [u32; 4],
     /// The divisor, the kernel `K`, the dither `N` (gather) or the rays (trace), the RSM size.
-    pub kernel: [u32; 4],
+    kernel: [u32; 4],
     /// The light count.
-    pub counts: [u32; 4],
+    counts: [u32; 4],
     /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal.
-    pub guard: [f32; 4],
+    guard: [f32; 4],
 }
 
-impl KernelParams {
-    /// The parameters of a `size` pass over a `frame_size` frame with `light_count` lights.
+/// What a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`) holds besides its output:
+/// its size, its parameters, its group 0 (the parameters, the G-buffer, the RSMs, the lights
+/// and, at binding 7, the pass's [`LIGHT_FORMAT`] output) and its pipeline.
+pub struct KernelPass {
+    label: &'static str,
+    size: (u32, u32),
+    params: KernelParams,
+    buffer: wgpu::Buffer,
+    layout: wgpu::BindGroupLayout,
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl KernelPass {
+    /// The pass `label` over a `frame_size` frame at `frame / kernel[0]`, with `kernel` and
+    /// `guard` its `KernelParams::kernel` and the first two of `KernelParams::guard`; `pipeline`
+    /// builds the pipeline from group 0's layout.
     pub fn new(
-        size: (u32, u32),
+        ctx: &Context,
+        label: &'static str,
         frame_size: (u32, u32),
         kernel: [u32; 4],
-        light_count: u32,
         guard: [f32; 2],
-    ) -> Self {
-        Self {
-            size: [size.0, size.1, frame_size.0, frame_size.1],
-            kernel,
-            counts: [light_count, 0, 0, 0],
-            guard: [guard[0], guard[1], 0.0, 0.0],
-        }
-    }
-}
-
-/// Group 0 of a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`): its parameters
-/// buffer and layout; binding 7 is the pass's `Rgba16Float` output.
-pub struct KernelBindings {
-    params: wgpu::Buffer,
-    /// The bind group layout.
-    pub layout: wgpu::BindGroupLayout,
-}
-
-impl KernelBindings {
-    /// The buffer and layout, labelled `<label>.params` and `<label>.layout`.
-    pub fn new(device: &wgpu::Device, label: &str) -> Self {
+        pipeline: impl FnOnce(&wgpu::BindGroupLayout) -> Result<wgpu::ComputePipeline>,
+    ) -> Result<Self> {
+        let device = &ctx.device;
+        let size = lowres_size(frame_size.0, frame_size.1, kernel[0]);
         use wgpu::TextureViewDimension as D;
         let layout = crate::gpu::binding::layout(
             device,
@@ -311,37 +308,62 @@ impl KernelBindings {
                 compute_layout_entry::storage_texture(7, LIGHT_FORMAT),
             ],
         );
-        let params = params_buffer(
+        let pipeline = pipeline(&layout)?;
+        let buffer = params_buffer(
             device,
             &format!("{label}.params"),
             std::mem::size_of::<KernelParams>(),
         );
-        Self { params, layout }
+        let params = KernelParams {
+            size: [size.0, size.1, frame_size.0, frame_size.1],
+            kernel,
+            counts: [0; 4],
+            guard: [guard[0], guard[1], 0.0, 0.0],
+        };
+        Ok(Self {
+            label,
+            size,
+            params,
+            buffer,
+            layout,
+            pipeline,
+        })
+    }
+
+    /// The pass's size in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        self.size
     }
 
     /// Bytes of the parameters buffer.
     pub fn memory_bytes(&self) -> u64 {
-        self.params.size()
+        self.buffer.size()
     }
 
-    /// Writes `params` and binds them with `res`'s G-buffer, RSMs and lights and `output`.
-    pub fn group(
+    /// Writes the parameters for `res`'s lights and records the pass (timestamp scope the
+    /// pass's label) into `output` with `res`'s G-buffer, RSMs and lights at group 0 and
+    /// `groups` at their indices.
+    pub fn record(
         &self,
         ctx: &Context,
-        label: &str,
-        params: &KernelParams,
+        encoder: &mut wgpu::CommandEncoder,
         res: &GiResources,
         output: &wgpu::TextureView,
-    ) -> wgpu::BindGroup {
+        groups: &[(u32, &wgpu::BindGroup)],
+    ) {
+        let params = KernelParams {
+            counts: [res.light_count, 0, 0, 0],
+            ..self.params
+        };
         ctx.queue
-            .write_buffer(&self.params, 0, bytemuck::bytes_of(params));
+            .write_buffer(&self.buffer, 0, bytemuck::bytes_of(&params));
         use wgpu::BindingResource as R;
-        crate::gpu::binding::group(
+        let group = crate::gpu::binding::group(
             &ctx.device,
-            &format!("{label}.bind_group"),
+            &format!("{}.bind_group", self.label),
             &self.layout,
             &[
-                (0, self.params.as_entire_binding()),
+                (0, self.buffer.as_entire_binding()),
                 (1, R::TextureView(res.gbuffer_position)),
                 (2, R::TextureView(res.gbuffer_normal)),
                 (3, R::TextureView(res.rsm_position)),
@@ -350,7 +372,19 @@ impl KernelBindings {
                 (6, res.lights.as_entire_binding()),
                 (7, R::TextureView(output)),
             ],
-        )
+        );
+        let groups: Vec<_> = [(0, &group)]
+            .into_iter()
+            .chain(groups.iter().copied())
+            .collect();
+        dispatch_pixels(
+            encoder,
+            res.timer,
+            self.label,
+            &self.pipeline,
+            &groups,
+            self.size,
+        );
     }
 }
 

@@ -36,10 +36,7 @@
 //!   both.
 
 use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
-use super::{
-    dispatch_pixels, light_texture, lowres_size, GiResources, KernelBindings, KernelParams,
-    LIGHT_FORMAT, RSM_KERNEL,
-};
+use super::{light_texture, GiResources, KernelPass, LIGHT_FORMAT, RSM_KERNEL};
 use crate::gpu::{binding, Context};
 use crate::ppll::lists::{READ_WGSL, TYPES_WGSL};
 use crate::shader::{Program, Requires};
@@ -203,11 +200,7 @@ pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2])
 
 /// The indirect shadow pass and its `blocked` output at `frame / shadow_divisor`.
 pub struct IndirectShadow {
-    settings: GiSettings,
-    size: (u32, u32),
-    frame_size: (u32, u32),
-    bindings: KernelBindings,
-    pipeline: wgpu::ComputePipeline,
+    pass: KernelPass,
     /// The rays' sums (`Rgba16Float`, without the receiver's albedo): rgb the blocked light,
     /// a the unshadowed luminance.
     pub texture: wgpu::Texture,
@@ -221,29 +214,30 @@ impl IndirectShadow {
     pub fn new(ctx: &Context, settings: &GiSettings, width: u32, height: u32) -> Result<Self> {
         settings.validate().map_err(Error::InvalidSetting)?;
         ctx.check_size(width, height)?;
-        let device = &ctx.device;
-        let size = lowres_size(width, height, settings.shadow_divisor);
-        let bindings = KernelBindings::new(device, "gi.shadow");
-        let grid_layout = BlockerGrid::layout(ctx);
-        let lists_layout = BlockerGrid::lists_layout(ctx);
-        let pipeline = grid_pipeline(
+        let s = settings;
+        let pass = KernelPass::new(
             ctx,
-            &TRACE_PROGRAM,
-            "cs_trace",
-            &[
-                Some(&bindings.layout),
-                None,
-                Some(&grid_layout),
-                Some(&lists_layout),
-            ],
+            "gi.shadow",
+            (width, height),
+            [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
+            [s.distance_guard, NORMAL_OFFSET],
+            |layout| {
+                grid_pipeline(
+                    ctx,
+                    &TRACE_PROGRAM,
+                    "cs_trace",
+                    &[
+                        Some(layout),
+                        None,
+                        Some(&BlockerGrid::layout(ctx)),
+                        Some(&BlockerGrid::lists_layout(ctx)),
+                    ],
+                )
+            },
         )?;
-        let (texture, view) = light_texture(device, "gi.shadow.blocked", size);
+        let (texture, view) = light_texture(&ctx.device, "gi.shadow.blocked", pass.size());
         Ok(Self {
-            settings: *settings,
-            size,
-            frame_size: (width, height),
-            bindings,
-            pipeline,
+            pass,
             texture,
             view,
         })
@@ -251,7 +245,7 @@ impl IndirectShadow {
 
     /// The pass's size in pixels.
     pub fn size(&self) -> (u32, u32) {
-        self.size
+        self.pass.size()
     }
 
     /// The rays' sums: rgb the blocked light, a the unshadowed luminance.
@@ -259,9 +253,9 @@ impl IndirectShadow {
         &self.view
     }
 
-    /// Bytes of the output texture and the uniforms.
+    /// Bytes of the output texture and the parameters.
     pub fn memory_bytes(&self) -> u64 {
-        binding::texture_bytes(self.size, LIGHT_FORMAT) + self.bindings.memory_bytes()
+        binding::texture_bytes(self.pass.size(), LIGHT_FORMAT) + self.pass.memory_bytes()
     }
 
     /// Records the trace (timestamp scope `gi.shadow`) against `grid` as built earlier in the
@@ -276,24 +270,12 @@ impl IndirectShadow {
         let (grid_group, lists_group) = grid.read_groups().ok_or_else(|| {
             Error::InvalidSetting("the indirect shadow needs a built blocker grid".into())
         })?;
-        let s = &self.settings;
-        let params = KernelParams::new(
-            self.size,
-            self.frame_size,
-            [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
-            res.light_count,
-            [s.distance_guard, NORMAL_OFFSET],
-        );
-        let group = self
-            .bindings
-            .group(ctx, "gi.shadow", &params, res, &self.view);
-        dispatch_pixels(
+        self.pass.record(
+            ctx,
             encoder,
-            res.timer,
-            "gi.shadow",
-            &self.pipeline,
-            &[(0, &group), (2, &grid_group), (3, &lists_group)],
-            self.size,
+            res,
+            &self.view,
+            &[(2, &grid_group), (3, &lists_group)],
         );
         Ok(())
     }
