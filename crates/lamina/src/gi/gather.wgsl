@@ -51,13 +51,11 @@ fn cs_gather(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.size.x || id.y >= params.size.y {
         return;
     }
-    let pixel = lowres_pixel(id.xy, params.kernel.x, params.size.zw);
-    let position = textureLoad(g_position, pixel, 0);
+    let r = receiver(id.xy);
     var sum = vec3<f32>(0.0);
-    if position.w > 0.5 {
-        let n = textureLoad(g_normal, pixel, 0).xyz;
+    if r.surface {
         for (var layer = 0u; layer < params.counts.x; layer++) {
-            sum += gather_light(layer, position.xyz, n, vec2<i32>(id.xy));
+            sum += gather_light(layer, r.position, r.normal, vec2<i32>(id.xy));
         }
         let step = f32(params.kernel.z);
         sum *= step * step / PI;

@@ -1,6 +1,7 @@
 // What the passes that visit a receiver's K×K RSM kernel share (the gather and the indirect
 // shadow; Yang & McKee, SIGGRAPH 2010; Dachsbacher & Stamminger, I3D 2005): their parameters,
-// the G-buffer and RSM bindings, the receiver → kernel centre projection and the VPL term
+// the G-buffer and RSM bindings, the receiver of a pass pixel, the receiver → kernel centre
+// projection and the VPL term
 //   Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²).
 // Each pass binds its own output at binding 7.
 
@@ -29,6 +30,21 @@ const PI: f32 = 3.14159265358979;
 @group(0) @binding(4) var rsm_normal: texture_2d_array<f32>;
 @group(0) @binding(5) var rsm_flux: texture_2d_array<f32>;
 @group(0) @binding(6) var<storage, read> lights: array<RsmLight>;
+
+// The receiver of pass pixel `g` (the full-resolution pixel `lowres_pixel` picks): its
+// G-buffer position and normal, `surface` false on the background.
+struct Receiver {
+    position: vec3<f32>,
+    normal: vec3<f32>,
+    surface: bool,
+}
+
+fn receiver(g: vec2<u32>) -> Receiver {
+    let pixel = lowres_pixel(g, params.kernel.x, params.size.zw);
+    let position = textureLoad(g_position, pixel, 0);
+    let normal = textureLoad(g_normal, pixel, 0).xyz;
+    return Receiver(position.xyz, normal, position.w > 0.5);
+}
 
 // The RSM texel of light `layer` a receiver at `p` projects to, the centre of its kernel.
 struct KernelCentre {

@@ -127,13 +127,11 @@ fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.size.x || id.y >= params.size.y {
         return;
     }
-    let pixel = lowres_pixel(id.xy, params.kernel.x, params.size.zw);
-    let position = textureLoad(g_position, pixel, 0);
+    let r = receiver(id.xy);
     var sum = vec4<f32>(0.0);
-    if position.w > 0.5 && grid.triangles > 0u {
-        let n = textureLoad(g_normal, pixel, 0).xyz;
+    if r.surface && grid.triangles > 0u {
         for (var layer = 0u; layer < params.counts.x; layer++) {
-            sum += blocked_light(layer, position.xyz, n, id.xy);
+            sum += blocked_light(layer, r.position, r.normal, id.xy);
         }
         sum /= PI;
     }
