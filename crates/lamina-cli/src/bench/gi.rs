@@ -146,6 +146,11 @@ pub struct GiRow {
     pub gi_ms: f64,
     /// Sum of the other passes' medians.
     pub rest_ms: f64,
+    /// Median wall-clock ms of a whole `render()` (passes, submit, image readback).
+    pub wall_ms: f64,
+    /// What GI adds to a frame's wall-clock time, relative to the frame with GI off:
+    /// `(wall_ms − off_wall_ms) / off_wall_ms`.
+    pub wall_gi_over_off: f64,
     /// RMSE (sRGB8 steps) of the `indirect` view against R1 with exact visibility.
     pub rmse_vs_r1: f64,
     /// Largest per-channel difference against R1.
@@ -161,6 +166,8 @@ pub struct GiSceneRun {
     pub triangles: usize,
     /// Median frame ms with GI off (every pass).
     pub off_ms: f64,
+    /// Median wall-clock ms of a `render()` with GI off.
+    pub off_wall_ms: f64,
     /// One row per setting.
     pub rows: Vec<GiRow>,
 }
@@ -179,22 +186,42 @@ struct GiJson<'a> {
     scenes: &'a [GiSceneRun],
 }
 
-/// Median of each pass label over `frames` frames (after `warmup`), in first-seen order.
+/// The medians of one setting's timed frames.
+struct Timed {
+    /// Median GPU ms of each pass label, in first-seen order.
+    passes: Vec<(String, f64)>,
+    /// Median wall-clock ms of `render()`.
+    wall_ms: f64,
+}
+
+/// The median of `v` (not empty).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Medians over `frames` frames (after `warmup`) of each pass and of the wall-clock frame.
+///
+/// The wall-clock time catches work the timestamps miss: on lavapipe a compute pass's
+/// timestamps do not always bracket its work (a 256-tap upsample reads 0.03 ms).
 fn median_passes(
     ctx: &Context,
     settings: Settings,
     scene: &Scene,
     warmup: u32,
     frames: u32,
-) -> Result<Vec<(String, f64)>> {
+) -> Result<Timed> {
     let mut renderer = Renderer::new(ctx, settings)?;
     let gpu_scene = renderer.upload(ctx, scene)?;
     for _ in 0..warmup {
         renderer.render(ctx, &gpu_scene, &scene.camera)?;
     }
     let mut samples: Vec<(String, Vec<f64>)> = Vec::new();
+    let mut walls = Vec::new();
     for _ in 0..frames {
+        let start = std::time::Instant::now();
         let frame = renderer.render(ctx, &gpu_scene, &scene.camera)?;
+        walls.push(start.elapsed().as_secs_f64() * 1e3);
         if frame.pass_ms.is_empty() {
             bail!("this adapter has no timestamp queries, so GI passes cannot be timed one by one");
         }
@@ -205,14 +232,13 @@ fn median_passes(
             }
         }
     }
-    Ok(samples
-        .into_iter()
-        .map(|(label, mut v)| {
-            v.sort_by(f64::total_cmp);
-            let median = v[v.len() / 2];
-            (label, median)
-        })
-        .collect())
+    Ok(Timed {
+        passes: samples
+            .into_iter()
+            .map(|(label, v)| (label, median(v)))
+            .collect(),
+        wall_ms: median(walls),
+    })
 }
 
 /// The RMSE and max error of the `indirect` view against R1 with exact visibility.
@@ -271,10 +297,9 @@ pub fn measure_scene(
         mode: GiMode::Off,
         ..base
     };
-    let off_ms = median_passes(ctx, frame_settings(off), scene, bench.warmup, bench.frames)?
-        .iter()
-        .map(|(_, t)| t)
-        .sum();
+    let off_timed = median_passes(ctx, frame_settings(off), scene, bench.warmup, bench.frames)?;
+    let off_ms = off_timed.passes.iter().map(|(_, t)| t).sum();
+    let off_wall_ms = off_timed.wall_ms;
     let settings: Vec<(String, GiSettings)> = match bench.sweep {
         Some(sweep) => sweep
             .values
@@ -288,8 +313,9 @@ pub fn measure_scene(
         gi.validate()
             .map_err(|e| anyhow!("{label} {row_label}: {e}"))?;
         progress(&format!("{row_label}: timing"));
-        let passes = median_passes(ctx, frame_settings(gi), scene, bench.warmup, bench.frames)
+        let timed = median_passes(ctx, frame_settings(gi), scene, bench.warmup, bench.frames)
             .with_context(|| format!("{label} {row_label}"))?;
+        let passes = timed.passes;
         let is_gi = |l: &str| GI_PASSES.contains(&l);
         let pass_ms: Vec<(String, f64)> = GI_PASSES
             .iter()
@@ -316,6 +342,8 @@ pub fn measure_scene(
             pass_ms,
             gi_ms,
             rest_ms,
+            wall_ms: timed.wall_ms,
+            wall_gi_over_off: (timed.wall_ms - off_wall_ms) / off_wall_ms,
             rmse_vs_r1,
             max_vs_r1,
         });
@@ -324,6 +352,7 @@ pub fn measure_scene(
         label: label.to_owned(),
         triangles: scene.triangle_count(),
         off_ms,
+        off_wall_ms,
         rows,
     })
 }
@@ -331,20 +360,23 @@ pub fn measure_scene(
 /// The markdown table of one scene.
 pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
     let mut out = format!(
-        "### {} — GI {} at {}×{} ({} triangles; GI off: {} ms per frame)\n\n",
+        "### {} — GI {} at {}×{} ({} triangles; GI off: {} ms per frame by the timestamps, {} ms wall-clock)\n\n",
         run.label,
         bench.mode,
         bench.size.0,
         bench.size.1,
         run.triangles,
-        ms(run.off_ms)
+        ms(run.off_ms),
+        ms(run.off_wall_ms)
     );
     out.push_str("| setting | RSM | K | N | rays | G |");
     for p in GI_PASSES {
         out.push_str(&format!(" {} |", p.trim_start_matches("gi.")));
     }
-    out.push_str(" GI total | rest of frame | GI / rest | RMSE vs R1 | max vs R1 |\n");
-    out.push_str(&"|---".repeat(6 + GI_PASSES.len() + 5));
+    out.push_str(
+        " GI total | rest of frame | GI / rest | frame wall-clock | GI / GI off (wall) | RMSE vs R1 | max vs R1 |\n",
+    );
+    out.push_str(&"|---".repeat(6 + GI_PASSES.len() + 7));
     out.push_str("|\n");
     for r in &run.rows {
         out.push_str(&format!(
@@ -355,16 +387,19 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
             out.push_str(&format!(" {} |", ms(*t)));
         }
         out.push_str(&format!(
-            " {} | {} | {:.2} | {:.2} | {} |\n",
+            " {} | {} | {:.2} | {} | {:.2} | {:.2} | {} |\n",
             ms(r.gi_ms),
             ms(r.rest_ms),
             r.gi_ms / r.rest_ms,
+            ms(r.wall_ms),
+            r.wall_gi_over_off,
             r.rmse_vs_r1,
             r.max_vs_r1
         ));
     }
     out.push_str(&format!(
-        "\nQuality at {}×{} (R1: every kernel texel, exact BVH visibility). Times are medians of {} frames.\n",
+        "\nQuality at {}×{} (R1: every kernel texel, exact BVH visibility). Times are medians of {} frames; \
+         GI / GI off (wall) is what GI adds to the wall-clock frame, relative to the frame without it.\n",
         bench.quality_size.0, bench.quality_size.1, bench.frames
     ));
     out

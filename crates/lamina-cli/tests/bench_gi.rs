@@ -1,0 +1,94 @@
+//! `lamina bench --gi` as a user runs it, at tiny sizes: the per-pass table, the JSON, the
+//! quality-against-cost chart, and clear errors for bad input. Timings are never asserted; the
+//! quality is only checked to be a measured, finite number.
+
+mod common;
+
+use common::{assert_fails_with, lamina, stderr, stdout};
+
+#[test]
+fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let json = dir.path().join("gi.json");
+    let chart = dir.path().join("gi.png");
+    let o = lamina(&[
+        "bench",
+        "--gi",
+        "shadowed",
+        "--scene",
+        "thin-wall",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--rsm-size",
+        "32",
+        "--kernel",
+        "16",
+        "--gi-sweep",
+        "rays=1,4",
+        "--gi-quality-size",
+        "16x12",
+        "--json",
+        json.to_str().expect("utf-8 path"),
+        "--chart",
+        chart.to_str().expect("utf-8 path"),
+    ]);
+    let (out, err) = (stdout(&o), stderr(&o));
+    assert!(o.status.success(), "bench --gi failed:\n{err}");
+    for column in [
+        "gbuffer",
+        "rsm",
+        "grid",
+        "gather",
+        "shadow",
+        "upsample",
+        "RMSE vs R1",
+    ] {
+        assert!(out.contains(column), "no {column} column:\n{out}");
+    }
+    assert!(
+        out.contains("| rays=1 |") && out.contains("| rays=4 |"),
+        "{out}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("valid JSON");
+    assert_eq!(doc["kind"], "gi");
+    let rows = doc["scenes"][0]["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        let rmse = row["rmse_vs_r1"].as_f64().expect("rmse");
+        assert!(rmse.is_finite() && rmse >= 0.0, "{row}");
+        assert!(row["wall_ms"].as_f64().expect("wall") > 0.0, "{row}");
+    }
+    let png = std::fs::read(&chart).expect("chart");
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn bench_gi_rejects_bad_input_clearly() {
+    assert_fails_with(
+        &["bench", "--gi", "off", "--width", "8", "--height", "8"],
+        "no GI passes to measure",
+    );
+    assert_fails_with(&["bench", "--gi", "on"], "unknown GI mode");
+    assert_fails_with(
+        &["bench", "--gi", "shadowed", "--gi-sweep", "colour=1"],
+        "not a GI setting",
+    );
+    assert_fails_with(
+        &["bench", "--gi", "shadowed", "--gi-quality-size", "0x4"],
+        "positive integers",
+    );
+    assert_fails_with(
+        &[
+            "bench", "--gi", "shadowed", "--scene", "cornell", "--kernel", "9000", "--width", "8",
+            "--height", "8",
+        ],
+        "kernel",
+    );
+}
