@@ -615,6 +615,25 @@ impl Renderer {
         &self.settings
     }
 
+    /// Changes the GI settings and the output view, rebuilding only the GI passes (the targets,
+    /// the transparency technique and its pools stay). Returns true when scenes uploaded before
+    /// must be uploaded again with [`Self::upload`]: the new settings trace blocker triangles
+    /// (mode shadowed or the grid view) and the old ones did not. On error nothing changes.
+    pub fn set_gi(&mut self, ctx: &Context, gi: GiSettings, output: OutputView) -> Result<bool> {
+        let settings = Settings {
+            gi,
+            output,
+            ..self.settings.clone()
+        };
+        let frame = gi_frame(ctx, &self.layouts, &settings)?;
+        let needed =
+            |f: &Option<crate::gi::GiFrame>| f.as_ref().is_some_and(|g| g.needs_blockers());
+        let reupload = needed(&frame) && !needed(&self.gi);
+        self.gi = frame;
+        self.settings = settings;
+        Ok(reupload)
+    }
+
     /// The bind group layouts scenes must be uploaded with.
     pub fn layouts(&self) -> &SceneLayouts {
         &self.layouts

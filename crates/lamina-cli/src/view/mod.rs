@@ -8,9 +8,11 @@
 //! counters. Only the depth-complexity view reads the lists back each frame (a stall), since
 //! it needs every pixel's list length.
 //!
-//! A change of size or of a renderer setting rebuilds the [`lamina::Renderer`] (targets and
-//! buffers; its pipelines come from the device's cache) and uploads the scene again; nothing
-//! else is rebuilt. Animated scenes (`mecha`) are rebuilt for the animation time each frame
+//! A change of the GI mode, its settings or the debug view rebuilds only the GI passes
+//! ([`lamina::Renderer::set_gi`]; the scene is uploaded again only when mode shadowed first
+//! needs its blocker triangles). A change of size or of another renderer setting rebuilds the
+//! [`lamina::Renderer`] (targets and buffers; its pipelines come from the device's cache) and
+//! uploads the scene again; nothing else is rebuilt. Animated scenes (`mecha`) are rebuilt for the animation time each frame
 //! unless paused.
 //!
 //! For tests and scripts: `--frames N` exits after N frames, `--screenshot` saves the last
@@ -561,6 +563,32 @@ impl Viewer {
             return Ok(());
         }
         let ctx = &self.gpu.ctx;
+        // Only the GI mode, settings or view changed: rebuild the GI passes alone.
+        if let Some(frame) = self.frame.as_mut().filter(|f| {
+            RendererChoice {
+                gi: f.choice.gi,
+                output: f.choice.output,
+                ..wanted
+            } == f.choice
+        }) {
+            let changed = frame
+                .renderer
+                .set_gi(ctx, wanted.gi, wanted.output)
+                .and_then(|reupload| {
+                    if reupload {
+                        frame.scene = frame.renderer.upload(ctx, scene)?;
+                    }
+                    Ok(())
+                });
+            match changed {
+                Ok(()) => frame.choice = wanted,
+                Err(e) => {
+                    self.stats.error = Some(format!("{e}"));
+                    self.controls.choice = frame.choice;
+                }
+            }
+            return Ok(());
+        }
         let built = lamina::Renderer::new(ctx, wanted.settings()).and_then(|renderer| {
             let gpu_scene = renderer.upload(ctx, scene)?;
             Ok((renderer, gpu_scene))
