@@ -202,7 +202,7 @@ impl Grid {
 
     /// Visits, in order along the segment, every cell that the closed segment `a..b` has a
     /// point in, until `visit` returns `false`. A 3D DDA (Amanatides & Woo); see the
-    /// [module docs](self) for how faces, edges and corners are decided.
+    /// module docs (`grid.rs`) for how faces, edges and corners are decided.
     pub fn traverse(&self, a: Vec3, b: Vec3, mut visit: impl FnMut([u32; 3]) -> bool) {
         let g = self.resolution as i64;
         let d = b - a;

@@ -47,7 +47,7 @@ pub enum ProjectionKind {
     },
 }
 
-/// Where one light's reflective shadow map looks: see the [module docs](self).
+/// Where one light's reflective shadow map looks: see the module docs (`projection.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightProjection {
     /// World → clip (wgpu depth 0..1).
@@ -172,7 +172,7 @@ impl LightProjection {
 
     /// `A⊥` of `texel` in a `size × size` map, for a VPL at `distance` from the light (ignored
     /// for an orthographic projection): the texel's footprint on the light's image plane
-    /// (orthographic) or `distance² × Ω_texel` (perspective). See the [module docs](self).
+    /// (orthographic) or `distance² × Ω_texel` (perspective). See the module docs (`projection.rs`).
     pub fn texel_area(&self, texel: [u32; 2], size: u32, distance: f32) -> f32 {
         let s = size.max(1) as f32;
         match self.kind {

@@ -98,7 +98,7 @@ fn strata_rows(kw: u32, kh: u32, n: u32) -> u32 {
 }
 
 /// The strata of a `kw × kh` kernel for `rays` rays: exactly `min(rays, kw·kh)` rectangles
-/// that partition the kernel. Band `i` of [`strata_rows`] bands spans rows
+/// that partition the kernel. Band `i` of `strata_rows` bands spans rows
 /// `⌊i·kh/rows⌋ .. ⌊(i+1)·kh/rows⌋` and holds `⌊(i+1)·n/rows⌋ − ⌊i·n/rows⌋` strata, which
 /// split its columns the same way. Strata differ in size by at most a texel per axis within a
 /// band, and the ray of each is weighted by its own texel count, so the sum over the strata

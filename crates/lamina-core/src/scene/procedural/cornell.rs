@@ -164,7 +164,7 @@ fn quads(name: &str, quads: &[Quad], color: [f32; 3], inside: Vec3, toward: bool
 /// The spot light under the ceiling: position, in world units.
 pub const CORNELL_LIGHT_POSITION: [f32; 3] = [2.78, 5.3, 2.795];
 
-/// The Cornell box (see the [module docs](self)), with GI on (mode shadowed).
+/// The Cornell box (see the module docs (`cornell.rs`)), with GI on (mode shadowed).
 pub fn cornell() -> Scene {
     let centre = Vec3::new(278.0, 274.4, 279.6) * SCALE;
     let short_centre = Vec3::new(186.0, 82.5, 169.0) * SCALE;

@@ -23,10 +23,10 @@ use crate::reference::indirect::cpu_receivers;
 use glam::Mat4;
 
 /// The world-space box `(min, max)` of the floor behind the plate, 2 cm clear of it: see the
-/// [module docs](self).
+/// module docs (`thin_wall.rs`).
 pub const THIN_WALL_SHADOW_BOX: ([f32; 3], [f32; 3]) = ([-0.98, -1e-3, -2.0], [2.0, 1e-3, 2.0]);
 
-/// The `thin-wall` scene (see the [module docs](self)), with GI on (mode shadowed).
+/// The `thin-wall` scene (see the module docs (`thin_wall.rs`)), with GI on (mode shadowed).
 pub fn thin_wall() -> Scene {
     let mut floor = quad([0.0; 3], 2.0, Material::with_alpha([0.8; 3], 1.0));
     floor.transform_by(&Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2));
