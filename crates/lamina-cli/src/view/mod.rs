@@ -12,7 +12,7 @@
 //! ([`lamina::Renderer::set_gi`]; the scene is uploaded again only when mode shadowed first
 //! needs its blocker triangles). A change of size or of another renderer setting rebuilds the
 //! [`lamina::Renderer`] (targets and buffers; its pipelines come from the device's cache) and
-//! uploads the scene again; nothing else is rebuilt. Animated scenes (`mecha`) are rebuilt for the animation time each frame
+//! uploads the scene again; nothing else is rebuilt. Animated scenes (`mecha`, `moving`) are rebuilt for the animation time each frame
 //! unless paused.
 //!
 //! For tests and scripts: `--frames N` exits after N frames, `--screenshot` saves the last
@@ -160,15 +160,12 @@ pub fn run(args: &ViewArgs, adapter: Option<&str>) -> Result<()> {
 /// The scene `spec` at animation time `time`: built-in animated scenes are rebuilt for the
 /// time, everything else is loaded as `lamina render` loads it.
 fn scene_at(spec: &str, time: f32) -> Result<Scene> {
-    if is_animated(spec) {
-        return Ok(lamina_core::scene::procedural::mecha(time));
-    }
-    Ok(lamina_core::scene::resolve(spec)?)
+    Ok(lamina_core::scene::resolve_at(spec, time)?)
 }
 
 /// Whether `spec` names an animated built-in scene.
 fn is_animated(spec: &str) -> bool {
-    spec == "mecha"
+    lamina_core::scene::procedural::is_animated(spec)
 }
 
 /// The winit application: nothing until the event loop resumes, then a window and its state.

@@ -70,8 +70,13 @@ pub fn builtin(name: &str) -> Result<Scene> {
     builtin_at(name, 0.0)
 }
 
-/// Builds the built-in scene `name` at `time_seconds`: animated scenes (`mecha`, `moving`)
-/// move with time, static ones ignore it.
+/// True for the built-in scenes that move with time ([`builtin_at`]).
+pub fn is_animated(name: &str) -> bool {
+    matches!(name, "mecha" | "moving")
+}
+
+/// Builds the built-in scene `name` at `time_seconds`: animated scenes (`mecha`, `moving`:
+/// [`is_animated`]) move with time, static ones ignore it.
 ///
 /// An unknown name gives [`Error::UnknownScene`] listing the names that exist.
 pub fn builtin_at(name: &str, time_seconds: f32) -> Result<Scene> {
