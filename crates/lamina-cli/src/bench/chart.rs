@@ -142,7 +142,23 @@ fn series(scenes: &[SceneRun]) -> Vec<Series> {
         .collect()
 }
 
-fn title(adapter: &AdapterJson, what: &str) -> String {
+/// The series legend every chart draws, boxed at `position`.
+pub(super) fn draw_legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, BitMapBackend<'a>, CT>,
+    position: SeriesLabelPosition,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 14))
+        .draw()
+        .map_err(draw_error)
+}
+
+/// A chart's caption: what it shows, on which adapter, and a warning for CPU implementations.
+pub(super) fn title(adapter: &AdapterJson, what: &str) -> String {
     let cpu = if adapter.is_cpu() {
         " (CPU implementation: ratios only)"
     } else {
@@ -227,14 +243,7 @@ pub fn bar_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> Res
                     Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FAMILY, 14))
-            .draw()
-            .map_err(draw_error)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(draw_error)?;
     }
     write_rgb_png(path, w, h, &buf)
@@ -307,14 +316,7 @@ pub fn sweep_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> R
                 .draw_series(xy.into_iter().map(|p| Circle::new(p, 3, color.filled())))
                 .map_err(draw_error)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FAMILY, 14))
-            .draw()
-            .map_err(draw_error)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present().map_err(draw_error)?;
     }
     write_rgb_png(path, w, h, &buf)

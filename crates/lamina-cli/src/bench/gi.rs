@@ -12,7 +12,7 @@
 //! CPU. Mode `indirect` is measured against the same exact R1, so its error includes the
 //! missing indirect shadows.
 
-use super::chart::{draw_error, write_rgb_png, CHART_SIZE, FAMILY};
+use super::chart::{draw_error, draw_legend, title, write_rgb_png, CHART_SIZE, FAMILY};
 use super::report::{ms, AdapterJson};
 use crate::gi_args::GiArgs;
 use anyhow::{anyhow, bail, Context as _, Result};
@@ -441,11 +441,6 @@ pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Resul
         .fold(0.0f64, f64::max)
         .max(0.1)
         * 1.2;
-    let cpu = if adapter.is_cpu() {
-        " (CPU implementation: ratios only)"
-    } else {
-        ""
-    };
     let colors = [
         RGBColor(31, 119, 180),
         RGBColor(214, 39, 40),
@@ -459,10 +454,7 @@ pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Resul
         root.fill(&WHITE).map_err(draw_error)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!(
-                    "lamina bench --gi: quality against cost on {} / {}{cpu}",
-                    adapter.name, adapter.backend
-                ),
+                title(adapter, "lamina bench --gi: quality against cost"),
                 (FAMILY, 18),
             )
             .margin(12)
@@ -496,14 +488,7 @@ pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Resul
                 }))
                 .map_err(draw_error)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FAMILY, 14))
-            .draw()
-            .map_err(draw_error)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(draw_error)?;
     }
     write_rgb_png(path, w, h, &buf)
