@@ -14,7 +14,7 @@ use crate::frame::{
     depth_stencil_format, draw_opaque_meshes, MeshPipelines, SceneDepth, ScenePipeline,
 };
 use crate::gpu::profiler::PassTimer;
-use crate::gpu::Context;
+use crate::gpu::{binding, Context};
 use crate::gpu_scene::{GpuScene, SceneLayouts};
 use crate::shader::{Program, Requires, COMMON};
 use crate::Result;
@@ -53,24 +53,15 @@ impl GBuffer {
         let module = GBUFFER_PROGRAM.module(ctx)?;
         let device = &ctx.device;
         let texture = |label: &str, format| {
-            let t = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
+            binding::screen_texture(
+                device,
+                label,
+                (width, height),
                 format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let v = t.create_view(&Default::default());
-            (t, v)
+            )
         };
         let (position, position_view) = texture("gi.gbuffer.position", GBUFFER_POSITION_FORMAT);
         let (normal, normal_view) = texture("gi.gbuffer.normal", GBUFFER_NORMAL_FORMAT);
@@ -134,15 +125,10 @@ impl GBuffer {
         timer: &PassTimer,
     ) {
         let clear = |view| {
-            Some(wgpu::RenderPassColorAttachment {
+            Some(binding::color_attachment(
                 view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
+                wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            ))
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("gi.gbuffer"),

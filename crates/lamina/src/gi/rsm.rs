@@ -30,7 +30,7 @@ use super::{
 };
 use crate::frame::{SceneDepth, ScenePipeline};
 use crate::gpu::profiler::PassTimer;
-use crate::gpu::Context;
+use crate::gpu::{binding, Context};
 use crate::gpu_scene::{GpuScene, SceneLayouts};
 use crate::shader::{Program, Requires, COMMON};
 use crate::Result;
@@ -95,19 +95,11 @@ impl Rsm {
         let module = RSM_PROGRAM.module(ctx)?;
         let device = &ctx.device;
         let layers = layers.clamp(1, MAX_LIGHTS as u32);
-        let params_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("gi.rsm.params.layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
+        let params_layout = binding::layout(
+            device,
+            "gi.rsm.params.layout",
+            &[binding::uniform(0, wgpu::ShaderStages::FRAGMENT)],
+        );
         let targets = [RSM_POSITION_FORMAT, RSM_NORMAL_FORMAT, RSM_FLUX_FORMAT].map(|f| {
             Some(wgpu::ColorTargetState {
                 format: f,
@@ -183,34 +175,33 @@ impl Rsm {
                 | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        // A uniform buffer holding `contents` and its one-binding group on `layout`.
+        let uniform_group = |label: String, contents: &[u8], layout| {
+            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(&label),
+                contents,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+            let group = binding::group(
+                device,
+                &format!("{label}.bind_group"),
+                layout,
+                &[(0, buffer.as_entire_binding())],
+            );
+            (buffer, group)
+        };
         let per_light = (0..layers)
             .map(|i| {
-                let frame = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(&format!("gi.rsm.{i}.frame")),
-                    contents: bytemuck::bytes_of(&FrameUniforms::default()),
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                });
-                let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(&format!("gi.rsm.{i}.frame.bind_group")),
-                    layout: &layouts.frame,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: frame.as_entire_binding(),
-                    }],
-                });
-                let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(&format!("gi.rsm.{i}.params")),
-                    contents: bytemuck::bytes_of(&RsmParams::default()),
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                });
-                let params_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(&format!("gi.rsm.{i}.params.bind_group")),
-                    layout: &params_layout,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: params.as_entire_binding(),
-                    }],
-                });
+                let (frame, frame_group) = uniform_group(
+                    format!("gi.rsm.{i}.frame"),
+                    bytemuck::bytes_of(&FrameUniforms::default()),
+                    &layouts.frame,
+                );
+                let (params, params_group) = uniform_group(
+                    format!("gi.rsm.{i}.params"),
+                    bytemuck::bytes_of(&RsmParams::default()),
+                    &params_layout,
+                );
                 (frame, frame_group, params, params_group)
             })
             .collect();
@@ -298,15 +289,10 @@ impl Rsm {
             .zip(&self.layer_views)
         {
             let color = |view| {
-                Some(wgpu::RenderPassColorAttachment {
+                Some(binding::color_attachment(
                     view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })
+                    wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                ))
             };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("gi.rsm"),
