@@ -5,9 +5,10 @@
 mod common;
 
 use common::{context, settings};
-use lamina::{Renderer, Settings};
+use lamina::{GpuScene, Renderer, Settings};
 use lamina_core::gi::{GiMode, GiSettings, OutputView};
 use lamina_core::scene::procedural::thin_wall;
+use lamina_core::scene::Scene;
 
 fn gi(mode: GiMode) -> GiSettings {
     GiSettings {
@@ -20,12 +21,15 @@ fn gi(mode: GiMode) -> GiSettings {
     }
 }
 
-/// The image of a fresh renderer with `gi` and `output`.
-fn fresh(gi: GiSettings, output: OutputView) -> Vec<u8> {
-    let ctx = context();
-    let scene = thin_wall();
-    let mut renderer = Renderer::new(
-        &ctx,
+/// A renderer of `scene` with `gi` and `output`, the scene uploaded for it.
+fn renderer_for(
+    ctx: &lamina::gpu::Context,
+    scene: &Scene,
+    gi: GiSettings,
+    output: OutputView,
+) -> (Renderer, GpuScene) {
+    let renderer = Renderer::new(
+        ctx,
         Settings {
             gi,
             output,
@@ -33,7 +37,15 @@ fn fresh(gi: GiSettings, output: OutputView) -> Vec<u8> {
         },
     )
     .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    (renderer, gpu_scene)
+}
+
+/// The image of a fresh renderer with `gi` and `output`.
+fn fresh(gi: GiSettings, output: OutputView) -> Vec<u8> {
+    let ctx = context();
+    let scene = thin_wall();
+    let (mut renderer, gpu_scene) = renderer_for(&ctx, &scene, gi, output);
     renderer
         .render(&ctx, &gpu_scene, &scene.camera)
         .expect("render")
@@ -44,15 +56,8 @@ fn fresh(gi: GiSettings, output: OutputView) -> Vec<u8> {
 fn set_gi_matches_a_fresh_renderer_and_asks_for_blockers_when_needed() {
     let ctx = context();
     let scene = thin_wall();
-    let mut renderer = Renderer::new(
-        &ctx,
-        Settings {
-            gi: gi(GiMode::Indirect),
-            ..settings(48, 48)
-        },
-    )
-    .expect("renderer");
-    let mut gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let (mut renderer, mut gpu_scene) =
+        renderer_for(&ctx, &scene, gi(GiMode::Indirect), OutputView::Final);
     renderer
         .render(&ctx, &gpu_scene, &scene.camera)
         .expect("render");
@@ -93,15 +98,8 @@ fn set_gi_matches_a_fresh_renderer_and_asks_for_blockers_when_needed() {
 fn a_refused_set_gi_changes_nothing() {
     let ctx = context();
     let scene = thin_wall();
-    let mut renderer = Renderer::new(
-        &ctx,
-        Settings {
-            gi: gi(GiMode::Indirect),
-            ..settings(48, 48)
-        },
-    )
-    .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let (mut renderer, gpu_scene) =
+        renderer_for(&ctx, &scene, gi(GiMode::Indirect), OutputView::Final);
     let before = renderer
         .render(&ctx, &gpu_scene, &scene.camera)
         .expect("render")
