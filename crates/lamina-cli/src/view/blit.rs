@@ -3,8 +3,18 @@
 //! (`Bgra8UnormSrgb` on most X11 and Wayland drivers; a linear format gets the sRGB encoding in
 //! the shader, so the picture is the same either way).
 
-/// The blit shader.
+use lamina::gpu::{binding, Context};
+use lamina::shader::{Program, Requires};
+
+/// The blit's fragment shaders, composed after lamina's full-screen vertex shader.
 pub const SHADER: &str = include_str!("blit.wgsl");
+
+/// The blit program: [`lamina::shader::FULLSCREEN`] and [`SHADER`].
+const PROGRAM: Program = Program {
+    label: "view.blit",
+    parts: &[lamina::shader::FULLSCREEN, SHADER],
+    requires: Requires::NONE,
+};
 
 /// A pipeline for one surface format.
 pub struct Blit {
@@ -13,57 +23,32 @@ pub struct Blit {
 }
 
 impl Blit {
-    /// Builds the pipeline that draws into `format`.
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("view.blit"),
-            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-        });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("view.blit.layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            }],
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("view.blit.pipeline_layout"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let encode = if format.is_srgb() { 0.0 } else { 1.0 };
-        let constants = [("ENCODE_SRGB", encode)];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("view.blit.pipeline"),
-            layout: Some(&pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                targets: &[Some(format.into())],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        Self { pipeline, layout }
+    /// Builds the pipeline that draws into `format`: an sRGB surface encodes on store, a
+    /// linear one gets the encoding in the shader (`fs_blit_encode`).
+    pub fn new(ctx: &Context, format: wgpu::TextureFormat) -> lamina::Result<Self> {
+        let module = PROGRAM.module(ctx)?;
+        let layout = binding::layout(
+            &ctx.device,
+            "view.blit.layout",
+            &[binding::texture(
+                0,
+                wgpu::TextureSampleType::Float { filterable: false },
+            )],
+        );
+        let entry = if format.is_srgb() {
+            "fs_blit"
+        } else {
+            "fs_blit_encode"
+        };
+        let pipeline = lamina::frame::fullscreen_pipeline(
+            ctx,
+            &module,
+            entry,
+            &[Some(&layout)],
+            format.into(),
+            "view.blit.pipeline",
+        );
+        Ok(Self { pipeline, layout })
     }
 
     /// Records a pass that clears `target` and copies `source` (the renderer's output, which
@@ -107,7 +92,8 @@ impl Blit {
 mod tests {
     #[test]
     fn blit_shader_parses_and_validates() {
-        let module = naga::front::wgsl::parse_str(super::SHADER).expect("blit.wgsl parses");
+        let module =
+            naga::front::wgsl::parse_str(&super::PROGRAM.source()).expect("blit.wgsl parses");
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::all(),

@@ -894,7 +894,7 @@ impl Gpu {
             view_formats: Vec::new(),
         };
         let mut gpu = Self {
-            blit: blit::Blit::new(&ctx.device, format),
+            blit: blit::Blit::new(&ctx, format)?,
             egui: egui_wgpu::Renderer::new(&ctx.device, format, Default::default()),
             present_modes: caps.present_modes,
             surface,
