@@ -17,8 +17,8 @@
 //! - A light without a projection (see [`LightProjection::for_light`]) gets an empty layer and
 //!   a zero `view_proj`, which every pass reads as "outside the map": no VPLs, no shadow.
 //! - The fragment shader has no branch whose condition is a constant-offset uniform (it reads
-//!   the base colour with a `select`, not through `common.wgsl`'s `base_color`, and the light
-//!   through the uniform index `shape.w`). lavapipe (Mesa 22.3) specialises a shader with such a
+//!   the base colour through `common.wgsl`'s `base_color`, which selects rather than branches
+//!   on `draw.flags.z`, and the light through the uniform index `shape.w`). lavapipe (Mesa 22.3) specialises a shader with such a
 //!   branch on the uniform's value ("inlinable uniforms"); when that uniform is in the per-draw
 //!   group it recompiles the shader at every draw that rebinds the group and never frees the
 //!   old build: one LLVM module, about 0.45 MB, per RSM draw, measured as 7 modules and

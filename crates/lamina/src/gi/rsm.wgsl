@@ -20,13 +20,7 @@ struct RsmOut {
 
 @fragment
 fn fs_rsm(in: VertexOut) -> RsmOut {
-    // common.wgsl's base_color, without its branch on draw.flags.z: lavapipe (Mesa 22.3)
-    // specialises a fragment shader on the uniforms its branches test and, for a branch on
-    // the per-draw group, builds a new shader at every draw and never frees the old one
-    // (rsm.rs). With no branch on a uniform the pipeline's shader is built once. The sample
-    // is always valid: a mesh without a texture binds the white fallback.
-    let c = draw.base_color
-        * select(vec4<f32>(1.0), textureSample(base_texture, base_sampler, in.uv), draw.flags.z > 0.5);
+    let c = base_color(in.uv);
     if draw.flags.y > 0.0 && c.a < draw.flags.y {
         discard;
     }

@@ -55,13 +55,14 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return out;
 }
 
-// Base colour × texture, straight alpha, linear.
+// Base colour × texture, straight alpha, linear. A mesh without a texture binds a white 1×1
+// one, so sampling it always and selecting is the same value as branching on draw.flags.z —
+// and it has to be a select: lavapipe (Mesa 22.3) specialises a large shader on the uniforms
+// its branches test and, for the per-draw group, rebuilds it at every draw without freeing the
+// old build (lamina::gi::rsm; tests/gi_memory.rs).
 fn base_color(uv: vec2<f32>) -> vec4<f32> {
-    var c = draw.base_color;
-    if draw.flags.z > 0.5 {
-        c = c * textureSample(base_texture, base_sampler, uv);
-    }
-    return c;
+    let texel = textureSample(base_texture, base_sampler, uv);
+    return draw.base_color * select(vec4<f32>(1.0), texel, draw.flags.z > 0.5);
 }
 
 // The radiance scale light `l` delivers at `world` (before the receiving surface's cos θ) and
