@@ -75,14 +75,14 @@ pub struct RenderArgs {
     /// (minus the light that shadow rays through the blocker grid find blocked) [default: the
     /// scene's own GI mode (a scene TOML's [gi] table, or a built-in GI scene's), else
     /// shadowed when the scene has lights, else off].
-    #[arg(long, value_parser = parse_gi_mode, value_name = "MODE")]
+    #[arg(long, value_parser = GiMode::from_name, value_name = "MODE")]
     gi: Option<GiMode>,
     /// What to write (named --output-view because -o/--output is the PNG path): final, or a GI
     /// view on black: direct (direct light with shadows), indirect (the indirect light the mode
     /// adds: in mode shadowed, after the blocked light is subtracted), blocked (the indirect
     /// light subtracted; black in mode indirect) or grid (a heat map of the blocker triangles in
     /// the grid cells along each pixel's view ray); the GI views show opaque geometry only.
-    #[arg(long, default_value = "final", value_parser = parse_output_view, value_name = "VIEW")]
+    #[arg(long, default_value = "final", value_parser = OutputView::from_name, value_name = "VIEW")]
     output_view: OutputView,
     /// The GI settings (each overrides the scene's [gi] table).
     #[command(flatten)]
@@ -98,16 +98,6 @@ fn gi_settings(args: &RenderArgs, scene: &lamina_core::scene::Scene) -> Result<G
     args.gi_flags
         .apply(crate::gi_args::scene_default(scene), args.gi)
         .map_err(anyhow::Error::msg)
-}
-
-/// Parses `--gi`.
-fn parse_gi_mode(name: &str) -> Result<GiMode, String> {
-    GiMode::from_name(name)
-}
-
-/// Parses `--output-view`.
-fn parse_output_view(name: &str) -> Result<OutputView, String> {
-    OutputView::from_name(name)
 }
 
 /// Parses `--alloc`.

@@ -44,11 +44,6 @@ pub struct GiSweep {
     pub values: Vec<u32>,
 }
 
-/// Parses `--gi`.
-pub fn parse_mode(name: &str) -> std::result::Result<GiMode, String> {
-    GiMode::from_name(name)
-}
-
 /// Parses `--gi-sweep NAME=V1,V2,...`.
 pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
     let (name, values) = spec

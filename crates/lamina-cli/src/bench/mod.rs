@@ -106,7 +106,7 @@ pub struct BenchArgs {
     /// CPU reference, for the base GI settings or each value of --gi-sweep. Scenes are used
     /// as they are (not made transparent) [default scene: cornell]; --json and --chart
     /// (quality against cost) apply.
-    #[arg(long, value_parser = gi::parse_mode, value_name = "MODE", conflicts_with_all = ["sweep", "soak"])]
+    #[arg(long, value_parser = lamina_core::gi::GiMode::from_name, value_name = "MODE", conflicts_with_all = ["sweep", "soak"])]
     gi: Option<lamina_core::gi::GiMode>,
     /// With --gi: one GI setting and its values, e.g. kernel=16,32,80 (rsm-size, kernel,
     /// dither, rays or grid); every other setting stays at its base value.
