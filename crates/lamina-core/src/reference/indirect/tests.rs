@@ -254,24 +254,28 @@ fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
         distance_guard: 1e-4,
         ..GiSettings::default()
     };
-    let got = indirect(
-        &[Some(receiver)],
-        std::slice::from_ref(&rsm),
-        &settings,
-        Visibility::Unshadowed,
-    )[0][0];
-    // Offsets −1..=1 around texel (0, 0): texels (0,0), (1,0), (0,1), (1,1) = indices 0, 1, 5, 6.
-    let weight = |i: u32| {
-        let vpl = rsm.texels[i as usize].unwrap();
-        let d = vpl.position - receiver.position;
-        let c = d.normalize().y;
-        vpl.flux.x * c * c / d.length_squared()
+    // The sum R1 gives at `at` and the closed-form sum over the texels `expected_texels`.
+    let check = |at: Receiver, settings: &GiSettings, expected_texels: [u32; 4]| {
+        let got = indirect(
+            &[Some(at)],
+            std::slice::from_ref(&rsm),
+            settings,
+            Visibility::Unshadowed,
+        )[0][0];
+        let weight = |i: u32| {
+            let vpl = rsm.texels[i as usize].unwrap();
+            let d = vpl.position - at.position;
+            let c = d.normalize().y;
+            vpl.flux.x * c * c / d.length_squared()
+        };
+        let expected: f32 = expected_texels.into_iter().map(weight).sum();
+        assert!(
+            (got - expected).abs() <= 1e-4 * expected,
+            "{got} vs {expected}"
+        );
     };
-    let expected: f32 = [0, 1, 5, 6].into_iter().map(weight).sum();
-    assert!(
-        (got - expected).abs() <= 1e-4 * expected,
-        "{got} vs {expected}"
-    );
+    // Offsets −1..=1 around texel (0, 0): texels (0,0), (1,0), (0,1), (1,1) = indices 0, 1, 5, 6.
+    check(receiver, &settings, [0, 1, 5, 6]);
     // An even kernel runs −K/2 ..= K/2 − 1: K = 2 at texel (2, 2) takes texels 1..=2 per axis.
     let (mid, _) = projection.texel_ray([2, 2], size);
     let centre = Receiver {
@@ -283,23 +287,7 @@ fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
         dither: 1,
         ..settings
     };
-    let got = indirect(
-        &[Some(centre)],
-        std::slice::from_ref(&rsm),
-        &settings,
-        Visibility::Unshadowed,
-    )[0][0];
-    let weight = |i: u32| {
-        let vpl = rsm.texels[i as usize].unwrap();
-        let d = vpl.position - centre.position;
-        let c = d.normalize().y;
-        vpl.flux.x * c * c / d.length_squared()
-    };
-    let expected: f32 = [6, 7, 11, 12].into_iter().map(weight).sum();
-    assert!(
-        (got - expected).abs() <= 1e-4 * expected,
-        "{got} vs {expected}"
-    );
+    check(centre, &settings, [6, 7, 11, 12]);
 }
 
 fn lit_floor_scene() -> (Scene, Light) {
