@@ -8,7 +8,9 @@ mod common;
 
 use glam::Vec3;
 use lamina::gi::blockers::{blocker_triangles, BlockerTriangles};
-use lamina::gi::grid::{BlockerGrid, GridReadback, BOX_ENLARGEMENT, BUILD_PROGRAM, PROBE_PROGRAM};
+use lamina::gi::grid::{
+    BlockerGrid, GridReadback, Probe, BOX_ENLARGEMENT, BUILD_PROGRAM, PROBE_PROGRAM,
+};
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::Context;
 use lamina_core::geometry::{bin_triangles, triangle_box_overlap, Aabb, Bvh, Grid, Triangle};
@@ -216,6 +218,15 @@ fn the_grid_holds_every_exact_overlap_of_the_teapot_and_a_cornell_box() {
     }
 }
 
+/// The GPU walk's answers for `segs` through `grid`.
+fn probe(ctx: &Context, grid: &BlockerGrid, segs: &[(Vec3, Vec3)]) -> Vec<Probe> {
+    let ends: Vec<([f32; 3], [f32; 3])> = segs
+        .iter()
+        .map(|(a, b)| ((*a).into(), (*b).into()))
+        .collect();
+    grid.probe(ctx, &ends).expect("probe")
+}
+
 /// Random segments in and around the box `lo..hi`, some axis-aligned, some short.
 fn segments(rng: &mut common::Rng, lo: Vec3, hi: Vec3, n: usize) -> Vec<(Vec3, Vec3)> {
     let span = hi - lo;
@@ -245,15 +256,7 @@ fn the_wgsl_walk_visits_the_cells_of_the_cpu_traversal_and_finds_the_exact_block
     let (grid, _blockers, cpu) = build(&ctx, &triangles, 12, None);
     let mut rng = common::Rng(7);
     let segs = segments(&mut rng, cpu.min, cpu.max, 2000);
-    let probes = grid
-        .probe(
-            &ctx,
-            &segs
-                .iter()
-                .map(|(a, b)| ((*a).into(), (*b).into()))
-                .collect::<Vec<_>>(),
-        )
-        .expect("probe");
+    let probes = probe(&ctx, &grid, &segs);
     let bvh = Bvh::new(triangles.clone());
     let (mut cell_mismatch, mut visited, mut blocked) = (0, 0, 0);
     for ((a, b), probe) in segs.iter().zip(&probes) {
@@ -453,15 +456,7 @@ fn a_segment_through_the_shared_diagonal_of_a_quad_is_blocked_on_cpu_and_gpu() {
             made += 1;
         }
     }
-    let probes = grid
-        .probe(
-            &ctx,
-            &segs
-                .iter()
-                .map(|(a, b)| ((*a).into(), (*b).into()))
-                .collect::<Vec<_>>(),
-        )
-        .expect("probe");
+    let probes = probe(&ctx, &grid, &segs);
     let bvh = Bvh::new(triangles.clone());
     let gpu_missed = probes.iter().filter(|p| !p.blocked).count();
     let cpu_missed = segs
