@@ -115,6 +115,37 @@ fn bad_inputs_exit_non_zero_with_a_clear_message() {
             &["--adapter", "no-such-adapter", "render", "-o", out],
             "no adapter's name contains",
         ),
+        (&["render", "--gi", "on", "-o", out], "unknown GI mode"),
+        (
+            &["render", "--output-view", "normals", "-o", out],
+            "unknown output view",
+        ),
+        (
+            &["render", "--scene", "cornell", "--kernel", "0", "-o", out],
+            "kernel",
+        ),
+        (
+            &[
+                "render", "--scene", "cornell", "--rays", "100000", "-o", out,
+            ],
+            "rays",
+        ),
+        (
+            &[
+                "render",
+                "--gi",
+                "off",
+                "--output-view",
+                "indirect",
+                "-o",
+                out,
+            ],
+            "needs --gi indirect or shadowed",
+        ),
+        (
+            &["render", "--scene", "moving", "--time", "nan", "-o", out],
+            "finite number of seconds",
+        ),
     ];
     for (args, needle) in cases {
         assert_fails_with(args, needle);
