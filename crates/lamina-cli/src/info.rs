@@ -25,14 +25,21 @@ pub fn run(adapter: Option<&str>) -> Result<()> {
             println!("    {name:<40} {value}");
         }
         println!("  techniques:");
-        for (technique, support) in &r.techniques {
-            match support {
-                Ok(()) => println!("    {:<40} supported", technique.name()),
-                Err(why) => println!("    {:<40} unsupported: {why}", technique.name()),
+        for &technique in lamina::TechniqueKind::ALL {
+            let missing = technique.missing_on(a);
+            if missing.is_empty() {
+                println!("    {:<40} supported", technique.name());
+            } else {
+                let why: Vec<String> = missing.iter().map(ToString::to_string).collect();
+                println!("    {:<40} unsupported: {}", technique.name(), why.join("; "));
             }
         }
     }
-    let chosen = lamina::gpu::choose_adapter(&instance, adapter)?;
+    let chosen = lamina::gpu::choose_adapter(
+        &instance,
+        adapter,
+        &lamina::TechniqueKind::LinkedList.requirements(),
+    )?;
     let info = chosen.get_info();
     println!("chosen: {} ({:?})", info.name, info.backend);
     Ok(())

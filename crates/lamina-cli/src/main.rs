@@ -3,6 +3,7 @@
 
 mod bench;
 mod gi_args;
+mod errors;
 mod info;
 mod render;
 mod view;
@@ -78,6 +79,9 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
+            if let Some(flag) = e.downcast_ref::<lamina::Error>().and_then(errors::flag_hint) {
+                eprintln!("  (set by {flag})");
+            }
             std::process::ExitCode::FAILURE
         }
     }

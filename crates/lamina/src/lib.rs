@@ -14,23 +14,32 @@
 //! # Ok(()) }
 //! ```
 
+//! # Layers
+//!
+//! Modules only look down (see `docs/architecture.md`): [`gpu`] (L0: device, binding helpers,
+//! readback, timers, adapter requirements) → [`shaders`] and [`raster`] (L1: WGSL composition;
+//! targets, scene pipelines, full-screen passes, blend states) → [`ppll`] (L2: the linked-list
+//! building block) → [`oit`] and [`gi`] (L3: the techniques and GI passes) → [`renderer`] (L4:
+//! the frame that composes them).
+
 pub mod error;
+#[deprecated(note = "the frame's pieces moved: use `lamina::renderer` and `lamina::raster`")]
 pub mod frame;
 pub mod gi;
 pub mod gpu;
-pub mod gpu_scene;
 pub mod image;
 pub mod oit;
 pub mod ppll;
-pub mod shader;
+pub mod raster;
+pub mod renderer;
+pub mod shaders;
 pub mod soak;
 
-pub use error::{Error, Result};
-pub use frame::{
-    DepthTest, FrameOutput, FrameReport, ListCapture, MsaaNodes, MsaaResolve, Renderer, Settings,
-    STATS_FRAMES_IN_FLIGHT,
-};
-pub use gpu_scene::GpuScene;
+pub use error::{Error, Result, Setting};
 pub use oit::sort::SortMethod;
-pub use oit::{TechniqueKind, TransparencyStats};
+pub use oit::{DepthTest, MsaaNodes, MsaaResolve, TechniqueKind, TransparencyStats};
 pub use ppll::{Alloc, NodeLayout};
+pub use raster::scene::GpuScene;
+pub use renderer::{
+    FrameOutput, FrameReport, ListCapture, Renderer, Settings, STATS_FRAMES_IN_FLIGHT,
+};

@@ -107,8 +107,8 @@ pub fn soak(
         || plan.techniques.is_empty()
         || plan.msaa.is_empty()
     {
-        return Err(crate::Error::InvalidSetting(
-            "a soak needs at least one frame, size, technique and sample count, and change_every ≥ 1".into(),
+        return Err(crate::Error::invalid(crate::error::Setting::Soak,
+            "a soak needs at least one frame, size, technique and sample count, and change_every ≥ 1",
         ));
     }
     let cycle = [plan.sizes.len(), plan.techniques.len(), plan.msaa.len()]

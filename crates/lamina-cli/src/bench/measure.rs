@@ -52,7 +52,7 @@ pub fn check_msaa(ctx: &Context, config: &RunConfig) -> Result<()> {
     }
     // Unsorted blending supports MSAA wherever the formats do: it is the cheapest probe.
     match Renderer::new(ctx, config.settings(TechniqueKind::Unsorted, None, false)) {
-        Err(e @ lamina::Error::InvalidSetting(_)) => Err(anyhow::anyhow!("{e}")),
+        Err(e @ lamina::Error::InvalidSetting { .. }) => Err(anyhow::anyhow!("{e}")),
         _ => Ok(()),
     }
 }
@@ -254,15 +254,16 @@ fn time_settings(
     progress: &ProgressBar,
 ) -> Outcome {
     let total = u64::from(config.warmup + config.frames);
-    if let Err(why) = settings.technique.check_support(&ctx.adapter) {
+    let missing = settings.technique.missing_on(&ctx.adapter);
+    if !missing.is_empty() {
         progress.inc(total);
-        return Outcome::Unsupported(why);
+        return Outcome::Unsupported(crate::errors::missing_text(&missing));
     }
     let mut renderer = match Renderer::new(ctx, settings) {
         Ok(r) => r,
         Err(lamina::Error::Unsupported { missing, .. }) => {
             progress.inc(total);
-            return Outcome::Unsupported(missing);
+            return Outcome::Unsupported(crate::errors::missing_text(&missing));
         }
         Err(e) => {
             progress.inc(total);

@@ -4,17 +4,14 @@
 //! the shader, so the picture is the same either way).
 
 use lamina::gpu::{binding, Context};
-use lamina::shader::{Program, Requires};
 
 /// The blit's fragment shaders, composed after lamina's full-screen vertex shader.
 pub const SHADER: &str = include_str!("blit.wgsl");
 
-/// The blit program: [`lamina::shader::FULLSCREEN`] and [`SHADER`].
-const PROGRAM: Program = Program {
-    label: "view.blit",
-    parts: &[lamina::shader::FULLSCREEN, SHADER],
-    requires: Requires::NONE,
-};
+/// The blit program: [`lamina::shaders::FULLSCREEN`] and [`SHADER`].
+fn program() -> String {
+    format!("{}\n{SHADER}", lamina::shaders::FULLSCREEN)
+}
 
 /// A pipeline for one surface format.
 pub struct Blit {
@@ -26,7 +23,7 @@ impl Blit {
     /// Builds the pipeline that draws into `format`: an sRGB surface encodes on store, a
     /// linear one gets the encoding in the shader (`fs_blit_encode`).
     pub fn new(ctx: &Context, format: wgpu::TextureFormat) -> lamina::Result<Self> {
-        let module = PROGRAM.module(ctx)?;
+        let module = lamina::shaders::compile(ctx, "view.blit", &program())?;
         let layout = binding::layout(
             &ctx.device,
             "view.blit.layout",

@@ -647,7 +647,7 @@ impl Viewer {
                         );
                     }
                 }
-                Err(lamina::Error::InvalidSetting(reason)) => {
+                Err(lamina::Error::InvalidSetting { reason, .. }) => {
                     // This technique keeps no lists: show the image and say why.
                     self.controls.view = DebugView::Frame(lamina_core::gi::OutputView::Final);
                     self.stats.error = Some(format!("depth complexity: {reason}"));
@@ -853,7 +853,11 @@ impl Gpu {
         let surface = instance
             .create_surface(window)
             .map_err(|e| anyhow!("creating a wgpu surface for the window: {e}"))?;
-        let adapter = lamina::gpu::choose_adapter(&instance, adapter)?;
+        let adapter = lamina::gpu::choose_adapter(
+            &instance,
+            adapter,
+            &lamina::TechniqueKind::LinkedList.requirements(),
+        )?;
         if !adapter.is_surface_supported(&surface) {
             bail!(
                 "the adapter '{}' cannot present to this window; pick another with --adapter \

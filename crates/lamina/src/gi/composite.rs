@@ -32,33 +32,15 @@
 //! - The grid view replaces the whole frame with the blocker heat map ([`GridBlit`]) after
 //!   this pass.
 
-use super::rsm::RsmLight;
-use crate::frame::{MeshPipelines, SceneDepth, ScenePipeline, HDR_FORMAT};
+use crate::gi::rsm::RsmLight;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
-use crate::gpu_scene::SceneLayouts;
-use crate::shader::{Program, Requires, COMMON, FULLSCREEN};
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
 use crate::Result;
 use lamina_core::gi::{OutputView, ProjectionKind};
 use lamina_core::layout::MAX_LIGHTS;
-
-/// The GI opaque fragment shader.
-pub const COMPOSITE: &str = include_str!("composite.wgsl");
-/// The GI opaque program.
-pub const COMPOSITE_PROGRAM: Program = Program {
-    label: "gi.composite",
-    parts: &[COMMON, COMPOSITE],
-    requires: Requires::NONE,
-};
-
-/// The grid view's copy of the heat map into the frame.
-pub const GRID_BLIT: &str = include_str!("grid_blit.wgsl");
-/// The grid view's copy program: `vs_fullscreen`, `fs_grid_blit`.
-pub const GRID_BLIT_PROGRAM: Program = Program {
-    label: "gi.grid.blit",
-    parts: &[FULLSCREEN, GRID_BLIT],
-    requires: Requires::NONE,
-};
 
 /// `GiShade` in `composite.wgsl`.
 #[repr(C)]
@@ -120,7 +102,7 @@ pub struct Composite {
 impl Composite {
     /// The pipelines for an HDR target of `samples` samples.
     pub fn new(ctx: &Context, layouts: &SceneLayouts, samples: u32) -> Result<Self> {
-        let module = COMPOSITE_PROGRAM.module(ctx)?;
+        let module = crate::shaders::program("gi.composite", &[])?.module(ctx)?;
         let device = &ctx.device;
         let fragment = |b, ty| wgpu::BindGroupLayoutEntry {
             binding: b,
@@ -217,13 +199,13 @@ impl GridBlit {
     /// The pass reading `heat` (the heat map at the frame size) into a target of `samples`
     /// samples.
     pub fn new(ctx: &Context, heat: &wgpu::TextureView, samples: u32) -> Result<Self> {
-        let module = GRID_BLIT_PROGRAM.module(ctx)?;
+        let module = crate::shaders::program("gi.grid.blit", &[])?.module(ctx)?;
         let layout = binding::layout(
             &ctx.device,
             "gi.grid.blit.layout",
             &[binding::color_texture(0)],
         );
-        let pipeline = crate::frame::fullscreen_pipeline_samples(
+        let pipeline = crate::raster::fullscreen::fullscreen_pipeline_samples(
             ctx,
             &module,
             "fs_grid_blit",

@@ -1,3 +1,5 @@
+#program gi.composite
+#import shaders/common.wgsl
 // The GI variant of the opaque pass (composed after common.wgsl): direct light with shadows
 // from each light's RSM depth, plus the upsampled indirect light times the albedo, at the
 // fragment's pixel; no ambient term. In mode shadowed the indirect light is scaled by

@@ -10,22 +10,10 @@
 //!   which the bilateral upsample ([`super::upsample`]) averages back together.
 //! - The result leaves out the receiver's albedo: see [`crate::gi`].
 
-use super::{compute_pipeline, light_texture, GiResources, KernelPass, RSM_KERNEL};
+use crate::gi::{compute_pipeline, light_texture, GiResources, KernelPass};
 use crate::gpu::Context;
-use crate::shader::{Program, Requires};
 use crate::Result;
 use lamina_core::gi::GiSettings;
-
-/// The low-resolution pixel rule shared by the low-resolution passes.
-pub const LOWRES: &str = include_str!("lowres.wgsl");
-/// The gather compute shader.
-pub const GATHER: &str = include_str!("gather.wgsl");
-/// The gather program.
-pub const GATHER_PROGRAM: Program = Program {
-    label: "gi.gather",
-    parts: &[LOWRES, RSM_KERNEL, GATHER],
-    requires: Requires::NONE,
-};
 
 /// The gather pass and its output at `frame / gather_divisor`.
 pub struct Gather {
@@ -39,7 +27,7 @@ pub struct Gather {
 impl Gather {
     /// The pass for a `width × height` frame.
     pub fn new(ctx: &Context, settings: &GiSettings, width: u32, height: u32) -> Result<Self> {
-        let module = GATHER_PROGRAM.module(ctx)?;
+        let module = crate::shaders::program("gi.gather", &[])?.module(ctx)?;
         let s = settings;
         let pass = KernelPass::new(
             ctx,

@@ -1,3 +1,6 @@
+#program gi.gather
+#import gi/lowres.wgsl
+#import gi/rsm_kernel.wgsl
 // The indirect gather (Yang & McKee, SIGGRAPH 2010; Dachsbacher & Stamminger, I3D 2005),
 // composed after lowres.wgsl and rsm_kernel.wgsl: each low-resolution pixel sums, over every
 // light, the VPLs of the dithered 1-in-N² subset of its K×K RSM kernel (offsets congruent to

@@ -9,24 +9,13 @@
 //! buffer, so stencil-tested opaque meshes land in the G-buffer exactly where they are drawn.
 //! Transparent meshes are not in it. Formats: see [`crate::gi`].
 
-use super::{GBUFFER_ALBEDO_FORMAT, GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
-use crate::frame::{
-    depth_stencil_format, draw_opaque_meshes, MeshPipelines, SceneDepth, ScenePipeline,
-};
+use crate::gi::{GBUFFER_ALBEDO_FORMAT, GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
-use crate::gpu_scene::{GpuScene, SceneLayouts};
-use crate::shader::{Program, Requires, COMMON};
+use crate::raster::formats::depth_stencil_format;
+use crate::raster::scene::{GpuScene, SceneLayouts};
+use crate::raster::scene_pipeline::{draw_opaque_meshes, MeshPipelines, SceneDepth, ScenePipeline};
 use crate::Result;
-
-/// The G-buffer fragment shader.
-pub const GBUFFER: &str = include_str!("gbuffer.wgsl");
-/// The G-buffer program.
-pub const GBUFFER_PROGRAM: Program = Program {
-    label: "gi.gbuffer",
-    parts: &[COMMON, GBUFFER],
-    requires: Requires::NONE,
-};
 
 /// The G-buffer textures of one frame size and the pipelines that fill them.
 pub struct GBuffer {
@@ -50,7 +39,7 @@ pub struct GBuffer {
 impl GBuffer {
     /// Textures of `width × height` and the pipelines (built once per device).
     pub fn new(ctx: &Context, layouts: &SceneLayouts, width: u32, height: u32) -> Result<Self> {
-        let module = GBUFFER_PROGRAM.module(ctx)?;
+        let module = crate::shaders::program("gi.gbuffer", &[])?.module(ctx)?;
         let device = &ctx.device;
         let texture = |label: &str, format| {
             binding::screen_texture(

@@ -1,3 +1,5 @@
+#program gi.gbuffer
+#import shaders/common.wgsl
 // The G-buffer of the opaque surfaces (composed after common.wgsl): world position, the normal
 // flipped to face the eye as shade() flips it, and the albedo with a lit/unlit flag.
 

@@ -31,35 +31,11 @@ use std::cell::RefCell;
 
 use lamina_core::gi::GiSettings;
 
-use super::blockers::BlockerTriangles;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, readback, Context};
-use crate::ppll::lists::{Lists, READ_WGSL, TYPES_WGSL, WRITE_WGSL};
-use crate::shader::{Program, Requires};
+use crate::ppll::lists::Lists;
+use crate::raster::opaque_triangles::BlockerTriangles;
 use crate::{Error, Result};
-
-/// The grid's uniforms, payload and triangle bindings (`@group(2)`) and cell addressing.
-pub const GRID_TYPES: &str = include_str!("grid_types.wgsl");
-/// The binning pass.
-pub const GRID_BUILD: &str = include_str!("grid_build.wgsl");
-/// The DDA, Möller–Trumbore and the mailboxed walk (`grid_segment_blocked`); composed after
-/// [`GRID_TYPES`], the list types and the read-only list part.
-pub const GRID_WALK: &str = include_str!("grid_walk.wgsl");
-/// The probe kernel of [`BlockerGrid::probe`].
-pub const GRID_PROBE: &str = include_str!("grid_probe.wgsl");
-
-/// The binning pass: `build`.
-pub const BUILD_PROGRAM: Program = Program {
-    label: "gi.grid.build",
-    parts: &[GRID_TYPES, TYPES_WGSL, WRITE_WGSL, GRID_BUILD],
-    requires: Requires::NONE,
-};
-/// The probe kernel: `probe`.
-pub const PROBE_PROGRAM: Program = Program {
-    label: "gi.grid.probe",
-    parts: &[GRID_TYPES, TYPES_WGSL, READ_WGSL, GRID_WALK, GRID_PROBE],
-    requires: Requires::NONE,
-};
 
 /// How much the binning enlarges each cell box, as a fraction of the cell per axis.
 pub const BOX_ENLARGEMENT: f32 = 1e-4;
@@ -194,7 +170,9 @@ impl BlockerGrid {
 
     /// A grid whose pool holds `capacity` cell overlaps.
     pub fn with_capacity(ctx: &Context, settings: &GiSettings, capacity: u64) -> Result<Self> {
-        settings.validate().map_err(Error::InvalidSetting)?;
+        settings
+            .validate()
+            .map_err(|reason| Error::invalid(crate::error::Setting::Gi, reason))?;
         let res = settings.grid;
         let device = &ctx.device;
         let grid_layout = Self::layout(ctx);
@@ -209,7 +187,7 @@ impl BlockerGrid {
         });
         let pipeline = grid_pipeline(
             ctx,
-            &BUILD_PROGRAM,
+            crate::shaders::program("gi.grid.build", &[])?,
             "build",
             &[None, None, Some(&grid_layout), Some(&write_layout)],
         )?;
@@ -420,8 +398,9 @@ impl BlockerGrid {
     /// found.
     pub fn probe(&self, ctx: &Context, segments: &[([f32; 3], [f32; 3])]) -> Result<Vec<Probe>> {
         let Some((grid_group, lists_group)) = self.read_groups() else {
-            return Err(Error::InvalidSetting(
-                "probing a blocker grid that was never built".into(),
+            return Err(Error::invalid(
+                crate::error::Setting::SceneUpload,
+                "probing a blocker grid that was never built",
             ));
         };
         if segments.is_empty() {
@@ -452,7 +431,7 @@ impl BlockerGrid {
         );
         let pipeline = grid_pipeline(
             ctx,
-            &PROBE_PROGRAM,
+            crate::shaders::program("gi.grid.probe", &[])?,
             "probe",
             &[
                 Some(&io_layout),
@@ -512,7 +491,7 @@ impl BlockerGrid {
 /// groups it does not use), from `ctx`'s cache when built before.
 pub(crate) fn grid_pipeline(
     ctx: &Context,
-    program: &Program,
+    program: &crate::shaders::Program,
     entry: &str,
     layouts: &[Option<&wgpu::BindGroupLayout>],
 ) -> Result<wgpu::ComputePipeline> {

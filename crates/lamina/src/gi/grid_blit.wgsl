@@ -1,3 +1,5 @@
+#program gi.grid.blit
+#import shaders/fullscreen.wgsl
 // The grid view's copy of the heat map (gi/grid_view.wgsl) into the frame's colour target,
 // composed after fullscreen.wgsl: every pixel (and, under MSAA, every sample) takes the heat
 // colour of its pixel.

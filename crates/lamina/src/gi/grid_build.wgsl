@@ -1,3 +1,7 @@
+#program gi.grid.build
+#import gi/grid_types.wgsl
+#import ppll/lists_types.wgsl
+#import ppll/lists_write.wgsl
 // Bins the blocker triangles into the grid's cell lists: one invocation per triangle walks the
 // cells of its bounding box and pushes the triangle into each cell it overlaps, by the
 // separating-axis test of Akenine-Möller ("Fast 3D Triangle-Box Overlap Testing", JGT 2001):

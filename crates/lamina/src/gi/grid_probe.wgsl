@@ -1,3 +1,5 @@
+#program gi.grid.probe
+#import gi/grid_walk.wgsl
 // A debugging kernel over grid_walk.wgsl: for each given segment, the cells the DDA visits in
 // order and what the blocker walk finds (blocked, triangle tests, cells), so tests can check the
 // WGSL walk against a CPU traversal and count mailboxed tests.

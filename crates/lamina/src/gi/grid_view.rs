@@ -13,22 +13,11 @@
 //! blended linearly between these six equal steps of `s`. The alpha channel holds `n` itself
 //! (exact up to 2048 in `Rgba16Float`).
 
-use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
-use super::{compute_layout_entry, dispatch_pixels, light_texture, LIGHT_FORMAT};
+use crate::gi::grid::{grid_pipeline, BlockerGrid};
+use crate::gi::{compute_layout_entry, dispatch_pixels, light_texture, LIGHT_FORMAT};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
-use crate::ppll::lists::{READ_WGSL, TYPES_WGSL};
-use crate::shader::{Program, Requires};
 use crate::{Error, Result};
-
-/// The heat map compute shader.
-pub const GRID_VIEW: &str = include_str!("grid_view.wgsl");
-/// The heat map program: `cs_grid_view`.
-pub const GRID_VIEW_PROGRAM: Program = Program {
-    label: "gi.grid.view",
-    parts: &[GRID_TYPES, TYPES_WGSL, READ_WGSL, GRID_WALK, GRID_VIEW],
-    requires: Requires::NONE,
-};
 
 /// `GridViewParams` in `grid_view.wgsl`.
 #[repr(C)]
@@ -67,7 +56,7 @@ impl GridView {
         );
         let pipeline = grid_pipeline(
             ctx,
-            &GRID_VIEW_PROGRAM,
+            crate::shaders::program("gi.grid.view", &[])?,
             "cs_grid_view",
             &[
                 Some(&layout),
@@ -105,7 +94,10 @@ impl GridView {
         timer: &PassTimer,
     ) -> Result<()> {
         let (grid_group, lists_group) = grid.read_groups().ok_or_else(|| {
-            Error::InvalidSetting("the grid view needs a built blocker grid".into())
+            Error::invalid(
+                crate::error::Setting::SceneUpload,
+                "the grid view needs a built blocker grid",
+            )
         })?;
         let params = GridViewParams {
             inv_view_proj: view_proj.inverse().to_cols_array_2d(),

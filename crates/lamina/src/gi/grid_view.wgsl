@@ -1,3 +1,5 @@
+#program gi.grid.view
+#import gi/grid_walk.wgsl
 // The `grid` output view: a heat map of the blocker grid along each pixel's view ray, composed
 // after grid_types.wgsl, the list types, lists_read.wgsl and grid_walk.wgsl. Each pixel walks
 // the grid (3D DDA) from the eye to its G-buffer surface — or, on the background, through the

@@ -1,3 +1,6 @@
+#import gi/grid_types.wgsl
+#import ppll/lists_types.wgsl
+#import ppll/lists_read.wgsl
 // Walking the blocker grid along a segment: a 3D DDA over the cells (Amanatides & Woo, "A Fast
 // Voxel Traversal Algorithm for Ray Tracing", Eurographics 1987), Möller–Trumbore ray–triangle
 // tests ("Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997) on each cell's list, and a

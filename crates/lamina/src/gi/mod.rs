@@ -56,7 +56,6 @@
 //!   `min(g·divisor + divisor/2, size − 1)` (`lowres.wgsl`, [`gather::LOWRES`]), whose
 //!   G-buffer texels are its receiver, and its dither position is `g`.
 
-pub mod blockers;
 pub mod composite;
 pub mod gather;
 pub mod gbuffer;
@@ -67,365 +66,22 @@ pub mod rsm;
 pub mod trace;
 pub mod upsample;
 
-use lamina_core::gi::{GiMode, GiSettings, OutputView};
+pub mod compute;
+pub mod kernel;
+pub mod resources;
+
+pub use compute::{
+    compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture, params_buffer,
+};
+pub use kernel::KernelPass;
+pub use resources::*;
 
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::Context;
-use crate::gpu_scene::{GpuScene, SceneLayouts};
+use crate::raster::scene::{GpuScene, SceneLayouts};
 use crate::{Error, Result};
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
 use lamina_core::scene::Camera;
-
-/// The G-buffer position format.
-pub const GBUFFER_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
-/// The G-buffer normal format.
-pub const GBUFFER_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The G-buffer albedo format.
-pub const GBUFFER_ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The RSM position format.
-pub const RSM_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
-/// The RSM normal format.
-pub const RSM_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The RSM flux format.
-pub const RSM_FLUX_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The RSM depth (direct shadow map) format.
-pub const RSM_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// The gather, blocked and upsampled indirect light format.
-pub const LIGHT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-
-/// What the GI passes of one frame read: the G-buffer, the RSMs and the light projections.
-/// Views are `D2` (G-buffer) and `D2Array` (RSM, one layer per light).
-pub struct GiResources<'a> {
-    /// `gbuffer.position` (`Rgba32Float`, full frame size).
-    pub gbuffer_position: &'a wgpu::TextureView,
-    /// `gbuffer.normal` (`Rgba16Float`).
-    pub gbuffer_normal: &'a wgpu::TextureView,
-    /// `gbuffer.albedo` (`Rgba16Float`).
-    pub gbuffer_albedo: &'a wgpu::TextureView,
-    /// `rsm.position` (`Rgba32Float`, `D2Array`).
-    pub rsm_position: &'a wgpu::TextureView,
-    /// `rsm.normal` (`Rgba16Float`, `D2Array`).
-    pub rsm_normal: &'a wgpu::TextureView,
-    /// `rsm.flux` (`Rgba16Float`, `D2Array`).
-    pub rsm_flux: &'a wgpu::TextureView,
-    /// `rsm.depth` (`Depth32Float`, `D2Array`, depth aspect).
-    pub rsm_depth: &'a wgpu::TextureView,
-    /// `array<GpuRsmLight>`, one per light (storage, read-only).
-    pub lights: &'a wgpu::Buffer,
-    /// Lights in `lights` (and RSM layers in use).
-    pub light_count: u32,
-    /// The frame's GI settings.
-    pub settings: &'a GiSettings,
-    /// Full frame width in pixels.
-    pub width: u32,
-    /// Full frame height in pixels.
-    pub height: u32,
-    /// The frame's timestamp scopes.
-    pub timer: &'a PassTimer,
-}
-
-/// The bounds `(min, max)` of the scene's opaque meshes (the RSM reflectors and the blockers),
-/// which every light projection is fitted to; `None` without opaque meshes.
-pub fn opaque_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
-    scene
-        .opaque()
-        .map(|m| m.bounds)
-        .reduce(|(a0, a1), (b0, b1)| {
-            (
-                std::array::from_fn(|k| a0[k].min(b0[k])),
-                std::array::from_fn(|k| a1[k].max(b1[k])),
-            )
-        })
-}
-
-/// The size of a pass run at `width × height` divided by `divisor` (rounded up).
-pub fn lowres_size(width: u32, height: u32, divisor: u32) -> (u32, u32) {
-    let d = divisor.max(1);
-    (width.div_ceil(d), height.div_ceil(d))
-}
-
-/// Bind group layout entries of the GI compute passes.
-pub mod compute_layout_entry {
-    fn entry(binding: u32, ty: wgpu::BindingType) -> wgpu::BindGroupLayoutEntry {
-        wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty,
-            count: None,
-        }
-    }
-
-    /// A uniform buffer.
-    pub fn uniform(binding: u32) -> wgpu::BindGroupLayoutEntry {
-        crate::gpu::binding::uniform(binding, wgpu::ShaderStages::COMPUTE)
-    }
-
-    /// A pass's parameters: a read-only storage buffer, not a uniform buffer. Lavapipe (Mesa
-    /// 22.3) specialises a large shader on the uniforms its loop bounds and branch conditions
-    /// read at fixed offsets, rebuilds it whenever the bind group is set and never frees the
-    /// old build (see [`super::rsm`]); storage buffers are never inlined. Pair with
-    /// [`super::params_buffer`].
-    pub fn params(binding: u32) -> wgpu::BindGroupLayoutEntry {
-        storage(binding)
-    }
-
-    /// A read-only storage buffer.
-    pub fn storage(binding: u32) -> wgpu::BindGroupLayoutEntry {
-        crate::gpu::binding::buffer(
-            binding,
-            wgpu::ShaderStages::COMPUTE,
-            wgpu::BufferBindingType::Storage { read_only: true },
-        )
-    }
-
-    /// An unfilterable float texture read with `textureLoad`.
-    pub fn texture(
-        binding: u32,
-        dimension: wgpu::TextureViewDimension,
-    ) -> wgpu::BindGroupLayoutEntry {
-        entry(
-            binding,
-            wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: dimension,
-                multisampled: false,
-            },
-        )
-    }
-
-    /// A write-only 2D storage texture.
-    pub fn storage_texture(
-        binding: u32,
-        format: wgpu::TextureFormat,
-    ) -> wgpu::BindGroupLayoutEntry {
-        entry(
-            binding,
-            wgpu::BindingType::StorageTexture {
-                access: wgpu::StorageTextureAccess::WriteOnly,
-                format,
-                view_dimension: wgpu::TextureViewDimension::D2,
-            },
-        )
-    }
-}
-
-/// The buffer of a pass's parameters, `size` bytes, written with `Queue::write_buffer` and bound
-/// with [`compute_layout_entry::params`] (`var<storage, read>` in the WGSL).
-pub fn params_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size as u64,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-/// A compute pipeline of one bind group, from `ctx`'s cache when built before under `label`.
-pub fn compute_pipeline(
-    ctx: &Context,
-    module: &wgpu::ShaderModule,
-    entry: &str,
-    layout: &wgpu::BindGroupLayout,
-    label: &str,
-) -> wgpu::ComputePipeline {
-    ctx.compute_pipeline(format!("{label}|{entry}"), || {
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &[Some(layout)],
-                immediate_size: 0,
-            });
-        ctx.device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-    })
-}
-
-/// The WGSL the passes over a receiver's RSM kernel (the gather and the indirect shadow)
-/// share: their parameters, the G-buffer, RSM and light bindings at group 0 bindings 0–6,
-/// `kernel_centre` (the receiver's RSM texel) and `vpl_term` (the VPL term of
-/// [`lamina_core::gi`]). Composed after `lowres.wgsl`, before the pass's own part.
-pub const RSM_KERNEL: &str = include_str!("rsm_kernel.wgsl");
-
-/// `KernelParams` in `rsm_kernel.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct KernelParams {
-    /// This pass's size, then the frame's size.
-    size: [u32; 4],
-    /// The divisor, the kernel `K`, the dither `N` (gather) or the rays (trace), the RSM size.
-    kernel: [u32; 4],
-    /// The light count.
-    counts: [u32; 4],
-    /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal.
-    guard: [f32; 4],
-}
-
-/// What a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`) holds besides its output:
-/// its size, its parameters, its group 0 (the parameters, the G-buffer, the RSMs, the lights
-/// and, at binding 7, the pass's [`LIGHT_FORMAT`] output) and its pipeline.
-pub struct KernelPass {
-    label: &'static str,
-    size: (u32, u32),
-    params: KernelParams,
-    buffer: wgpu::Buffer,
-    layout: wgpu::BindGroupLayout,
-    pipeline: wgpu::ComputePipeline,
-}
-
-impl KernelPass {
-    /// The pass `label` over a `frame_size` frame at `frame / kernel[0]`, with `kernel` and
-    /// `guard` its `KernelParams::kernel` and the first two of `KernelParams::guard`; `pipeline`
-    /// builds the pipeline from group 0's layout.
-    pub fn new(
-        ctx: &Context,
-        label: &'static str,
-        frame_size: (u32, u32),
-        kernel: [u32; 4],
-        guard: [f32; 2],
-        pipeline: impl FnOnce(&wgpu::BindGroupLayout) -> Result<wgpu::ComputePipeline>,
-    ) -> Result<Self> {
-        let device = &ctx.device;
-        let size = lowres_size(frame_size.0, frame_size.1, kernel[0]);
-        use wgpu::TextureViewDimension as D;
-        let layout = crate::gpu::binding::layout(
-            device,
-            &format!("{label}.layout"),
-            &[
-                compute_layout_entry::params(0),
-                compute_layout_entry::texture(1, D::D2),
-                compute_layout_entry::texture(2, D::D2),
-                compute_layout_entry::texture(3, D::D2Array),
-                compute_layout_entry::texture(4, D::D2Array),
-                compute_layout_entry::texture(5, D::D2Array),
-                compute_layout_entry::storage(6),
-                compute_layout_entry::storage_texture(7, LIGHT_FORMAT),
-            ],
-        );
-        let pipeline = pipeline(&layout)?;
-        let buffer = params_buffer(
-            device,
-            &format!("{label}.params"),
-            std::mem::size_of::<KernelParams>(),
-        );
-        let params = KernelParams {
-            size: [size.0, size.1, frame_size.0, frame_size.1],
-            kernel,
-            counts: [0; 4],
-            guard: [guard[0], guard[1], 0.0, 0.0],
-        };
-        Ok(Self {
-            label,
-            size,
-            params,
-            buffer,
-            layout,
-            pipeline,
-        })
-    }
-
-    /// The pass's size in pixels.
-    pub fn size(&self) -> (u32, u32) {
-        self.size
-    }
-
-    /// Bytes of the parameters buffer.
-    pub fn memory_bytes(&self) -> u64 {
-        self.buffer.size()
-    }
-
-    /// Writes the parameters for `res`'s lights and records the pass (timestamp scope the
-    /// pass's label) into `output` with `res`'s G-buffer, RSMs and lights at group 0 and
-    /// `groups` at their indices.
-    pub fn record(
-        &self,
-        ctx: &Context,
-        encoder: &mut wgpu::CommandEncoder,
-        res: &GiResources,
-        output: &wgpu::TextureView,
-        groups: &[(u32, &wgpu::BindGroup)],
-    ) {
-        let params = KernelParams {
-            counts: [res.light_count, 0, 0, 0],
-            ..self.params
-        };
-        ctx.queue
-            .write_buffer(&self.buffer, 0, bytemuck::bytes_of(&params));
-        use wgpu::BindingResource as R;
-        let group = crate::gpu::binding::group(
-            &ctx.device,
-            &format!("{}.bind_group", self.label),
-            &self.layout,
-            &[
-                (0, self.buffer.as_entire_binding()),
-                (1, R::TextureView(res.gbuffer_position)),
-                (2, R::TextureView(res.gbuffer_normal)),
-                (3, R::TextureView(res.rsm_position)),
-                (4, R::TextureView(res.rsm_normal)),
-                (5, R::TextureView(res.rsm_flux)),
-                (6, res.lights.as_entire_binding()),
-                (7, R::TextureView(output)),
-            ],
-        );
-        let groups: Vec<_> = [(0, &group)]
-            .into_iter()
-            .chain(groups.iter().copied())
-            .collect();
-        dispatch_pixels(
-            encoder,
-            res.timer,
-            self.label,
-            &self.pipeline,
-            &groups,
-            self.size,
-        );
-    }
-}
-
-/// A GI compute pass's output: an [`LIGHT_FORMAT`] texture of `size` written as a storage
-/// texture and read back as a texture (or copied, by the tests), and its view.
-pub fn light_texture(
-    device: &wgpu::Device,
-    label: &str,
-    size: (u32, u32),
-) -> (wgpu::Texture, wgpu::TextureView) {
-    crate::gpu::binding::screen_texture(
-        device,
-        label,
-        size,
-        LIGHT_FORMAT,
-        wgpu::TextureUsages::STORAGE_BINDING
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
-    )
-}
-
-/// Records a compute pass `label` (timestamp scope `label`) running `pipeline` with `groups`
-/// bound at their indices over `size` pixels, one invocation each in 8 × 8 workgroups.
-pub fn dispatch_pixels(
-    encoder: &mut wgpu::CommandEncoder,
-    timer: &PassTimer,
-    label: &'static str,
-    pipeline: &wgpu::ComputePipeline,
-    groups: &[(u32, &wgpu::BindGroup)],
-    size: (u32, u32),
-) {
-    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-        label: Some(label),
-        timestamp_writes: timer.compute_pass(label),
-    });
-    pass.set_pipeline(pipeline);
-    for &(index, group) in groups {
-        pass.set_bind_group(index, group, &[]);
-    }
-    pass.dispatch_workgroups(size.0.div_ceil(8), size.1.div_ceil(8), 1);
-}
 
 /// Every GI pass of one frame size, in frame order, and the bind group of the GI opaque pass.
 ///
@@ -476,18 +132,24 @@ impl GiFrame {
         (width, height): (u32, u32),
         samples: u32,
     ) -> Result<Self> {
-        settings.validate().map_err(Error::InvalidSetting)?;
+        settings
+            .validate()
+            .map_err(|reason| Error::invalid(crate::error::Setting::Gi, reason))?;
         if settings.mode == GiMode::Off {
-            return Err(Error::InvalidSetting(
-                "the GI passes need a GI mode other than off".into(),
+            return Err(Error::invalid(
+                crate::error::Setting::Gi,
+                "the GI passes need a GI mode other than off",
             ));
         }
         let max = ctx.limits().max_texture_dimension_2d;
         if settings.rsm_size > max {
-            return Err(Error::InvalidSetting(format!(
-                "--rsm-size {} exceeds the adapter's max_texture_dimension_2d {max}",
-                settings.rsm_size
-            )));
+            return Err(Error::invalid(
+                crate::error::Setting::RsmSize,
+                format!(
+                    "{} exceeds the adapter's max_texture_dimension_2d {max}",
+                    settings.rsm_size
+                ),
+            ));
         }
         let layouts = SceneLayouts {
             frame: layouts.frame.clone(),
@@ -593,12 +255,15 @@ impl GiFrame {
         self.rsm.prepare(ctx, scene);
         if self.needs_blockers() {
             let blockers = scene.blockers.as_ref().ok_or_else(|| {
-                Error::InvalidSetting(format!(
+                Error::invalid(
+                    crate::error::Setting::SceneUpload,
+                    format!(
                     "GI mode {} with the {} view traces the scene's blocker triangles, but this \
                      scene was uploaded without them: upload it with this renderer's \
                      Renderer::upload",
                     self.settings.mode, self.view
-                ))
+                ),
+                )
             })?;
             let triangles = u64::from(blockers.count);
             if self.grid.is_none() || triangles > self.grid_sized_for {
@@ -722,17 +387,4 @@ impl GiFrame {
     pub fn opaque_bind_group(&self) -> Option<&wgpu::BindGroup> {
         self.opaque_group.as_ref()
     }
-}
-
-/// True when `mesh` is a surface the G-buffer and the RSM see: drawn by the opaque pass into
-/// colour and depth (invisible stencil writers are masks, not surfaces; they still block).
-pub fn is_surface(mesh: &crate::gpu_scene::GpuMesh) -> bool {
-    !mesh.transparent
-        && !matches!(
-            mesh.stencil,
-            Some(lamina_core::scene::Stencil::Write {
-                invisible: true,
-                ..
-            })
-        )
 }

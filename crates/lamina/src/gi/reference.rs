@@ -3,7 +3,7 @@
 //! the CPU G-buffer, and the one-bounce light of every kernel texel with exact (BVH) or no
 //! visibility, from `lamina_core::reference::indirect`.
 
-use super::rsm::light_projections;
+use crate::gi::rsm::light_projections;
 use crate::GpuScene;
 use lamina_core::gi::GiSettings;
 use lamina_core::reference::indirect::{blocker_bvh, cpu_receivers, cpu_rsm, indirect, Visibility};

@@ -25,27 +25,17 @@
 //!   +3 MiB a frame in the cornell box. Without such a branch the pipeline's shader is built
 //!   once. `tests/gi_memory.rs` holds the resident set to its bound.
 
-use super::{
+use crate::gi::{
     opaque_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
 };
-use crate::frame::{SceneDepth, ScenePipeline};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
-use crate::gpu_scene::{GpuScene, SceneLayouts};
-use crate::shader::{Program, Requires, COMMON};
+use crate::raster::scene::{GpuScene, SceneLayouts};
+use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
 use crate::Result;
 use lamina_core::gi::{LightProjection, ProjectionKind};
 use lamina_core::layout::{FrameUniforms, GpuLight, GpuRsmLight, MAX_LIGHTS};
 use wgpu::util::DeviceExt;
-
-/// The RSM fragment shader.
-pub const RSM: &str = include_str!("rsm.wgsl");
-/// The RSM program.
-pub const RSM_PROGRAM: Program = Program {
-    label: "gi.rsm",
-    parts: &[COMMON, RSM],
-    requires: Requires::NONE,
-};
 
 /// `RsmParams` in `rsm.wgsl`.
 #[repr(C)]
@@ -92,7 +82,7 @@ pub struct Rsm {
 impl Rsm {
     /// Maps of `size²` with room for `layers` lights (at least one).
     pub fn new(ctx: &Context, layouts: &SceneLayouts, size: u32, layers: u32) -> Result<Self> {
-        let module = RSM_PROGRAM.module(ctx)?;
+        let module = crate::shaders::program("gi.rsm", &[])?.module(ctx)?;
         let device = &ctx.device;
         let layers = layers.clamp(1, MAX_LIGHTS as u32);
         let params_layout = binding::layout(

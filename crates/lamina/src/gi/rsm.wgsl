@@ -1,3 +1,5 @@
+#program gi.rsm
+#import shaders/common.wgsl
 // Reflective shadow maps (Dachsbacher & Stamminger, I3D 2005), composed after common.wgsl: the
 // vertex shader is common.wgsl's vs_main with the light's view_proj in frame.view_proj. Each
 // texel stores the surface's world position, its normal flipped toward the light and its flux

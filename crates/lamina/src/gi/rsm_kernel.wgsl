@@ -1,3 +1,4 @@
+#import gi/lowres.wgsl
 // What the passes that visit a receiver's K×K RSM kernel share (the gather and the indirect
 // shadow; Yang & McKee, SIGGRAPH 2010; Dachsbacher & Stamminger, I3D 2005): their parameters,
 // the G-buffer and RSM bindings, the receiver of a pass pixel, the receiver → kernel centre

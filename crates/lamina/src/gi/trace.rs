@@ -35,30 +35,11 @@
 //!   negative. A receiver with nothing traced (the background, no blocker triangles) has 0 in
 //!   both.
 
-use super::grid::{grid_pipeline, BlockerGrid, GRID_TYPES, GRID_WALK};
-use super::{light_texture, GiResources, KernelPass, LIGHT_FORMAT, RSM_KERNEL};
+use crate::gi::grid::{grid_pipeline, BlockerGrid};
+use crate::gi::{light_texture, GiResources, KernelPass, LIGHT_FORMAT};
 use crate::gpu::{binding, Context};
-use crate::ppll::lists::{READ_WGSL, TYPES_WGSL};
-use crate::shader::{Program, Requires};
 use crate::{Error, Result};
 use lamina_core::gi::GiSettings;
-
-/// The trace compute shader.
-pub const TRACE: &str = include_str!("trace.wgsl");
-/// The indirect shadow program: `cs_trace`.
-pub const TRACE_PROGRAM: Program = Program {
-    label: "gi.shadow",
-    parts: &[
-        super::gather::LOWRES,
-        RSM_KERNEL,
-        GRID_TYPES,
-        TYPES_WGSL,
-        READ_WGSL,
-        GRID_WALK,
-        TRACE,
-    ],
-    requires: Requires::NONE,
-};
 
 /// The Rec. 709 luminance weights of the trace's unshadowed sum and the composite's blocked
 /// fraction (`LUMINANCE` in `trace.wgsl` and `composite.wgsl`).
@@ -212,7 +193,9 @@ impl IndirectShadow {
     /// The pass for a `width × height` frame; its grid bind groups come from a
     /// [`BlockerGrid`] (any, since their layouts are the same).
     pub fn new(ctx: &Context, settings: &GiSettings, width: u32, height: u32) -> Result<Self> {
-        settings.validate().map_err(Error::InvalidSetting)?;
+        settings
+            .validate()
+            .map_err(|reason| Error::invalid(crate::error::Setting::Gi, reason))?;
         ctx.check_size(width, height)?;
         let s = settings;
         let pass = KernelPass::new(
@@ -224,7 +207,7 @@ impl IndirectShadow {
             |layout| {
                 grid_pipeline(
                     ctx,
-                    &TRACE_PROGRAM,
+                    crate::shaders::program("gi.shadow", &[])?,
                     "cs_trace",
                     &[
                         Some(layout),
@@ -268,7 +251,10 @@ impl IndirectShadow {
         grid: &BlockerGrid,
     ) -> Result<()> {
         let (grid_group, lists_group) = grid.read_groups().ok_or_else(|| {
-            Error::InvalidSetting("the indirect shadow needs a built blocker grid".into())
+            Error::invalid(
+                crate::error::Setting::SceneUpload,
+                "the indirect shadow needs a built blocker grid",
+            )
         })?;
         self.pass.record(
             ctx,
@@ -283,7 +269,7 @@ impl IndirectShadow {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use crate::gi::*;
 
     /// Every texel of the clipped kernel is in exactly one stratum, there are `min(rays,
     /// texels)` strata, none empty, and their weights sum to the kernel's texel count: for

@@ -1,3 +1,6 @@
+#program gi.shadow
+#import gi/rsm_kernel.wgsl
+#import gi/grid_walk.wgsl
 // The indirect shadow (Yang & McKee, SIGGRAPH 2010 course; Gruen, GPU Pro 2), composed after
 // lowres.wgsl, rsm_kernel.wgsl, grid_types.wgsl, the list types, lists_read.wgsl and
 // grid_walk.wgsl: each pixel of the pass traces `rays` segments from its receiver toward

@@ -18,22 +18,12 @@
 //! there is no spatial fall-off inside the neighbourhood, which keeps the subsets equally
 //! weighted. A pixel with no matching sample takes its own low-resolution pixel.
 
-use super::{
+use crate::gi::{
     compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture, GiResources,
     LIGHT_FORMAT,
 };
 use crate::gpu::{binding, Context};
-use crate::shader::{Program, Requires};
 use crate::Result;
-
-/// The upsample compute shader.
-pub const UPSAMPLE: &str = include_str!("upsample.wgsl");
-/// The upsample program.
-pub const UPSAMPLE_PROGRAM: Program = Program {
-    label: "gi.upsample",
-    parts: &[super::gather::LOWRES, UPSAMPLE],
-    requires: Requires::NONE,
-};
 
 /// The plane tolerance `τ` as a fraction of the eye distance.
 pub const PLANE_TOLERANCE: f32 = 0.02;
@@ -72,7 +62,7 @@ impl Upsample {
         divisor: u32,
         dither: u32,
     ) -> Result<Self> {
-        let module = UPSAMPLE_PROGRAM.module(ctx)?;
+        let module = crate::shaders::program("gi.upsample", &[])?.module(ctx)?;
         let device = &ctx.device;
         use wgpu::TextureViewDimension as D;
         let layout = binding::layout(

@@ -1,3 +1,5 @@
+#program gi.upsample
+#import gi/lowres.wgsl
 // Joint bilateral upsample (Kopf et al. 2007, as in Yang & McKee, SIGGRAPH 2010), composed
 // after lowres.wgsl: each full-resolution pixel averages all four channels of the N×N
 // low-resolution pixels around its own, so every dither subset of the gather (and every ray

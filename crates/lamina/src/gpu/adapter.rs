@@ -1,6 +1,6 @@
 //! Adapter enumeration, capability reports and the choice of adapter.
 
-use crate::oit::TechniqueKind;
+use super::requirements::{self, Requirement};
 use crate::{Error, Result};
 
 /// Environment variable naming the adapter to use (a case-insensitive substring of its name).
@@ -15,8 +15,6 @@ pub struct AdapterReport {
     pub features: Vec<(&'static str, bool)>,
     /// Limits Lamina depends on, with the adapter's values.
     pub limits: Vec<(&'static str, u64)>,
-    /// Each technique, with `Ok` or the reason it cannot run.
-    pub techniques: Vec<(TechniqueKind, std::result::Result<(), String>)>,
 }
 
 /// Every adapter on every backend the instance has.
@@ -24,8 +22,8 @@ pub fn enumerate(instance: &wgpu::Instance) -> Vec<wgpu::Adapter> {
     pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
 }
 
-/// Describes what `adapter` offers: the optional features and limits Lamina uses, and which
-/// techniques it can run.
+/// Describes what `adapter` offers: the optional features and limits Lamina uses (which
+/// techniques it can run is [`crate::oit::TechniqueKind::missing_on`]).
 pub fn adapter_report(adapter: &wgpu::Adapter) -> AdapterReport {
     let features = adapter.features();
     let limits = adapter.limits();
@@ -63,17 +61,17 @@ pub fn adapter_report(adapter: &wgpu::Adapter) -> AdapterReport {
                 limits.max_storage_buffers_per_shader_stage.into(),
             ),
         ],
-        techniques: TechniqueKind::ALL
-            .iter()
-            .map(|&t| (t, t.check_support(adapter)))
-            .collect(),
     }
 }
 
 /// Picks the adapter: `name` (or `$LAMINA_ADAPTER`) as a case-insensitive substring of the
-/// adapter name; otherwise the best adapter that can run linked-list OIT, preferring discrete,
+/// adapter name; otherwise the best adapter that meets `requirements`, preferring discrete,
 /// then integrated, virtual and CPU devices, and Vulkan over other backends.
-pub fn choose_adapter(instance: &wgpu::Instance, name: Option<&str>) -> Result<wgpu::Adapter> {
+pub fn choose_adapter(
+    instance: &wgpu::Instance,
+    name: Option<&str>,
+    requirements: &[Requirement],
+) -> Result<wgpu::Adapter> {
     let adapters = enumerate(instance);
     if adapters.is_empty() {
         return Err(Error::NoAdapter(super::INSTALL_HINT.into()));
@@ -102,12 +100,17 @@ pub fn choose_adapter(instance: &wgpu::Instance, name: Option<&str>) -> Result<w
     }
     adapters
         .into_iter()
-        .filter(|a| TechniqueKind::LinkedList.check_support(a).is_ok())
+        .filter(|a| requirements::missing(a, requirements).is_empty())
         .min_by_key(rank)
         .ok_or_else(|| {
             Error::NoAdapter(format!(
-                "{} (adapters exist, but none can write storage buffers from fragment shaders)",
-                super::INSTALL_HINT
+                "{} (adapters exist, but none has what Lamina needs: {})",
+                super::INSTALL_HINT,
+                requirements
+                    .iter()
+                    .map(|r| r.why)
+                    .collect::<Vec<_>>()
+                    .join("; ")
             ))
         })
 }

@@ -139,3 +139,11 @@ pub fn screen_texture(
 pub fn texture_bytes((width, height): (u32, u32), format: wgpu::TextureFormat) -> u64 {
     u64::from(width) * u64::from(height) * u64::from(format.block_copy_size(None).unwrap_or(0))
 }
+
+/// A bind group entry for a texture view.
+pub fn view(binding: u32, view: &wgpu::TextureView) -> wgpu::BindGroupEntry<'_> {
+    wgpu::BindGroupEntry {
+        binding,
+        resource: wgpu::BindingResource::TextureView(view),
+    }
+}

@@ -9,8 +9,10 @@ pub mod binding;
 pub mod profiler;
 pub mod readback;
 pub mod readback_ring;
+pub mod requirements;
 
 pub use adapter::{adapter_report, choose_adapter, enumerate, AdapterReport, ADAPTER_ENV};
+use requirements::Requirement;
 
 use crate::{Error, Result};
 use std::collections::HashMap;
@@ -47,18 +49,20 @@ pub struct Context {
 
 impl Context {
     /// Opens a device on the adapter chosen by [`choose_adapter`]: `name` if given, else the
-    /// `LAMINA_ADAPTER` environment variable, else the best adapter that runs linked-list OIT.
+    /// `LAMINA_ADAPTER` environment variable, else the best adapter that meets `requirements`
+    /// (`Context::new` asks for what linked-list OIT needs).
     ///
     /// Without a name, the primary backends (Vulkan, Metal, DX12) are tried first and GL only
     /// when they offer no usable adapter, since initialising EGL on a headless machine is slow
     /// and noisy. A name, or `WGPU_BACKEND`, searches every (or the named) backend.
-    pub fn new(name: Option<&str>) -> Result<Self> {
+    pub fn with_requirements(name: Option<&str>, requirements: &[Requirement]) -> Result<Self> {
         let named = name.is_some() || std::env::var_os(ADAPTER_ENV).is_some_and(|v| !v.is_empty());
         let adapter = if named || wgpu::Backends::from_env().is_some() {
-            choose_adapter(&instance(), name)?
+            choose_adapter(&instance(), name, requirements)?
         } else {
-            choose_adapter(&instance_with(wgpu::Backends::PRIMARY), None)
-                .or_else(|_| choose_adapter(&instance_with(wgpu::Backends::GL), None))?
+            choose_adapter(&instance_with(wgpu::Backends::PRIMARY), None, requirements).or_else(
+                |_| choose_adapter(&instance_with(wgpu::Backends::GL), None, requirements),
+            )?
         };
         Self::open(adapter)
     }

@@ -1,237 +1,67 @@
-//! Order-independent transparency techniques, one folder each, all behind [`Transparency`].
+//! Order-independent transparency techniques (L3), one folder each, all behind
+//! [`Transparency`].
 //!
 //! [`TechniqueKind`] names them for the command line and reports whether an adapter can run
-//! each one, so callers can fall back instead of failing mid-frame.
+//! each one, so callers can fall back instead of failing mid-frame. Techniques know the raster
+//! layer and the linked-list building block below them, never the renderer above; modules in
+//! this folder import each other directly, never through this file.
 
 pub mod bucket_depth_peeling;
+pub mod config;
 pub mod depth_peeling;
 pub mod dual_depth_peeling;
 pub mod linked_list;
 pub mod precalc;
 pub mod sort;
+pub mod technique;
 pub mod unsorted;
 pub mod weighted_blended;
 
-use crate::frame::{PassInputs, Settings, Targets};
-use crate::gpu::Context;
-use crate::gpu_scene::SceneLayouts;
-use crate::Result;
-use lamina_core::layout::Node;
+pub use config::{Config, DepthTest, MsaaNodes, MsaaResolve, MAX_TILES};
+pub use technique::{TechniqueKind, Transparency, TransparencyStats};
 
-/// The transparency techniques Lamina implements.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum TechniqueKind {
-    /// Exact OIT with per-pixel linked lists (Yang et al. 2010).
-    LinkedList,
-    /// Alpha blending in draw order: fast and wrong where surfaces overlap out of order.
-    Unsorted,
-    /// Front-to-back depth peeling, one layer per geometry pass (Everitt 2001).
-    DepthPeeling,
-    /// Dual depth peeling: nearest and farthest layer per pass (Bavoil & Myers 2008).
-    DualDepthPeeling,
-    /// Bucket depth peeling: uniform depth buckets in multiple render targets (Liu et al. 2009).
-    BucketDepthPeeling,
-    /// The count-then-prefix-sum A-buffer ("PreCalc", DirectX 11 SDK).
-    Precalc,
-    /// Weighted blended OIT (McGuire & Bavoil 2013): one pass, approximate.
-    WeightedBlended,
-}
+use crate::gpu::requirements::{self, Missing, Requirement};
+use crate::gpu::Context;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::targets::Targets;
+use crate::Result;
 
 impl TechniqueKind {
-    /// Every technique, in the order `lamina info` lists them.
-    pub const ALL: &'static [TechniqueKind] = &[
-        TechniqueKind::LinkedList,
-        TechniqueKind::Precalc,
-        TechniqueKind::DepthPeeling,
-        TechniqueKind::DualDepthPeeling,
-        TechniqueKind::BucketDepthPeeling,
-        TechniqueKind::WeightedBlended,
-        TechniqueKind::Unsorted,
-    ];
+    /// What an adapter needs to run the technique.
+    pub fn requirements(self) -> Vec<Requirement> {
+        let own: &[Requirement] = match self {
+            TechniqueKind::LinkedList => linked_list::REQUIREMENTS,
+            TechniqueKind::Unsorted => &[],
+            TechniqueKind::DepthPeeling => depth_peeling::REQUIREMENTS,
+            TechniqueKind::DualDepthPeeling => dual_depth_peeling::REQUIREMENTS,
+            TechniqueKind::BucketDepthPeeling => bucket_depth_peeling::REQUIREMENTS,
+            TechniqueKind::Precalc => precalc::REQUIREMENTS,
+            TechniqueKind::WeightedBlended => weighted_blended::REQUIREMENTS,
+        };
+        let inherited: &[Requirement] = match self {
+            TechniqueKind::Precalc => linked_list::REQUIREMENTS,
+            _ => &[],
+        };
+        inherited.iter().chain(own).copied().collect()
+    }
 
-    /// The command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            TechniqueKind::LinkedList => "linked-list",
-            TechniqueKind::Unsorted => "unsorted",
-            TechniqueKind::DepthPeeling => "depth-peeling",
-            TechniqueKind::DualDepthPeeling => "dual-depth-peeling",
-            TechniqueKind::BucketDepthPeeling => "bucket-depth-peeling",
-            TechniqueKind::Precalc => "precalc",
-            TechniqueKind::WeightedBlended => "weighted-blended",
+    /// What `adapter` lacks to run the technique (empty when it can run it).
+    pub fn missing_on(self, adapter: &wgpu::Adapter) -> Vec<Missing> {
+        requirements::missing(adapter, &self.requirements())
+    }
+
+    /// `Ok` when `adapter` can run the technique, else [`crate::Error::Unsupported`] naming
+    /// every missing capability.
+    pub fn check_support(self, adapter: &wgpu::Adapter) -> Result<()> {
+        let missing = self.missing_on(adapter);
+        if missing.is_empty() {
+            return Ok(());
         }
-    }
-
-    /// Looks a technique up by its command-line name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.iter().copied().find(|t| t.name() == name)
-    }
-
-    /// `Ok` when `adapter` can run the technique, else what it lacks.
-    pub fn check_support(self, adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-        match self {
-            TechniqueKind::LinkedList => linked_list::check_support(adapter),
-            TechniqueKind::Unsorted => Ok(()),
-            TechniqueKind::DepthPeeling => depth_peeling::check_support(adapter),
-            TechniqueKind::DualDepthPeeling => dual_depth_peeling::check_support(adapter),
-            TechniqueKind::BucketDepthPeeling => bucket_depth_peeling::check_support(adapter),
-            TechniqueKind::Precalc => precalc::check_support(adapter),
-            TechniqueKind::WeightedBlended => weighted_blended::check_support(adapter),
-        }
-    }
-
-    /// True for techniques that run under MSAA (`--msaa` above 1).
-    pub fn supports_msaa(self) -> bool {
-        matches!(self, TechniqueKind::LinkedList | TechniqueKind::Unsorted)
-    }
-
-    /// True for techniques whose image is exact (equal to linked-list within 1/255 on scenes
-    /// within their limits); false for approximations and the unsorted baseline.
-    pub fn is_exact(self) -> bool {
-        !matches!(
-            self,
-            TechniqueKind::Unsorted
-                | TechniqueKind::WeightedBlended
-                | TechniqueKind::BucketDepthPeeling
-        )
-    }
-}
-
-impl std::fmt::Display for TechniqueKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// `Ok` when `adapter` has `feature` (`name` in messages), else `why` (what the technique cannot
-/// do without it).
-pub fn require_feature(
-    adapter: &wgpu::Adapter,
-    feature: wgpu::Features,
-    name: &str,
-    why: &str,
-) -> std::result::Result<(), String> {
-    if adapter.features().contains(feature) {
-        Ok(())
-    } else {
-        Err(format!("{why} (feature {name})"))
-    }
-}
-
-/// `Ok` when `adapter` has the downlevel capability `flag`, else `why`.
-pub fn require_downlevel(
-    adapter: &wgpu::Adapter,
-    flag: wgpu::DownlevelFlags,
-    why: &str,
-) -> std::result::Result<(), String> {
-    if adapter.get_downlevel_capabilities().flags.contains(flag) {
-        Ok(())
-    } else {
-        Err(format!("{why} (downlevel {flag:?})"))
-    }
-}
-
-/// `dst.rgb = src.rgb + src.a · dst.rgb`: a front-to-back accumulation `(C, T)` (premultiplied
-/// colour, transmittance) put over the opaque image. The peeling techniques end with it;
-/// linked-list and precalc, whose transmittance is per channel (blend modes), composite over a
-/// copy of the opaque image instead.
-pub const BLEND_OVER_OPAQUE: wgpu::BlendState = wgpu::BlendState {
-    color: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::SrcAlpha,
-        operation: wgpu::BlendOperation::Add,
-    },
-    alpha: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::Zero,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    },
-};
-
-/// Front-to-back "under" into an accumulation `(C, T)` that starts at `(0, 0, 0, 1)`: a source
-/// `(α·c, α)` gives `C += T·α·c` and `T *= 1 − α`.
-pub const BLEND_UNDER: wgpu::BlendState = wgpu::BlendState {
-    color: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::DstAlpha,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Add,
-    },
-    alpha: wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::Zero,
-        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-        operation: wgpu::BlendOperation::Add,
-    },
-};
-
-/// What a technique reports about one frame.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct TransparencyStats {
-    /// Fragments that asked for storage (stored + dropped); 0 for techniques that store none.
-    pub fragments_requested: u64,
-    /// Fragments stored in the node pool.
-    pub fragments_stored: u64,
-    /// Node pool capacity in fragments (0 when there is no pool).
-    pub capacity: u64,
-    /// Fragments that did not fit in the node pool. Linked-list OIT blends them into its
-    /// overflow target instead ([`Self::fragments_overflowed`]); the other techniques with a
-    /// pool lose them ([`Self::fragments_lost`]).
-    pub fragments_dropped: u64,
-    /// Of [`Self::fragments_dropped`], those blended order-independently behind the sorted
-    /// fragments instead of lost (linked-list OIT; `docs/linked-list-oit.md`, "When the pool is
-    /// full").
-    pub fragments_overflowed: u64,
-    /// The longest per-pixel list.
-    pub max_list_length: u32,
-    /// Pixels whose list exceeded the resolve's sort limit: linked-list and precalc merge their
-    /// farthest fragments into one layer; the peeling techniques drop them.
-    pub pixels_over_limit: u32,
-    /// Bytes of GPU memory the technique holds.
-    pub memory_bytes: u64,
-    /// Passes over the transparent geometry this frame.
-    pub geometry_passes: u32,
-}
-
-impl TransparencyStats {
-    /// Fragments that did not fit in the pool and were not blended either: lost.
-    pub fn fragments_lost(&self) -> u64 {
-        self.fragments_dropped
-            .saturating_sub(self.fragments_overflowed)
-    }
-}
-
-/// One transparency technique: draws the scene's transparent meshes over the opaque HDR image.
-pub trait Transparency {
-    /// Which technique this is.
-    fn kind(&self) -> TechniqueKind;
-
-    /// Records the technique's passes. On entry the HDR target holds the opaque image and the
-    /// depth buffer the opaque depth; on exit the HDR target holds the composite.
-    fn encode(
-        &mut self,
-        ctx: &Context,
-        encoder: &mut wgpu::CommandEncoder,
-        inputs: &PassInputs<'_>,
-    );
-
-    /// The buffer that holds this frame's GPU counters once its commands have run (usage
-    /// `COPY_SRC`), for techniques that count on the GPU; `None` for those whose statistics are
-    /// known on the CPU. The frame copies it into a staging buffer that it maps at once
-    /// ([`crate::frame::Renderer::render`]) or frames later ([`crate::frame::Renderer::submit`]).
-    fn stats_buffer(&self) -> Option<&wgpu::Buffer> {
-        None
-    }
-
-    /// This frame's statistics from the bytes of [`Self::stats_buffer`] (empty without one).
-    fn decode_stats(&mut self, counters: &[u8]) -> Result<TransparencyStats>;
-
-    /// Node pool capacity in fragments; 0 for techniques without a pool.
-    fn capacity(&self) -> u64 {
-        0
-    }
-
-    /// The per-pixel lists of the last frame (heads, nodes), for techniques that keep them.
-    fn read_lists(&mut self, _ctx: &Context) -> Result<Option<(Vec<u32>, Vec<Node>)>> {
-        Ok(None)
+        Err(crate::Error::Unsupported {
+            adapter: adapter.get_info().name,
+            technique: self.name().into(),
+            missing,
+        })
     }
 }
 
@@ -240,7 +70,7 @@ pub fn create(
     ctx: &Context,
     layouts: &SceneLayouts,
     targets: &Targets,
-    settings: &Settings,
+    settings: &Config,
 ) -> Result<Box<dyn Transparency>> {
     Ok(match settings.technique {
         TechniqueKind::LinkedList => Box::new(linked_list::LinkedList::new(

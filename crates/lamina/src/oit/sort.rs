@@ -43,6 +43,15 @@ impl SortMethod {
         }
     }
 
+    /// The value of the `SORT` variant of the resolve programs that use this sort (the part
+    /// `oit/sort_<variant>.wgsl`).
+    pub fn variant(self) -> &'static str {
+        match self {
+            SortMethod::Insertion => "insertion",
+            SortMethod::BlockMerge => "block_merge",
+        }
+    }
+
     /// The sort with command-line name `name`, if any.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.iter().copied().find(|s| s.name() == name)

@@ -1,3 +1,4 @@
+#import oit/sort.wgsl
 // The insertion sort (sort.wgsl describes the interface): each fragment is inserted into the
 // sorted `keys` by shifting the farther ones back (`sort_insert_key`); once MAX_SORTED are kept,
 // a fragment no nearer than the farthest kept one goes to the merged tail at once, and a nearer

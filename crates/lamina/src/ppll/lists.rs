@@ -95,14 +95,15 @@ impl Lists {
         node_bytes: u64,
     ) -> Result<Self> {
         if node_bytes < 8 || !node_bytes.is_multiple_of(4) {
-            return Err(Error::InvalidSetting(format!(
+            return Err(Error::invalid(crate::error::Setting::Lists, format!(
                 "{label}: a list node of {node_bytes} bytes; it must be a multiple of 4 and at least 8"
             )));
         }
         if slots == 0 || capacity == 0 {
-            return Err(Error::InvalidSetting(format!(
-                "{label}: lists need at least one slot and one node"
-            )));
+            return Err(Error::invalid(
+                crate::error::Setting::Lists,
+                format!("{label}: lists need at least one slot and one node"),
+            ));
         }
         let limits = device.limits();
         let limit = limits
@@ -113,7 +114,7 @@ impl Lists {
             ("heads", slots.saturating_mul(4)),
         ] {
             if bytes > limit {
-                return Err(Error::InvalidSetting(format!(
+                return Err(Error::invalid(crate::error::Setting::Lists, format!(
                     "{label}: {bytes} bytes of {what} exceed the adapter's binding limit of {limit} bytes"
                 )));
             }

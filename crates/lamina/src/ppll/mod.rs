@@ -116,15 +116,19 @@ pub fn pool_capacity_for(
     let max = max_capacity_for(limits, layout);
     let bytes = layout.bytes();
     match requested {
-        Some(0) => Err(Error::InvalidSetting(
-            "the node pool needs at least one fragment".into(),
+        Some(0) => Err(Error::invalid(
+            crate::error::Setting::PoolFragments,
+            "the node pool needs at least one fragment",
         )),
-        Some(n) if n > layout.max_nodes() => Err(Error::InvalidSetting(format!(
-            "a pool of {n} nodes is more than the {} node layout addresses: its 24-bit next \
-             pointers hold at most {} nodes (2^24 - 1); use --nodes full or a smaller pool",
-            layout.name(),
-            layout.max_nodes()
-        ))),
+        Some(n) if n > layout.max_nodes() => Err(Error::invalid(
+            crate::error::Setting::PoolFragments,
+            format!(
+                "a pool of {n} nodes is more than the {} node layout addresses: its 24-bit next \
+             pointers hold at most {} nodes (2^24 - 1); use the full layout or a smaller pool",
+                layout.name(),
+                layout.max_nodes()
+            ),
+        )),
         Some(n) if n > max => Err(Error::PoolTooLarge {
             needed: n.saturating_mul(bytes),
             limit: max * bytes,
@@ -386,7 +390,7 @@ mod tests {
         );
         assert!(matches!(
             pool_capacity_for(Some(COMPACT_MAX_NODES + 1), 1, &big, NodeLayout::Compact12),
-            Err(Error::InvalidSetting(_))
+            Err(Error::InvalidSetting { .. })
         ));
         assert_eq!(
             pool_capacity_for(Some(COMPACT_MAX_NODES), 1, &big, NodeLayout::Compact12).unwrap(),
@@ -395,7 +399,7 @@ mod tests {
         assert_eq!(max_capacity_for(&limits, NodeLayout::Compact12), 133);
         assert!(matches!(
             pool_capacity(Some(0), 1, &limits),
-            Err(Error::InvalidSetting(_))
+            Err(Error::InvalidSetting { .. })
         ));
     }
 }

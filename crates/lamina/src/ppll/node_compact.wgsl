@@ -1,3 +1,4 @@
+#import ppll/ppll.wgsl
 // The 12-byte node layout (lamina::ppll::NodeLayout::Compact12; mirrors
 // lamina_core::layout::CompactNode): rgb9e5 colour, depth24 << 8 | alpha8 (unorm), and
 // next24 << 8 | coverage8. There is no blend mode (every fragment is "over"; the host rejects

@@ -1,3 +1,4 @@
+#import ppll/ppll.wgsl
 // The 16-byte node layout (lamina::ppll::NodeLayout::Full16; mirrors lamina_core::layout::Node).
 
 struct Node {

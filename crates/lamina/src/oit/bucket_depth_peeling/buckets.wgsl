@@ -1,3 +1,5 @@
+#program oit.bucket_depth_peeling.buckets
+#import shaders/common.wgsl
 // Pass 2 of bucket depth peeling: the pixel's depth range is split into `count` uniform buckets,
 // one per Rgba32Float render target, and each fragment writes itself into the bucket its depth
 // falls in; every other target gets zero. The targets blend rgb with MAX and alpha with ADD:

@@ -1,3 +1,5 @@
+#program oit.bucket_depth_peeling.minmax
+#import shaders/common.wgsl
 // Pass 1 of bucket depth peeling (Liu et al. 2009): the nearest and farthest visible transparent
 // depth of every pixel, as (−nearest, farthest) in an RG32Float target with MAX blending. There is
 // no depth attachment, so hidden fragments compare with the opaque depth and discard themselves.

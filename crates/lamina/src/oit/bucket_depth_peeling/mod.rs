@@ -43,18 +43,20 @@
 //! - Fragments behind opaque geometry never count: the passes have no depth attachment, so each
 //!   fragment loads the opaque depth and discards itself when hidden.
 
-use crate::frame::{
-    fullscreen_pass, fullscreen_pipeline, PassInputs, ScenePipeline, Settings, Targets, HDR_FORMAT,
-};
+use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, Context};
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::dual_depth_peeling::{
-    attachment, depth_texture_entry, float_texture_entry, max_blend, over_opaque_blend, target,
-    view_entry, Target,
-};
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::config::Config;
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
 use crate::ppll::storage_entry;
-use crate::shader;
+use crate::raster::blend;
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::ScenePipeline;
+use crate::raster::targets::ScreenTarget;
+use crate::raster::targets::Targets;
+use crate::shaders;
 use crate::{Error, Result};
 use wgpu::util::DeviceExt;
 
@@ -73,46 +75,40 @@ fn bucket_limit(limits: &wgpu::Limits) -> u32 {
     MAX_BUCKETS.min(limits.max_color_attachment_bytes_per_sample / per_sample)
 }
 
-/// `Ok` when `adapter` can run bucket depth peeling.
-pub fn check_support(adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-    use crate::oit::{require_downlevel, require_feature};
-    require_feature(
-        adapter,
+/// What an adapter needs for bucket depth peeling.
+pub const REQUIREMENTS: &[Requirement] = &[
+    Requirement::feature(
         wgpu::Features::FLOAT32_BLENDABLE,
-        "FLOAT32_BLENDABLE",
         "32-bit float targets cannot blend",
-    )?;
-    require_downlevel(
-        adapter,
+    ),
+    Requirement::downlevel(
         wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE,
         "fragment shaders cannot write storage buffers",
-    )?;
-    let limits = adapter.limits();
-    if limits.max_color_attachments < MAX_BUCKETS {
-        return Err(format!(
-            "max_color_attachments is {}, need {MAX_BUCKETS}",
-            limits.max_color_attachments
-        ));
-    }
-    if bucket_limit(&limits) < 2 {
-        return Err(format!(
-            "max_color_attachment_bytes_per_sample is {}, need 32 for two buckets",
-            limits.max_color_attachment_bytes_per_sample
-        ));
-    }
-    if limits.max_sampled_textures_per_shader_stage < MAX_BUCKETS {
-        return Err(format!(
-            "max_sampled_textures_per_shader_stage is {}, need {MAX_BUCKETS}",
-            limits.max_sampled_textures_per_shader_stage
-        ));
-    }
-    Ok(())
-}
+    ),
+    Requirement::limit(
+        "max_color_attachments",
+        |l| l.max_color_attachments.into(),
+        MAX_BUCKETS as u64,
+        "the bucket pass draws into one target per bucket",
+    ),
+    Requirement::limit(
+        "max_color_attachment_bytes_per_sample",
+        |l| l.max_color_attachment_bytes_per_sample.into(),
+        32,
+        "two buckets of 16 bytes per sample at least",
+    ),
+    Requirement::limit(
+        "max_sampled_textures_per_shader_stage",
+        |l| l.max_sampled_textures_per_shader_stage.into(),
+        MAX_BUCKETS as u64,
+        "the resolve reads every bucket",
+    ),
+];
 
 /// Bucket depth peeling: see the module documentation.
 pub struct BucketDepthPeeling {
     buckets: u32,
-    depth_range: Target,
+    depth_range: ScreenTarget,
     /// One view per bucket layer of the bucket array texture, for the bucket pass's targets.
     bucket_targets: Vec<wgpu::TextureView>,
     minmax_pipeline: wgpu::RenderPipeline,
@@ -131,23 +127,29 @@ impl BucketDepthPeeling {
         ctx: &Context,
         layouts: &SceneLayouts,
         targets: &Targets,
-        settings: &Settings,
+        settings: &Config,
     ) -> Result<Self> {
         if !ctx.has(wgpu::Features::FLOAT32_BLENDABLE) {
             return Err(Error::Unsupported {
                 adapter: ctx.info.name.clone(),
                 technique: TechniqueKind::BucketDepthPeeling.name().into(),
-                missing: "a device opened with FLOAT32_BLENDABLE".into(),
+                missing: vec![crate::gpu::requirements::Missing {
+                    capability: "feature FLOAT32_BLENDABLE on the device".into(),
+                    why: "the device was opened without it".into(),
+                }],
             });
         }
         let buckets = bucket_limit(&ctx.limits()).min(settings.max_layers.max(1));
         let size = targets.size();
-        let minmax_module = shader::BDP_MINMAX_PROGRAM.module(ctx)?;
-        let bucket_module = shader::BDP_BUCKETS_PROGRAM.module(ctx)?;
-        let resolve_module = shader::BDP_RESOLVE_PROGRAM.module(ctx)?;
+        let minmax_module =
+            shaders::program("oit.bucket_depth_peeling.minmax", &[])?.module(ctx)?;
+        let bucket_module =
+            shaders::program("oit.bucket_depth_peeling.buckets", &[])?.module(ctx)?;
+        let resolve_module =
+            shaders::program("oit.bucket_depth_peeling.resolve", &[])?.module(ctx)?;
         ctx.scoped("creating bucket depth peeling", || {
             let device = &ctx.device;
-            let depth_range = target(
+            let depth_range = ScreenTarget::new(
                 device,
                 "oit.bucket_depth_peeling.depth_range",
                 size,
@@ -202,12 +204,12 @@ impl BucketDepthPeeling {
 
             let minmax_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.bucket_depth_peeling.minmax.layout"),
-                entries: &[depth_texture_entry(0)],
+                entries: &[binding::depth_texture(0)],
             });
             let minmax_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("oit.bucket_depth_peeling.minmax.bind_group"),
                 layout: &minmax_layout,
-                entries: &[view_entry(0, &targets.depth_sample_view)],
+                entries: &[binding::view(0, &targets.depth_sample_view)],
             });
             let minmax_pipeline = ScenePipeline {
                 label: "oit.bucket_depth_peeling.minmax.pipeline",
@@ -216,7 +218,10 @@ impl BucketDepthPeeling {
                 extra_layouts: &[&minmax_layout],
                 targets: &[Some(wgpu::ColorTargetState {
                     format: DEPTH_RANGE_FORMAT,
-                    blend: Some(max_blend()),
+                    blend: Some(wgpu::BlendState {
+                        color: blend::MAX,
+                        alpha: blend::MAX,
+                    }),
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
                 depth: None,
@@ -227,8 +232,8 @@ impl BucketDepthPeeling {
             let bucket_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.bucket_depth_peeling.buckets.layout"),
                 entries: &[
-                    float_texture_entry(0),
-                    depth_texture_entry(1),
+                    binding::color_texture(0),
+                    binding::depth_texture(1),
                     uniform_entry(2),
                 ],
             });
@@ -236,8 +241,8 @@ impl BucketDepthPeeling {
                 label: Some("oit.bucket_depth_peeling.buckets.bind_group"),
                 layout: &bucket_layout,
                 entries: &[
-                    view_entry(0, &depth_range.view),
-                    view_entry(1, &targets.depth_sample_view),
+                    binding::view(0, &depth_range.view),
+                    binding::view(1, &targets.depth_sample_view),
                     wgpu::BindGroupEntry {
                         binding: 2,
                         resource: params.as_entire_binding(),
@@ -247,12 +252,8 @@ impl BucketDepthPeeling {
             // rgb: MAX keeps a lone fragment's colour exactly (the others write 0); alpha: ADD
             // counts the fragments and sums their alphas.
             let bucket_blend = wgpu::BlendState {
-                color: max_blend().color,
-                alpha: wgpu::BlendComponent {
-                    src_factor: wgpu::BlendFactor::One,
-                    dst_factor: wgpu::BlendFactor::One,
-                    operation: wgpu::BlendOperation::Add,
-                },
+                color: blend::MAX,
+                alpha: blend::ADD,
             };
             let bucket_color_targets: Vec<Option<wgpu::ColorTargetState>> = (0..buckets)
                 .map(|_| {
@@ -292,7 +293,7 @@ impl BucketDepthPeeling {
                     entries: &resolve_entries,
                 });
             let resolve_resources = [
-                view_entry(0, &buckets_view),
+                binding::view(0, &buckets_view),
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: params.as_entire_binding(),
@@ -314,7 +315,7 @@ impl BucketDepthPeeling {
                 &[Some(&resolve_layout)],
                 wgpu::ColorTargetState {
                     format: HDR_FORMAT,
-                    blend: Some(over_opaque_blend()),
+                    blend: Some(blend::OVER_OPAQUE),
                     write_mask: wgpu::ColorWrites::ALL,
                 },
                 "oit.bucket_depth_peeling.resolve.pipeline",
@@ -380,7 +381,10 @@ impl Transparency for BucketDepthPeeling {
                 label: Some("oit.bucket_depth_peeling.minmax"),
                 timestamp_writes: inputs.timer.render_pass("oit.bucket_depth_peeling.minmax"),
                 // An empty range: nearest 1 > farthest −1.
-                color_attachments: &[Some(attachment(&self.depth_range, clear(-1.0)))],
+                color_attachments: &[Some(binding::color_attachment(
+                    &self.depth_range.view,
+                    clear(-1.0),
+                ))],
                 occlusion_query_set: Some(inputs.occlusion),
                 ..Default::default()
             });

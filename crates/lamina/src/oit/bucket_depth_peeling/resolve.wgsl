@@ -1,3 +1,5 @@
+#program oit.bucket_depth_peeling.resolve
+#import shaders/fullscreen.wgsl
 // Resolve of bucket depth peeling: composite the pixel's buckets front to back and output
 // (premultiplied colour, transmittance) for the blend `dst = src.rgb + src.a · dst` over the
 // opaque image. A bucket that caught n ≥ 2 fragments (a collision) kept only their channel-wise

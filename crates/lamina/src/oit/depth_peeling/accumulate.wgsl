@@ -1,3 +1,5 @@
+#program oit.depth_peeling.under
+#import shaders/fullscreen.wgsl
 // Depth peeling, accumulation: the peeled layer goes *under* everything peeled before it.
 // The target holds (C, T), premultiplied colour and transmittance, starting at (0, 0, 0, 1);
 // the blend state (DstAlpha, One) / (Zero, OneMinusSrcAlpha) gives C += T·α·c and T *= 1 − α.

@@ -15,22 +15,24 @@
 //! - Memory: two `Depth32Float` peel buffers, a layer and an accumulation target in
 //!   `Rgba16Float`: `24·W·H` bytes.
 
-use crate::frame::{
-    fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline, PassInputs, SceneDepth,
-    ScenePipeline, Settings, Targets, DEPTH_FORMAT, HDR_FORMAT,
-};
+use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, readback, Context};
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats, BLEND_OVER_OPAQUE, BLEND_UNDER};
-use crate::shader;
+use crate::oit::config::Config;
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::raster::blend;
+use crate::raster::formats::{DEPTH_FORMAT, HDR_FORMAT};
+use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
+use crate::raster::targets::Targets;
+use crate::shaders;
 use crate::Result;
 
 const LAYER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 
-/// `Ok` when `adapter` can run depth peeling (any adapter can).
-pub fn check_support(_adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-    Ok(())
-}
+/// What an adapter needs for depth peeling: nothing beyond the baseline.
+pub const REQUIREMENTS: &[Requirement] = &[];
 
 /// Depth peeling: see the module documentation.
 pub struct DepthPeeling {
@@ -59,16 +61,17 @@ impl DepthPeeling {
         ctx: &Context,
         layouts: &SceneLayouts,
         targets: &Targets,
-        settings: &Settings,
+        settings: &Config,
     ) -> Result<Self> {
         if settings.max_layers == 0 {
-            return Err(crate::Error::InvalidSetting(
-                "depth peeling needs max_layers ≥ 1".into(),
+            return Err(crate::Error::invalid(
+                crate::error::Setting::MaxLayers,
+                "depth peeling needs max_layers ≥ 1",
             ));
         }
-        let peel_module = shader::DP_PEEL_PROGRAM.module(ctx)?;
-        let under_module = shader::DP_UNDER_PROGRAM.module(ctx)?;
-        let composite_module = shader::COMPOSITE_ACCUMULATION_PROGRAM.module(ctx)?;
+        let peel_module = shaders::program("oit.depth_peeling.peel", &[])?.module(ctx)?;
+        let under_module = shaders::program("oit.depth_peeling.under", &[])?.module(ctx)?;
+        let composite_module = shaders::program("oit.depth_peeling.composite", &[])?.module(ctx)?;
         ctx.scoped("creating depth peeling", || {
             let device = &ctx.device;
             let size = targets.size();
@@ -163,7 +166,7 @@ impl DepthPeeling {
                 &under_module,
                 "fs_under",
                 &[Some(&texture_layout)],
-                target(LAYER_FORMAT, BLEND_UNDER),
+                target(LAYER_FORMAT, blend::UNDER),
                 "oit.depth_peeling.under.pipeline",
             );
             let composite_pipeline = fullscreen_pipeline(
@@ -171,7 +174,7 @@ impl DepthPeeling {
                 &composite_module,
                 "fs_composite_accumulation",
                 &[Some(&texture_layout)],
-                target(HDR_FORMAT, BLEND_OVER_OPAQUE),
+                target(HDR_FORMAT, blend::OVER_OPAQUE),
                 "oit.depth_peeling.composite.pipeline",
             );
             let layer_queries = device.create_query_set(&wgpu::QuerySetDescriptor {

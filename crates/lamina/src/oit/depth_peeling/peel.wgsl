@@ -1,3 +1,5 @@
+#program oit.depth_peeling.peel
+#import shaders/common.wgsl
 // Depth peeling, peel pass: the nearest transparent fragment behind the previous layer and in
 // front of the opaque surface. The hardware depth test (Less, write) on this layer's own depth
 // buffer keeps the nearest survivor; its colour is what the layer target ends up holding.

@@ -1,3 +1,4 @@
+#program oit.dual_depth_peeling.check
 // The stopping test of dual depth peeling: a full-screen triangle drawn twice over a depth target
 // inside two occlusion queries. Instance 0 survives in pixels with at least one layer left to
 // peel; instance 1 in pixels with at least two distinct depths left (so the next pass peels a

@@ -1,3 +1,5 @@
+#program oit.dual_depth_peeling.combine
+#import shaders/fullscreen.wgsl
 // The final pass of dual depth peeling: the front layers (composited front to back) over the back
 // layers (composited back to front), as (premultiplied colour, transmittance); the fixed-function
 // blend `dst = src.rgb + src.a · dst` puts them over the opaque image.

@@ -47,13 +47,19 @@
 //! - Stats: `max_list_length` is the number of layers peeled in the deepest pixel;
 //!   `fragments_*` are 0, since nothing is stored per fragment.
 
-use crate::frame::{
-    fullscreen_pass, fullscreen_pipeline, PassInputs, ScenePipeline, Settings, Targets, HDR_FORMAT,
-};
+use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, readback, Context};
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
-use crate::shader;
+use crate::oit::config::Config;
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::raster::blend;
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::ScenePipeline;
+use crate::raster::targets::ScreenTarget;
+use crate::raster::targets::Targets;
+use crate::shaders;
 use crate::{Error, Result};
 
 /// Format of the depth-range targets: (−nearest, farthest).
@@ -61,155 +67,29 @@ pub const DEPTH_RANGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rg32Flo
 /// Format of the front and back accumulators: (premultiplied colour, transmittance).
 pub const ACCUM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
-/// `Ok` when `adapter` can run dual depth peeling.
-pub fn check_support(adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-    use crate::oit::{require_downlevel, require_feature};
-    require_feature(
-        adapter,
+/// What an adapter needs for dual depth peeling.
+pub const REQUIREMENTS: &[Requirement] = &[
+    Requirement::feature(
         wgpu::Features::FLOAT32_BLENDABLE,
-        "FLOAT32_BLENDABLE",
         "32-bit float targets cannot blend",
-    )?;
-    require_downlevel(
-        adapter,
+    ),
+    Requirement::downlevel(
         wgpu::DownlevelFlags::INDEPENDENT_BLEND,
         "targets cannot blend independently",
-    )?;
-    let limits = adapter.limits();
-    let bytes = 8 + 2 * 16;
-    if limits.max_color_attachments < 3 || limits.max_color_attachment_bytes_per_sample < bytes {
-        return Err(format!(
-            "a peel pass needs 3 colour targets of {bytes} bytes per sample; the adapter allows {} of {}",
-            limits.max_color_attachments, limits.max_color_attachment_bytes_per_sample
-        ));
-    }
-    Ok(())
-}
-
-/// A screen-sized texture and its view.
-pub(crate) struct Target {
-    _texture: wgpu::Texture,
-    pub(crate) view: wgpu::TextureView,
-}
-
-pub(crate) fn target(
-    device: &wgpu::Device,
-    label: &str,
-    size: (u32, u32),
-    format: wgpu::TextureFormat,
-) -> Target {
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width: size.0,
-            height: size.1,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-        view_formats: &[],
-    });
-    Target {
-        view: texture.create_view(&Default::default()),
-        _texture: texture,
-    }
-}
-
-pub(crate) fn float_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-pub(crate) fn depth_texture_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Depth,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-pub(crate) fn view_entry(binding: u32, view: &wgpu::TextureView) -> wgpu::BindGroupEntry<'_> {
-    wgpu::BindGroupEntry {
-        binding,
-        resource: wgpu::BindingResource::TextureView(view),
-    }
-}
-
-pub(crate) fn max_blend() -> wgpu::BlendState {
-    let max = wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Max,
-    };
-    wgpu::BlendState {
-        color: max,
-        alpha: max,
-    }
-}
-
-/// Front to back: `rgb += T · src.rgb`, `T *= 1 − src.a` (T is the target's alpha).
-fn under_blend() -> wgpu::BlendState {
-    wgpu::BlendState {
-        color: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::DstAlpha,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Add,
-        },
-        alpha: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::Zero,
-            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        },
-    }
-}
-
-/// Back to front: `rgb = src.rgb + (1 − src.a) · rgb`, `T *= 1 − src.a`.
-fn over_blend() -> wgpu::BlendState {
-    wgpu::BlendState {
-        color: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        },
-        alpha: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::Zero,
-            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        },
-    }
-}
-
-/// `dst.rgb = src.rgb + src.a · dst.rgb`: premultiplied layers over the opaque image.
-pub(crate) fn over_opaque_blend() -> wgpu::BlendState {
-    wgpu::BlendState {
-        color: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::SrcAlpha,
-            operation: wgpu::BlendOperation::Add,
-        },
-        alpha: wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::Zero,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Add,
-        },
-    }
-}
+    ),
+    Requirement::limit(
+        "max_color_attachments",
+        |l| l.max_color_attachments.into(),
+        3,
+        "a peel pass draws into 3 colour targets",
+    ),
+    Requirement::limit(
+        "max_color_attachment_bytes_per_sample",
+        |l| l.max_color_attachment_bytes_per_sample.into(),
+        8 + 2 * 16,
+        "a peel pass writes 8 + 2 × 16 bytes per sample",
+    ),
+];
 
 /// What one stop test found: pixels with at least one, and with at least two distinct, layers left.
 #[derive(Clone, Copy, Debug, Default)]
@@ -221,9 +101,9 @@ struct LayersLeft {
 /// Dual depth peeling: see the module documentation.
 pub struct DualDepthPeeling {
     max_layers: u32,
-    depth: [Target; 2],
-    front: Target,
-    back: Target,
+    depth: [ScreenTarget; 2],
+    front: ScreenTarget,
+    back: ScreenTarget,
     init_pipeline: wgpu::RenderPipeline,
     peel_pipeline: wgpu::RenderPipeline,
     peel_front_only_pipeline: wgpu::RenderPipeline,
@@ -247,55 +127,63 @@ impl DualDepthPeeling {
         ctx: &Context,
         layouts: &SceneLayouts,
         targets: &Targets,
-        settings: &Settings,
+        settings: &Config,
     ) -> Result<Self> {
         if !ctx.has(wgpu::Features::FLOAT32_BLENDABLE) {
             return Err(Error::Unsupported {
                 adapter: ctx.info.name.clone(),
                 technique: TechniqueKind::DualDepthPeeling.name().into(),
-                missing: "a device opened with FLOAT32_BLENDABLE".into(),
+                missing: vec![crate::gpu::requirements::Missing {
+                    capability: "feature FLOAT32_BLENDABLE on the device".into(),
+                    why: "the device was opened without it".into(),
+                }],
             });
         }
         let size = targets.size();
-        let peel_module = shader::DDP_PEEL_PROGRAM.module(ctx)?;
-        let check_module = shader::DDP_CHECK_PROGRAM.module(ctx)?;
-        let combine_module = shader::DDP_COMBINE_PROGRAM.module(ctx)?;
+        let peel_module = shaders::program("oit.dual_depth_peeling.peel", &[])?.module(ctx)?;
+        let check_module = shaders::program("oit.dual_depth_peeling.check", &[])?.module(ctx)?;
+        let combine_module =
+            shaders::program("oit.dual_depth_peeling.combine", &[])?.module(ctx)?;
         ctx.scoped("creating dual depth peeling", || {
             let device = &ctx.device;
             let depth = [
-                target(
+                ScreenTarget::new(
                     device,
                     "oit.dual_depth_peeling.depth0",
                     size,
                     DEPTH_RANGE_FORMAT,
                 ),
-                target(
+                ScreenTarget::new(
                     device,
                     "oit.dual_depth_peeling.depth1",
                     size,
                     DEPTH_RANGE_FORMAT,
                 ),
             ];
-            let front = target(device, "oit.dual_depth_peeling.front", size, ACCUM_FORMAT);
-            let back = target(device, "oit.dual_depth_peeling.back", size, ACCUM_FORMAT);
+            let front =
+                ScreenTarget::new(device, "oit.dual_depth_peeling.front", size, ACCUM_FORMAT);
+            let back = ScreenTarget::new(device, "oit.dual_depth_peeling.back", size, ACCUM_FORMAT);
 
             let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.dual_depth_peeling.peel.layout"),
-                entries: &[float_texture_entry(0), depth_texture_entry(1)],
+                entries: &[binding::color_texture(0), binding::depth_texture(1)],
             });
             let peel_bind_groups = [0, 1].map(|i| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("oit.dual_depth_peeling.peel.bind_group"),
                     layout: &peel_layout,
                     entries: &[
-                        view_entry(0, &depth[i].view),
-                        view_entry(1, &targets.depth_sample_view),
+                        binding::view(0, &depth[i].view),
+                        binding::view(1, &targets.depth_sample_view),
                     ],
                 })
             });
             let depth_target = wgpu::ColorTargetState {
                 format: DEPTH_RANGE_FORMAT,
-                blend: Some(max_blend()),
+                blend: Some(wgpu::BlendState {
+                    color: blend::MAX,
+                    alpha: blend::MAX,
+                }),
                 write_mask: wgpu::ColorWrites::ALL,
             };
             let init_pipeline = ScenePipeline {
@@ -313,12 +201,12 @@ impl DualDepthPeeling {
                     Some(depth_target.clone()),
                     Some(wgpu::ColorTargetState {
                         format: ACCUM_FORMAT,
-                        blend: Some(under_blend()),
+                        blend: Some(blend::UNDER),
                         write_mask: wgpu::ColorWrites::ALL,
                     }),
                     Some(wgpu::ColorTargetState {
                         format: ACCUM_FORMAT,
-                        blend: Some(over_blend()),
+                        blend: Some(blend::OVER_PREMULTIPLIED),
                         write_mask: back_writes,
                     }),
                 ]
@@ -347,13 +235,13 @@ impl DualDepthPeeling {
 
             let check_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.dual_depth_peeling.check.layout"),
-                entries: &[float_texture_entry(0)],
+                entries: &[binding::color_texture(0)],
             });
             let check_bind_groups = [0, 1].map(|i| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("oit.dual_depth_peeling.check.bind_group"),
                     layout: &check_layout,
-                    entries: &[view_entry(0, &depth[i].view)],
+                    entries: &[binding::view(0, &depth[i].view)],
                 })
             });
             let check_pipeline = ctx.render_pipeline("oit.dual_depth_peeling.check".into(), || {
@@ -363,12 +251,12 @@ impl DualDepthPeeling {
             let combine_layout =
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some("oit.dual_depth_peeling.combine.layout"),
-                    entries: &[float_texture_entry(0), float_texture_entry(1)],
+                    entries: &[binding::color_texture(0), binding::color_texture(1)],
                 });
             let combine_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("oit.dual_depth_peeling.combine.bind_group"),
                 layout: &combine_layout,
-                entries: &[view_entry(0, &front.view), view_entry(1, &back.view)],
+                entries: &[binding::view(0, &front.view), binding::view(1, &back.view)],
             });
             let combine_pipeline = fullscreen_pipeline(
                 ctx,
@@ -377,7 +265,7 @@ impl DualDepthPeeling {
                 &[Some(&combine_layout)],
                 wgpu::ColorTargetState {
                     format: HDR_FORMAT,
-                    blend: Some(over_opaque_blend()),
+                    blend: Some(blend::OVER_OPAQUE),
                     write_mask: wgpu::ColorWrites::ALL,
                 },
                 "oit.dual_depth_peeling.combine.pipeline",
@@ -482,7 +370,10 @@ impl DualDepthPeeling {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("oit.dual_depth_peeling.init"),
                 timestamp_writes: inputs.timer.render_pass("oit.dual_depth_peeling.init"),
-                color_attachments: &[Some(attachment(&self.depth[0], clear_depth()))],
+                color_attachments: &[Some(binding::color_attachment(
+                    &self.depth[0].view,
+                    clear_depth(),
+                ))],
                 occlusion_query_set: Some(inputs.occlusion),
                 ..Default::default()
             });
@@ -519,9 +410,12 @@ impl DualDepthPeeling {
                     label: Some("oit.dual_depth_peeling.peel"),
                     timestamp_writes: inputs.timer.render_pass("oit.dual_depth_peeling.peel"),
                     color_attachments: &[
-                        Some(attachment(&self.depth[write], clear_depth())),
-                        Some(attachment(&self.front, accum_load)),
-                        Some(attachment(&self.back, accum_load)),
+                        Some(binding::color_attachment(
+                            &self.depth[write].view,
+                            clear_depth(),
+                        )),
+                        Some(binding::color_attachment(&self.front.view, accum_load)),
+                        Some(binding::color_attachment(&self.back.view, accum_load)),
                     ],
                     ..Default::default()
                 });
@@ -557,21 +451,20 @@ impl DualDepthPeeling {
             encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("oit.dual_depth_peeling.clear"),
                 color_attachments: &[
-                    Some(attachment(&self.front, clear_accumulator())),
-                    Some(attachment(&self.back, clear_accumulator())),
+                    Some(binding::color_attachment(
+                        &self.front.view,
+                        clear_accumulator(),
+                    )),
+                    Some(binding::color_attachment(
+                        &self.back.view,
+                        clear_accumulator(),
+                    )),
                 ],
                 ..Default::default()
             });
         }
         Ok((deepest, over_limit, peel_passes))
     }
-}
-
-pub(crate) fn attachment(
-    target: &Target,
-    load: wgpu::LoadOp<wgpu::Color>,
-) -> wgpu::RenderPassColorAttachment<'_> {
-    binding::color_attachment(&target.view, load)
 }
 
 /// No layers yet: no colour, transmittance 1.

@@ -1,3 +1,5 @@
+#program oit.dual_depth_peeling.peel
+#import shaders/common.wgsl
 // Geometry passes of dual depth peeling (Bavoil & Myers 2008). Depth targets are RG32Float with
 // MAX blending and hold (−nearest, farthest) of the fragments still to peel; a target cleared to
 // (−1, −1) and never written means "nothing left" (nearest 1 > farthest −1). These passes have

@@ -49,234 +49,49 @@
 //!   walked by `gather_pages` in `resolve.wgsl`; 16 more bytes of page counters). The image is
 //!   the same; `docs/linked-list-oit.md`, "Allocation strategies".
 
-use crate::frame::{
-    fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline_samples, DepthTest, MeshPipelines,
-    MsaaNodes, MsaaResolve, PassInputs, SceneDepth, ScenePipeline, Settings, Targets, HDR_FORMAT,
-};
+mod overflow;
+mod programs;
+
+use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, readback, Context};
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::config::{Config, DepthTest, MsaaNodes, MsaaResolve};
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
 use crate::ppll::{self, storage_entry, ListBuffers};
-use crate::shader;
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::fullscreen::{
+    fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline_samples,
+};
+use crate::raster::opaque_copy::OpaqueCopy;
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
+use crate::raster::targets::Targets;
 use crate::Result;
 use lamina_core::layout::{CompactNode, ListStats, Node};
+use overflow::OverflowTargets;
+pub use programs::{resolve_program, store_program};
 use wgpu::util::DeviceExt;
 
 /// The resolve sorts at most this many fragments per pixel exactly (see the module docs).
 pub const MAX_SORTED: u32 = 64;
 
-/// `Ok` when `adapter` can run linked-list OIT.
-pub fn check_support(adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-    use crate::oit::require_downlevel;
-    require_downlevel(
-        adapter,
+/// What an adapter needs for linked-list OIT.
+pub const REQUIREMENTS: &[Requirement] = &[
+    Requirement::downlevel(
         wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE,
         "fragment shaders cannot write storage buffers",
-    )?;
-    require_downlevel(
-        adapter,
+    ),
+    Requirement::downlevel(
         wgpu::DownlevelFlags::SHADER_F16_IN_F32,
         "shaders cannot pack half floats",
-    )?;
-    let limits = adapter.limits();
-    if limits.max_storage_buffers_per_shader_stage < 3 {
-        return Err(format!(
-            "max_storage_buffers_per_shader_stage is {}, need 3",
-            limits.max_storage_buffers_per_shader_stage
-        ));
-    }
-    Ok(())
-}
-
-/// A copy of the opaque colour that a resolve reads and composites over, because it writes its
-/// result without blending (see the module docs, "Blend modes"). It has the sample count of the
-/// scene colour target it copies ([`Targets::scene_color_view`]).
-pub(crate) struct OpaqueCopy {
-    texture: wgpu::Texture,
-    /// View for binding as `texture_2d` (one sample) or `texture_multisampled_2d`.
-    pub(crate) view: wgpu::TextureView,
-}
-
-impl OpaqueCopy {
-    /// A texture matching the scene colour target of `targets`.
-    pub(crate) fn new(device: &wgpu::Device, targets: &Targets, label: &str) -> Self {
-        let (width, height) = targets.size();
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: targets.samples,
-            dimension: wgpu::TextureDimension::D2,
-            format: HDR_FORMAT,
-            // Multisampled textures must allow RENDER_ATTACHMENT, though this one is only copied to.
-            usage: wgpu::TextureUsages::COPY_DST
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&Default::default());
-        Self { texture, view }
-    }
-
-    /// Bytes of GPU memory held.
-    pub(crate) fn memory_bytes(&self) -> u64 {
-        let size = self.texture.size();
-        8 * u64::from(size.width) * u64::from(size.height) * u64::from(self.texture.sample_count())
-    }
-
-    /// Records the copy of the scene colour target: only the transparent rectangle with one
-    /// sample (the resolve reads nothing else), the whole image under MSAA (multisampled copies
-    /// must be whole).
-    pub(crate) fn encode(&self, encoder: &mut wgpu::CommandEncoder, inputs: &PassInputs<'_>) {
-        let targets = inputs.targets;
-        let source = targets
-            .hdr_samples
-            .as_ref()
-            .map_or(&targets.hdr, |(t, _)| t);
-        let (width, height) = targets.size();
-        let [x, y, w, h] = if targets.samples > 1 {
-            [0, 0, width, height]
-        } else {
-            inputs.transparent_rect
-        };
-        if w == 0 || h == 0 {
-            return;
-        }
-        let at = |texture| wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d { x, y, z: 0 },
-            aspect: wgpu::TextureAspect::All,
-        };
-        encoder.copy_texture_to_texture(
-            at(source),
-            at(&self.texture),
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-    }
-}
-
-/// The store pass's overflow targets (see the module docs, "Overflow"): `accum` (`Rgba16Float`,
-/// cleared to 0) sums `(α·c, α)` of the fragments that found no room in the pool, `revealage`
-/// (`R16Float`, cleared to 1) multiplies their `1 − α`. They have the scene's sample count.
-struct OverflowTargets {
-    accum: wgpu::Texture,
-    accum_view: wgpu::TextureView,
-    revealage: wgpu::Texture,
-    revealage_view: wgpu::TextureView,
-}
-
-/// The format of [`OverflowTargets::accum`].
-const OVERFLOW_ACCUM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The format of [`OverflowTargets::revealage`].
-const OVERFLOW_REVEALAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
-
-impl OverflowTargets {
-    fn new(device: &wgpu::Device, targets: &Targets) -> Self {
-        let (width, height) = targets.size();
-        let make = |label, format| {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: targets.samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            let view = texture.create_view(&Default::default());
-            (texture, view)
-        };
-        let (accum, accum_view) = make("oit.linked_list.overflow.accum", OVERFLOW_ACCUM_FORMAT);
-        let (revealage, revealage_view) = make(
-            "oit.linked_list.overflow.revealage",
-            OVERFLOW_REVEALAGE_FORMAT,
-        );
-        Self {
-            accum,
-            accum_view,
-            revealage,
-            revealage_view,
-        }
-    }
-
-    /// The store pipeline's colour targets: `accum` adds, `revealage` multiplies by `1 − src`.
-    fn color_targets() -> [Option<wgpu::ColorTargetState>; 2] {
-        let add = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Add,
-        };
-        let multiply = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::Zero,
-            dst_factor: wgpu::BlendFactor::OneMinusSrc,
-            operation: wgpu::BlendOperation::Add,
-        };
-        [
-            Some(wgpu::ColorTargetState {
-                format: OVERFLOW_ACCUM_FORMAT,
-                blend: Some(wgpu::BlendState {
-                    color: add,
-                    alpha: add,
-                }),
-                write_mask: wgpu::ColorWrites::ALL,
-            }),
-            Some(wgpu::ColorTargetState {
-                format: OVERFLOW_REVEALAGE_FORMAT,
-                blend: Some(wgpu::BlendState {
-                    color: multiply,
-                    alpha: multiply,
-                }),
-                write_mask: wgpu::ColorWrites::ALL,
-            }),
-        ]
-    }
-
-    /// The store pass's colour attachments, cleared.
-    fn attachments(&self) -> [Option<wgpu::RenderPassColorAttachment<'_>>; 2] {
-        let clear = |view, value| {
-            Some(wgpu::RenderPassColorAttachment {
-                view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(value),
-                    store: wgpu::StoreOp::Store,
-                },
-            })
-        };
-        [
-            clear(&self.accum_view, wgpu::Color::TRANSPARENT),
-            clear(&self.revealage_view, wgpu::Color::WHITE),
-        ]
-    }
-
-    /// Bytes of GPU memory held.
-    fn memory_bytes(&self) -> u64 {
-        [&self.accum, &self.revealage]
-            .iter()
-            .map(|t| {
-                let size = t.size();
-                let texel = u64::from(t.format().block_copy_size(None).unwrap_or(8));
-                texel * u64::from(size.width) * u64::from(size.height) * u64::from(t.sample_count())
-            })
-            .sum()
-    }
-}
+    ),
+    Requirement::limit(
+        "max_storage_buffers_per_shader_stage",
+        |l| l.max_storage_buffers_per_shader_stage.into(),
+        3,
+        "the store pass binds heads, nodes and counters",
+    ),
+];
 
 /// Which resolve runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -325,15 +140,18 @@ impl LinkedList {
         ctx: &Context,
         layouts: &SceneLayouts,
         targets: &Targets,
-        settings: &Settings,
+        settings: &Config,
     ) -> Result<Self> {
         let (width, height) = targets.size();
-        if settings.tiles == 0 || settings.tiles > crate::frame::MAX_TILES.min(height) {
-            return Err(crate::Error::InvalidSetting(format!(
-                "{} tiles: linked-list splits a frame into 1 to {} tiles (at most one per row)",
-                settings.tiles,
-                crate::frame::MAX_TILES.min(height)
-            )));
+        if settings.tiles == 0 || settings.tiles > crate::oit::config::MAX_TILES.min(height) {
+            return Err(crate::Error::invalid(
+                crate::error::Setting::Tiles,
+                format!(
+                    "{} tiles: linked-list splits a frame into 1 to {} tiles (at most one per row)",
+                    settings.tiles,
+                    crate::oit::config::MAX_TILES.min(height)
+                ),
+            ));
         }
         let tiles = settings.tiles;
         let pixels = u64::from(width) * u64::from(height);
@@ -356,8 +174,11 @@ impl LinkedList {
             DepthTest::Early if !has_early => {
                 return Err(crate::Error::Unsupported {
                     adapter: ctx.info.name.clone(),
-                    technique: "linked-list with --depth-test early".into(),
-                    missing: "the SHADER_EARLY_DEPTH_TEST feature".into(),
+                    technique: "linked-list with the early depth test".into(),
+                    missing: vec![crate::gpu::requirements::Missing {
+                        capability: "feature SHADER_EARLY_DEPTH_TEST".into(),
+                        why: "the forced early depth test needs it".into(),
+                    }],
                 })
             }
             DepthTest::Early => true,
@@ -366,21 +187,24 @@ impl LinkedList {
         if settings.alloc == ppll::Alloc::Subgroup && !ctx.has(wgpu::Features::SUBGROUP) {
             return Err(crate::Error::Unsupported {
                 adapter: ctx.info.name.clone(),
-                technique: "linked-list with --alloc subgroup".into(),
-                missing: "the SUBGROUP feature (subgroup operations in fragment shaders)".into(),
+                technique: "linked-list with subgroup allocation".into(),
+                missing: vec![crate::gpu::requirements::Missing {
+                    capability: "feature SUBGROUP".into(),
+                    why: "subgroup allocation runs subgroup operations in fragment shaders".into(),
+                }],
             });
         }
-        let store_program = shader::ll_store_program_for(
+        let store_program = store_program(
             settings.alloc,
             uses_early_depth_test,
             per_sample_nodes,
             settings.node_layout,
-        );
+        )?;
         let store_module = store_program.module(ctx)?;
         let per_sample_resolve =
             targets.samples > 1 && settings.msaa_resolve == MsaaResolve::PerSample;
         let resolve_program =
-            shader::ll_resolve_program_for(settings.sort, per_sample_resolve, settings.node_layout);
+            resolve_program(settings.sort, per_sample_resolve, settings.node_layout)?;
         let resolve_module = resolve_program.module(ctx)?;
         // The pipeline cache is keyed by label: one per resolve program (sort and MSAA mode).
         let resolve_pipeline_label = format!("{}.pipeline", resolve_program.label);

@@ -1,3 +1,10 @@
+#program oit.linked_list.resolve
+#variant RESOLVE pixel sample
+#variant SORT insertion block_merge
+#variant NODES full compact
+#import shaders/fullscreen.wgsl
+#import ppll/ppll.wgsl
+#import ppll/node_{NODES}.wgsl
 // Full-screen resolves of linked-list OIT. Each walks the pixel's list through sort.wgsl
 // (nearest MAX_SORTED fragments, sorted, each with its blend mode) and writes the final colour
 // without blending: the composite's per-channel transmittance (multiply) has no fixed-function
@@ -155,3 +162,7 @@ fn fs_resolve_pixel(@builtin(position) frag_coord: vec4<f32>) -> @location(0) ve
     }
     return vec4<f32>(sum / f32(params.samples), 1.0);
 }
+#if RESOLVE == sample
+#import oit/linked_list/resolve_sample.wgsl
+#endif
+#import oit/sort_{SORT}.wgsl

@@ -1,3 +1,4 @@
+#requires sample_rate_shading
 // Per-sample MSAA resolve of linked-list OIT: runs at every sample (reading sample_index forces
 // it), keeps the fragments covering that sample, composites them over that sample of the copied
 // opaque image and writes the multisampled target, which the hardware then resolves. Needs

@@ -1,3 +1,11 @@
+#program oit.linked_list.store
+#variant ALLOC atomic subgroup paged
+#variant NODES full compact
+#requires early_depth_test
+#import shaders/common.wgsl
+#import ppll/ppll.wgsl
+#import ppll/node_{NODES}.wgsl
+#import oit/linked_list/store_{ALLOC}.wgsl
 // Entry point where SHADER_EARLY_DEPTH_TEST exists: the hardware depth test runs before the
 // shader, per sample under MSAA, so a fragment hidden at every sample never allocates, and the
 // input sample mask holds exactly the covered samples that passed.

@@ -1,3 +1,10 @@
+#program oit.linked_list.store_explicit
+#variant ALLOC atomic subgroup paged
+#variant NODES full compact
+#import shaders/common.wgsl
+#import ppll/ppll.wgsl
+#import ppll/node_{NODES}.wgsl
+#import oit/linked_list/store_{ALLOC}.wgsl
 // Entry point without SHADER_EARLY_DEPTH_TEST: storage writes force late depth and stencil
 // testing, so the shader compares against the opaque depth and the stencil itself before it
 // allocates.

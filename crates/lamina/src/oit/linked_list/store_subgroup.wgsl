@@ -1,3 +1,4 @@
+#requires subgroups
 // Transparent pass of linked-list OIT, `Alloc::Subgroup`: the same lists as store.wgsl, but the
 // lanes of a subgroup that store a fragment take their nodes with one atomicAdd between them.
 // Each lane's request (1 or 0) is summed across the subgroup; the first requesting lane (the one

@@ -1,3 +1,8 @@
+#program oit.precalc.geometry
+#requires early_depth_test
+#import shaders/common.wgsl
+#import ppll/ppll.wgsl
+#import ppll/node_full.wgsl
 // PreCalc A-buffer, the two geometry passes. Both run with a forced early depth test against the
 // opaque depth, so they see exactly the same fragments.
 //   fs_count: one atomicAdd on the pixel's own counter.

@@ -17,16 +17,19 @@
 //!   plus `8·W·H` for the opaque copy.
 //!   The pool is sized like linked-list's; fragments past it are dropped and reported.
 
-use crate::frame::{
-    fullscreen_pass, fullscreen_pipeline, MeshPipelines, PassInputs, SceneDepth, ScenePipeline,
-    Settings, Targets, HDR_FORMAT,
-};
+use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, Context};
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::linked_list::OpaqueCopy;
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::config::Config;
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
 use crate::ppll::{self, NODE_BYTES};
-use crate::shader;
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
+use crate::raster::opaque_copy::OpaqueCopy;
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
+use crate::raster::targets::Targets;
+use crate::shaders;
 use crate::{Error, Result};
 use lamina_core::layout::ListStats;
 use wgpu::util::DeviceExt;
@@ -34,16 +37,12 @@ use wgpu::util::DeviceExt;
 /// Pixels per prefix-sum workgroup (`BLOCK` in `scan.wgsl`).
 const SCAN_BLOCK: u64 = 256;
 
-/// `Ok` when `adapter` can run the PreCalc A-buffer.
-pub fn check_support(adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-    crate::oit::linked_list::check_support(adapter)?;
-    crate::oit::require_feature(
-        adapter,
-        wgpu::Features::SHADER_EARLY_DEPTH_TEST,
-        "SHADER_EARLY_DEPTH_TEST",
-        "the count and store passes must see the same fragments",
-    )
-}
+/// What an adapter needs for the precalc A-buffer, beyond linked-list's
+/// ([`crate::oit::linked_list::REQUIREMENTS`]): it stores the same nodes.
+pub const REQUIREMENTS: &[Requirement] = &[Requirement::feature(
+    wgpu::Features::SHADER_EARLY_DEPTH_TEST,
+    "the count and store passes must see the same fragments",
+)];
 
 /// The PreCalc A-buffer: see the module documentation.
 pub struct Precalc {
@@ -68,13 +67,9 @@ impl Precalc {
         ctx: &Context,
         layouts: &SceneLayouts,
         targets: &Targets,
-        settings: &Settings,
+        settings: &Config,
     ) -> Result<Self> {
-        check_support(&ctx.adapter).map_err(|missing| Error::Unsupported {
-            adapter: ctx.info.name.clone(),
-            technique: "precalc".into(),
-            missing,
-        })?;
+        TechniqueKind::Precalc.check_support(&ctx.adapter)?;
         let (width, height) = targets.size();
         let pixels = u64::from(width) * u64::from(height);
         let capacity = ppll::pool_capacity(settings.pool_fragments, pixels, &ctx.limits())?;
@@ -87,9 +82,10 @@ impl Precalc {
                 reason: format!("precalc's prefix sum needs {blocks} workgroups; the adapter allows {max_groups}"),
             });
         }
-        let geometry_module = shader::PRECALC_GEOMETRY_PROGRAM.module(ctx)?;
-        let scan_module = shader::PRECALC_SCAN_PROGRAM.module(ctx)?;
-        let resolve_program = shader::precalc_resolve_program(settings.sort);
+        let geometry_module = shaders::program("oit.precalc.geometry", &[])?.module(ctx)?;
+        let scan_module = shaders::program("oit.precalc.scan", &[])?.module(ctx)?;
+        let resolve_program =
+            shaders::program("oit.precalc.resolve", &[("SORT", settings.sort.variant())])?;
         let resolve_module = resolve_program.module(ctx)?;
         // The pipeline cache is keyed by label: one per sort.
         let resolve_pipeline_label = format!("{}.pipeline", resolve_program.label);

@@ -1,3 +1,8 @@
+#program oit.precalc.resolve
+#variant SORT insertion block_merge
+#import shaders/fullscreen.wgsl
+#import ppll/ppll.wgsl
+#import ppll/node_full.wgsl
 // PreCalc A-buffer, the resolve: a pixel's fragments are the contiguous range
 // nodes[offset .. offset + count]; they go through the same sort and composite as linked-list
 // (blend modes included) and are put over `opaque`, a copy of the opaque image, without blending.
@@ -34,3 +39,4 @@ fn fs_resolve(@builtin(position) frag_coord: vec4<f32>) -> @location(0) vec4<f32
     let behind = textureLoad(opaque, vec2<i32>(frag_coord.xy), 0);
     return vec4<f32>(composite_over(sort_composite(&state, 0xffu), behind.rgb), behind.a);
 }
+#import oit/sort_{SORT}.wgsl

@@ -1,3 +1,6 @@
+#program oit.precalc.scan
+#import ppll/ppll.wgsl
+#import ppll/node_full.wgsl
 // PreCalc A-buffer, the prefix sum: offsets[i] = counts[0] + … + counts[i − 1], in three
 // dispatches of 256-wide workgroups (block scans, a scan of the block sums, block offsets added).
 // The total, the number of fragments the frame produced, goes to stats.requested.

@@ -2,11 +2,14 @@
 //! order, with `C = α·c + (1 − α)·C_behind`. Cheap and wrong wherever surfaces are drawn back to
 //! front out of order; the tests use it to show what exact OIT fixes.
 
-use crate::frame::{MeshPipelines, PassInputs, SceneDepth, ScenePipeline, Targets, HDR_FORMAT};
 use crate::gpu::Context;
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
-use crate::shader;
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
+use crate::raster::targets::Targets;
+use crate::shaders;
 use crate::Result;
 
 /// Unsorted alpha blending.
@@ -17,7 +20,7 @@ pub struct Unsorted {
 impl Unsorted {
     /// Builds the blending pipeline.
     pub fn new(ctx: &Context, layouts: &SceneLayouts, targets: &Targets) -> Result<Self> {
-        let module = shader::UNSORTED_PROGRAM.module(ctx)?;
+        let module = shaders::program("oit.unsorted", &[])?.module(ctx)?;
         ctx.scoped("creating unsorted blending", || {
             let target = wgpu::ColorTargetState {
                 format: HDR_FORMAT,

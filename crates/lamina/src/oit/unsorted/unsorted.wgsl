@@ -1,3 +1,5 @@
+#program oit.unsorted
+#import shaders/common.wgsl
 // The wrong-but-cheap baseline: transparent surfaces alpha-blended in draw order.
 
 @fragment

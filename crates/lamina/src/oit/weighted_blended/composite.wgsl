@@ -1,3 +1,5 @@
+#program oit.weighted_blended.composite
+#import shaders/fullscreen.wgsl
 // Weighted blended OIT, composite: `dst = avg · (1 − revealage) + revealage · dst`, with the
 // blend state (SrcAlpha, OneMinusSrcAlpha) and alpha = 1 − revealage.
 

@@ -14,28 +14,28 @@
 //! - Exact where at most one transparent layer covers a pixel and for equal colours; elsewhere an
 //!   approximation whose error the bench and the tests measure.
 
-use crate::frame::{
-    fullscreen_pipeline, MeshPipelines, PassInputs, SceneDepth, ScenePipeline, Settings, Targets,
-    HDR_FORMAT,
-};
 use crate::gpu::binding;
+use crate::gpu::requirements::Requirement;
 use crate::gpu::Context;
-use crate::gpu_scene::SceneLayouts;
-use crate::oit::{TechniqueKind, Transparency, TransparencyStats};
-use crate::shader;
+use crate::oit::config::Config;
+use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::raster::formats::HDR_FORMAT;
+use crate::raster::fullscreen::fullscreen_pipeline;
+use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
+use crate::raster::targets::Targets;
+use crate::shaders;
 use crate::Result;
 
 const ACCUM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const REVEALAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
 
-/// `Ok` when `adapter` can run weighted blended OIT: it needs independent blend states per target.
-pub fn check_support(adapter: &wgpu::Adapter) -> std::result::Result<(), String> {
-    crate::oit::require_downlevel(
-        adapter,
-        wgpu::DownlevelFlags::INDEPENDENT_BLEND,
-        "no independent blend states per render target",
-    )
-}
+/// What an adapter needs for weighted blended OIT.
+pub const REQUIREMENTS: &[Requirement] = &[Requirement::downlevel(
+    wgpu::DownlevelFlags::INDEPENDENT_BLEND,
+    "no independent blend states per render target",
+)];
 
 /// Weighted blended OIT: see the module documentation.
 pub struct WeightedBlended {
@@ -53,10 +53,12 @@ impl WeightedBlended {
         ctx: &Context,
         layouts: &SceneLayouts,
         targets: &Targets,
-        _settings: &Settings,
+        _settings: &Config,
     ) -> Result<Self> {
-        let accumulate_module = shader::WBOIT_ACCUMULATE_PROGRAM.module(ctx)?;
-        let composite_module = shader::WBOIT_COMPOSITE_PROGRAM.module(ctx)?;
+        let accumulate_module =
+            shaders::program("oit.weighted_blended.accumulate", &[])?.module(ctx)?;
+        let composite_module =
+            shaders::program("oit.weighted_blended.composite", &[])?.module(ctx)?;
         ctx.scoped("creating weighted blended OIT", || {
             let device = &ctx.device;
             let size = targets.size();
@@ -76,39 +78,15 @@ impl WeightedBlended {
                 REVEALAGE_FORMAT,
                 usage,
             );
-            let add = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::One,
-                operation: wgpu::BlendOperation::Add,
-            };
-            let multiply = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::Zero,
-                dst_factor: wgpu::BlendFactor::OneMinusSrc,
-                operation: wgpu::BlendOperation::Add,
-            };
             let accumulate_pipelines = ScenePipeline {
                 label: "oit.weighted_blended.accumulate.pipeline",
                 module: &accumulate_module,
                 fragment_entry: "fs_accumulate",
                 extra_layouts: &[],
-                targets: &[
-                    Some(wgpu::ColorTargetState {
-                        format: ACCUM_FORMAT,
-                        blend: Some(wgpu::BlendState {
-                            color: add,
-                            alpha: add,
-                        }),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    }),
-                    Some(wgpu::ColorTargetState {
-                        format: REVEALAGE_FORMAT,
-                        blend: Some(wgpu::BlendState {
-                            color: multiply,
-                            alpha: multiply,
-                        }),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    }),
-                ],
+                targets: &crate::raster::blend::weighted_accumulation_targets(
+                    ACCUM_FORMAT,
+                    REVEALAGE_FORMAT,
+                ),
                 depth: Some(SceneDepth::TEST),
                 samples: 1,
             }
@@ -205,7 +183,7 @@ impl Transparency for WeightedBlended {
                 .draw(ctx, &mut pass, inputs.scene.transparent());
             pass.end_occlusion_query();
         }
-        crate::frame::fullscreen_pass(
+        crate::raster::fullscreen::fullscreen_pass(
             encoder,
             "oit.weighted_blended.composite",
             inputs,

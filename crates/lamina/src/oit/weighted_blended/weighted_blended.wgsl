@@ -1,3 +1,5 @@
+#program oit.weighted_blended.accumulate
+#import shaders/common.wgsl
 // Weighted blended OIT (McGuire & Bavoil, JCGT 2013). One geometry pass accumulates
 // weighted premultiplied colour and the product of (1 − α); a full-screen pass normalises the
 // weighted average and puts it over the opaque image. Order independent, but approximate.

@@ -1,3 +1,5 @@
+#program renderer.opaque
+#import shaders/common.wgsl
 // Opaque surfaces (and glTF MASK surfaces, which discard below their cutoff) into the HDR target.
 
 @fragment

@@ -1,3 +1,5 @@
+#program oit.depth_peeling.composite
+#import shaders/fullscreen.wgsl
 // Puts a front-to-back accumulation (C, T) over the opaque image; with the blend state
 // (One, SrcAlpha) this is dst = C + T·dst, the same final step as the linked-list resolve.
 

@@ -149,7 +149,7 @@ pub struct GpuScene {
     /// ([`crate::gi::blockers`]): uploaded by [`crate::Renderer::upload`] when the renderer's
     /// GI needs them (mode shadowed or the grid view), `None` otherwise. They belong to this
     /// upload, so a scene that moves (uploaded anew each frame) never leaves stale blockers.
-    pub blockers: Option<crate::gi::blockers::BlockerTriangles>,
+    pub blockers: Option<crate::raster::opaque_triangles::BlockerTriangles>,
 }
 
 impl GpuScene {

@@ -1,3 +1,5 @@
+#program renderer.encode
+#import shaders/fullscreen.wgsl
 // Copies the linear HDR image to the output target; an sRGB target encodes on store.
 
 @group(0) @binding(0) var hdr: texture_2d<f32>;

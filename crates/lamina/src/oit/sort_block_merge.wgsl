@@ -1,3 +1,4 @@
+#import oit/sort.wgsl
 // The block merge sort (sort.wgsl describes the interface), after Knowles, Leach and Zambetta's
 // register-block sort for deep OIT lists. It is adaptive: the first SORT_INSERT_BELOW fragments
 // of a pixel are insertion-sorted as in sort_insertion.wgsl (short lists cost what they cost

@@ -1,0 +1,87 @@
+//! What the GI passes share: texture formats, the frame's G-buffer and RSM views, sizes and
+//! bounds.
+
+use crate::gpu::profiler::PassTimer;
+use crate::raster::scene::GpuScene;
+use lamina_core::gi::GiSettings;
+
+/// The G-buffer position format.
+pub const GBUFFER_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// The G-buffer normal format.
+pub const GBUFFER_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The G-buffer albedo format.
+pub const GBUFFER_ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The RSM position format.
+pub const RSM_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
+/// The RSM normal format.
+pub const RSM_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The RSM flux format.
+pub const RSM_FLUX_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The RSM depth (direct shadow map) format.
+pub const RSM_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// The gather, blocked and upsampled indirect light format.
+pub const LIGHT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// What the GI passes of one frame read: the G-buffer, the RSMs and the light projections.
+/// Views are `D2` (G-buffer) and `D2Array` (RSM, one layer per light).
+pub struct GiResources<'a> {
+    /// `gbuffer.position` (`Rgba32Float`, full frame size).
+    pub gbuffer_position: &'a wgpu::TextureView,
+    /// `gbuffer.normal` (`Rgba16Float`).
+    pub gbuffer_normal: &'a wgpu::TextureView,
+    /// `gbuffer.albedo` (`Rgba16Float`).
+    pub gbuffer_albedo: &'a wgpu::TextureView,
+    /// `rsm.position` (`Rgba32Float`, `D2Array`).
+    pub rsm_position: &'a wgpu::TextureView,
+    /// `rsm.normal` (`Rgba16Float`, `D2Array`).
+    pub rsm_normal: &'a wgpu::TextureView,
+    /// `rsm.flux` (`Rgba16Float`, `D2Array`).
+    pub rsm_flux: &'a wgpu::TextureView,
+    /// `rsm.depth` (`Depth32Float`, `D2Array`, depth aspect).
+    pub rsm_depth: &'a wgpu::TextureView,
+    /// `array<GpuRsmLight>`, one per light (storage, read-only).
+    pub lights: &'a wgpu::Buffer,
+    /// Lights in `lights` (and RSM layers in use).
+    pub light_count: u32,
+    /// The frame's GI settings.
+    pub settings: &'a GiSettings,
+    /// Full frame width in pixels.
+    pub width: u32,
+    /// Full frame height in pixels.
+    pub height: u32,
+    /// The frame's timestamp scopes.
+    pub timer: &'a PassTimer,
+}
+
+/// The bounds `(min, max)` of the scene's opaque meshes (the RSM reflectors and the blockers),
+/// which every light projection is fitted to; `None` without opaque meshes.
+pub fn opaque_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
+    scene
+        .opaque()
+        .map(|m| m.bounds)
+        .reduce(|(a0, a1), (b0, b1)| {
+            (
+                std::array::from_fn(|k| a0[k].min(b0[k])),
+                std::array::from_fn(|k| a1[k].max(b1[k])),
+            )
+        })
+}
+
+/// The size of a pass run at `width × height` divided by `divisor` (rounded up).
+pub fn lowres_size(width: u32, height: u32, divisor: u32) -> (u32, u32) {
+    let d = divisor.max(1);
+    (width.div_ceil(d), height.div_ceil(d))
+}
+
+/// True when `mesh` is a surface the G-buffer and the RSM see: drawn by the opaque pass into
+/// colour and depth (invisible stencil writers are masks, not surfaces; they still block).
+pub fn is_surface(mesh: &crate::raster::scene::GpuMesh) -> bool {
+    !mesh.transparent
+        && !matches!(
+            mesh.stencil,
+            Some(lamina_core::scene::Stencil::Write {
+                invisible: true,
+                ..
+            })
+        )
+}

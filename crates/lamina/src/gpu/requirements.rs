@@ -1,0 +1,106 @@
+//! Declarative adapter requirements: what a technique or pass needs, as data, checked in one
+//! place, so a caller can test an adapter before creating anything and every refusal names the
+//! missing capability and why it is needed.
+
+/// One capability an adapter may lack.
+#[derive(Clone, Copy, Debug)]
+pub enum Capability {
+    /// An optional wgpu feature (the device must be opened with it).
+    Feature(wgpu::Features),
+    /// A downlevel capability (missing on some GL and older backends).
+    Downlevel(wgpu::DownlevelFlags),
+    /// A limit of at least `min`.
+    Limit {
+        /// The `wgpu::Limits` field.
+        name: &'static str,
+        /// Reads the field.
+        get: fn(&wgpu::Limits) -> u64,
+        /// The least value that works.
+        min: u64,
+    },
+}
+
+/// A capability and why it is needed.
+#[derive(Clone, Copy, Debug)]
+pub struct Requirement {
+    /// What the adapter must have.
+    pub capability: Capability,
+    /// What fails without it, in words.
+    pub why: &'static str,
+}
+
+impl Requirement {
+    /// `feature`, needed because `why`.
+    pub const fn feature(feature: wgpu::Features, why: &'static str) -> Self {
+        Self {
+            capability: Capability::Feature(feature),
+            why,
+        }
+    }
+
+    /// The downlevel capability `flag`, needed because `why`.
+    pub const fn downlevel(flag: wgpu::DownlevelFlags, why: &'static str) -> Self {
+        Self {
+            capability: Capability::Downlevel(flag),
+            why,
+        }
+    }
+
+    /// The limit `name` (read by `get`) at least `min`, needed because `why`.
+    pub const fn limit(
+        name: &'static str,
+        get: fn(&wgpu::Limits) -> u64,
+        min: u64,
+        why: &'static str,
+    ) -> Self {
+        Self {
+            capability: Capability::Limit { name, get, min },
+            why,
+        }
+    }
+
+    /// What `adapter` lacks of this requirement, if anything.
+    pub fn missing_on(&self, adapter: &wgpu::Adapter) -> Option<Missing> {
+        let capability = match self.capability {
+            Capability::Feature(f) if !adapter.features().contains(f) => format!("feature {f:?}"),
+            Capability::Downlevel(d) if !adapter.get_downlevel_capabilities().flags.contains(d) => {
+                format!("downlevel {d:?}")
+            }
+            Capability::Limit { name, get, min } if get(&adapter.limits()) < min => {
+                format!(
+                    "{name} ≥ {min} (the adapter has {})",
+                    get(&adapter.limits())
+                )
+            }
+            _ => return None,
+        };
+        Some(Missing {
+            capability,
+            why: self.why.to_owned(),
+        })
+    }
+}
+
+/// A capability an adapter lacks, and what fails without it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Missing {
+    /// The capability, e.g. `feature FLOAT32_BLENDABLE` or `max_color_attachments ≥ 8 (the
+    /// adapter has 4)`.
+    pub capability: String,
+    /// What fails without it.
+    pub why: String,
+}
+
+impl std::fmt::Display for Missing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} ({})", self.why, self.capability)
+    }
+}
+
+/// Every requirement of `requirements` that `adapter` does not meet (empty: it meets them all).
+pub fn missing(adapter: &wgpu::Adapter, requirements: &[Requirement]) -> Vec<Missing> {
+    requirements
+        .iter()
+        .filter_map(|r| r.missing_on(adapter))
+        .collect()
+}
