@@ -6,7 +6,8 @@
 //! query for rays (what does a pixel or an RSM texel see?), both exact up to the rounding of
 //! [`ray_triangle`].
 
-use super::{ray_triangle, Aabb, Hit, Triangle};
+use crate::geometry::aabb::Aabb;
+use crate::geometry::triangle::{ray_triangle, Hit, Triangle};
 use glam::Vec3;
 
 /// Triangles per leaf, at most.
@@ -227,7 +228,7 @@ fn slab(b: &Aabb, origin: Vec3, dir: Vec3, limit: f32) -> Option<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::TestRng;
+    use crate::geometry::test_rng::TestRng;
 
     fn soup(rng: &mut TestRng, count: usize) -> Vec<Triangle> {
         (0..count)

@@ -24,7 +24,9 @@
 //! first (their new cell starts at the crossing), then those moving in −direction (theirs starts
 //! just after it).
 
-use super::{triangle_box_overlap, Aabb, Triangle};
+use crate::geometry::aabb::Aabb;
+use crate::geometry::overlap::triangle_box_overlap;
+use crate::geometry::triangle::Triangle;
 use glam::Vec3;
 
 /// A uniform grid of `resolution³` cells over the box `min..max`.
@@ -293,8 +295,9 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::overlap::segment_box_overlap;
     use crate::geometry::overlap::tests::clipped_inside;
-    use crate::geometry::{segment_box_overlap, TestRng};
+    use crate::geometry::test_rng::TestRng;
     use std::collections::BTreeSet;
 
     fn brute(grid: &Grid, a: Vec3, b: Vec3) -> BTreeSet<[u32; 3]> {

@@ -2,7 +2,8 @@
 //! (Akenine-Möller, "Fast 3D Triangle-Box Overlap Testing", JGT 2001) and the brute-force
 //! segment–box slab test.
 
-use super::{Aabb, Triangle};
+use crate::geometry::aabb::Aabb;
+use crate::geometry::triangle::Triangle;
 use glam::Vec3;
 
 /// True when the triangle and the closed box share a point.
@@ -68,7 +69,7 @@ pub fn segment_box_overlap(a: Vec3, b: Vec3, aabb: &Aabb) -> bool {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::geometry::TestRng;
+    use crate::geometry::test_rng::TestRng;
 
     /// The part of the triangle inside the box, by Sutherland–Hodgman clipping against its six
     /// planes: an exact (up to rounding) overlap test independent of the separating axes.

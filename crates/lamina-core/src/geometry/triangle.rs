@@ -63,7 +63,7 @@ pub fn ray_triangle(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::TestRng;
+    use crate::geometry::test_rng::TestRng;
 
     #[test]
     fn rays_aimed_at_known_barycentrics_hit_there_and_rays_outside_miss() {
