@@ -23,8 +23,8 @@
 //! number, and charge the triangles the faces will produce to the load's [`Budget`] (see
 //! [`MAX_VERTICES`]), so a short file cannot make `tobj` allocate gigabytes.
 
-use super::mesh::smooth_normals;
-use super::{Budget, Material, Mesh, MAX_VERTICES};
+use crate::scene::budget::{Budget, MAX_VERTICES};
+use crate::scene::mesh::{smooth_normals, Material, Mesh};
 use crate::{Error, Result};
 use std::borrow::Cow;
 use std::cell::RefCell;

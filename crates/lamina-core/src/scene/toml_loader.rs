@@ -1,11 +1,13 @@
 //! Scene TOML files: a camera, meshes (model files or built-in shapes) with placement and
 //! material overrides, and lights. The format is documented in `docs/scene-format.md`.
 
-use super::{
-    default_light, procedural, BlendMode, Budget, Camera, Light, Material, Mesh, Scene, Stencil,
-    StencilTest, DEFAULT_BACKGROUND,
-};
 use crate::gi::{GiMode, GiSettings};
+use crate::scene::budget::Budget;
+use crate::scene::camera::Camera;
+use crate::scene::light::{default_light, Light};
+use crate::scene::mesh::{BlendMode, Material, Mesh, Stencil, StencilTest};
+use crate::scene::procedural;
+use crate::scene::world::{Scene, DEFAULT_BACKGROUND};
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -10,8 +10,11 @@
 //! a light source: Lamina has no area lights). The reflectances are the commonly used RGB
 //! approximations of the measured spectra.
 
-use super::super::{Camera, Light, Material, Mesh, Scene, DEFAULT_BACKGROUND};
 use crate::gi::{GiMode, GiSettings};
+use crate::scene::camera::Camera;
+use crate::scene::light::Light;
+use crate::scene::mesh::{Material, Mesh};
+use crate::scene::world::{Scene, DEFAULT_BACKGROUND};
 use glam::Vec3;
 
 /// The data's units per world unit.

@@ -18,8 +18,11 @@
 //!
 //! Everything is deterministic; the scene for one time is always the same.
 
-use super::{cube, sphere};
-use crate::scene::{Camera, Light, Material, Mesh, Scene};
+use crate::scene::camera::Camera;
+use crate::scene::light::Light;
+use crate::scene::mesh::{Material, Mesh};
+use crate::scene::procedural::shapes::{cube, sphere};
+use crate::scene::world::Scene;
 use glam::{Mat4, Vec3};
 use std::f32::consts::{PI, TAU};
 

@@ -11,9 +11,8 @@
 //! dropped, so a collapsed row yields `n` fewer triangles (and at `n = 1` the two spout-tip
 //! patches, whose four corners are collinear, vanish entirely).
 
-use super::teapot_data::{CONTROL_POINTS, PATCHES};
-use crate::scene::mesh::smooth_normals;
-use crate::scene::{Material, Mesh};
+use crate::scene::mesh::{smooth_normals, Material, Mesh};
+use crate::scene::procedural::teapot_data::{CONTROL_POINTS, PATCHES};
 use glam::Vec3;
 
 /// Bernstein basis of degree 3 at `t`, and its derivative.

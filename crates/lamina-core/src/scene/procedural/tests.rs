@@ -414,3 +414,34 @@ fn default_scene_teapots_overlap_on_screen_and_fit_the_view() {
         assert!(lo.y.abs() < 1e-5, "stands on the floor");
     }
 }
+
+#[test]
+fn the_light_and_the_block_move_and_time_zero_is_the_default() {
+    let a = builtin_at("moving", 0.0).unwrap();
+    let b = builtin_at("moving", 1.25).unwrap();
+    a.validate().unwrap();
+    b.validate().unwrap();
+    assert_ne!(a.lights, b.lights);
+    assert_ne!(a.meshes[3].positions, b.meshes[3].positions);
+    assert_eq!(a.meshes[0], b.meshes[0], "the floor stays");
+    let c = builtin("moving").unwrap();
+    assert_eq!(a.lights, c.lights);
+    assert_eq!(moving(f32::NAN).lights, a.lights);
+    // The block stays on the floor and inside it; the light above the floor, aimed at it.
+    for t in [0.0, 0.7, 2.1, 3.3, 7.9] {
+        let s = moving(t);
+        let (min, max) = crate::scene::bounds(s.meshes[3].positions.iter()).unwrap();
+        assert!(
+            min[1].abs() < 1e-5 && min[0] > -2.5 && max[0] < 2.5,
+            "{min:?} {max:?}"
+        );
+        let Light::Spot { position, .. } = s.lights[0] else {
+            panic!("a spot light");
+        };
+        assert!(position[1] > 3.0);
+    }
+    // Static scenes ignore time.
+    let x = builtin_at("cornell", 0.0).unwrap();
+    let y = builtin_at("cornell", 5.0).unwrap();
+    assert_eq!(x.meshes, y.meshes);
+}

@@ -16,10 +16,13 @@
 //! light itself (its VPLs lie in its plane) and the plate is black, so the exact one-bounce
 //! light there is zero: whatever indirect light an estimator puts there is leak.
 
-use super::super::{Camera, Light, Material, Mesh, Scene, DEFAULT_BACKGROUND};
-use super::{cube, quad};
 use crate::gi::{GiMode, GiSettings};
 use crate::reference::indirect::cpu_receivers;
+use crate::scene::camera::Camera;
+use crate::scene::light::Light;
+use crate::scene::mesh::{Material, Mesh};
+use crate::scene::procedural::shapes::{cube, quad};
+use crate::scene::world::{Scene, DEFAULT_BACKGROUND};
 use glam::Mat4;
 
 /// The world-space box `(min, max)` of the floor behind the plate, 2 cm clear of it: see the
