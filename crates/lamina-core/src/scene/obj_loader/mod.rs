@@ -1,0 +1,205 @@
+//! Wavefront OBJ + MTL loading through `tobj`.
+//!
+//! One [`Mesh`] per OBJ object/group (per `tobj` model), polygons triangulated, one index per
+//! vertex. Material keys read from the MTL file:
+//! - `Kd r g b`: the base colour (linear RGB, default 0.8 grey);
+//! - `d a`: opacity; `Tr t`: transparency, opacity = 1 − t (`d` wins when both are given);
+//! - `illum 0`: unlit (colour shown as is).
+//!
+//! Opacity below 1 makes the mesh transparent
+//! ([`AlphaMode::Blend`](crate::scene::AlphaMode::Blend)). Missing normals are computed
+//! ([`smooth_normals`](crate::scene::mesh::smooth_normals)); missing texture coordinates are
+//! zeros. OBJ's `v` axis points up, so `v` is flipped to Lamina's top-row-first convention.
+//! Textures (`map_Kd`, ...) and vertex colours are ignored.
+//!
+//! An OBJ that names no `mtllib` gets the default material. One that names an MTL file that is
+//! missing or malformed, or uses (`usemtl`) a material no MTL file defines, is an error.
+//!
+//! This file drives the load; [`check`] reads the OBJ text first, [`mtl`] handles the material
+//! libraries and [`mesh`] builds the meshes.
+//!
+//! # Implementation details
+//!
+//! `tobj` trusts its input in places: a face index near `isize::MAX`, or a relative one that
+//! reaches before the first vertex, overflows its index arithmetic, and a `Kd`/`Ka`/`Ks`/`Ke`
+//! line with fewer than three numbers panics. So before `tobj` sees the text, [`check_obj`] and
+//! [`check_mtl`](mtl::check_mtl) read it once, line by line as `tobj` does, refuse such lines
+//! with their line number, and charge the triangles the faces will produce to the load's
+//! [`Budget`] (see [`MAX_VERTICES`](crate::scene::MAX_VERTICES)), so a short file cannot make
+//! `tobj` allocate gigabytes.
+
+mod check;
+mod mesh;
+mod mtl;
+
+use crate::scene::budget::Budget;
+use crate::scene::mesh::{Material, Mesh};
+use crate::{Error, Result};
+use check::{check_obj, used_material_names};
+use mesh::convert_mesh;
+use mtl::{convert_material, load_mtl};
+use std::borrow::Cow;
+use std::cell::RefCell;
+use std::io::Cursor;
+use std::path::Path;
+
+/// Largest OBJ or MTL file accepted (tobj keeps all of it in memory, several times over).
+const MAX_FILE_BYTES: u64 = 1 << 31;
+
+/// How errors name an OBJ loaded from memory.
+const IN_MEMORY: &str = "<in-memory OBJ>";
+
+/// A material library's display name and contents, or why it cannot be had.
+type MtlSource<'a> = std::result::Result<(String, Cow<'a, [u8]>), String>;
+
+/// Loads every object of an OBJ file (and its MTL files) as world-space meshes.
+pub(super) fn load(path: &Path, budget: &mut Budget) -> Result<Vec<Mesh>> {
+    let bytes = read_limited(path)?;
+    let base = path.parent().map(Path::to_owned).unwrap_or_default();
+    let mtl_source = |mtl: &Path| -> MtlSource<'static> {
+        let full = base.join(mtl);
+        let name = full.display().to_string();
+        match read_limited(&full) {
+            Ok(bytes) => Ok((name, Cow::Owned(bytes))),
+            Err(Error::Load { reason, .. }) => Err(format!("material library {name}: {reason}")),
+            Err(other) => Err(other.to_string()),
+        }
+    };
+    parse(&bytes, path, &mtl_source, budget)
+}
+
+/// Loads an OBJ held in memory; every `mtllib` statement refers to `mtl`.
+pub(super) fn load_bytes(obj: &[u8], mtl: Option<&[u8]>, budget: &mut Budget) -> Result<Vec<Mesh>> {
+    let path = Path::new(IN_MEMORY);
+    if obj.len() as u64 > MAX_FILE_BYTES {
+        return Err(Error::Load {
+            path: path.to_owned(),
+            reason: format!(
+                "the OBJ is {} bytes; the limit is {MAX_FILE_BYTES}",
+                obj.len()
+            ),
+        });
+    }
+    let mtl_source = |name: &Path| -> MtlSource<'_> {
+        let name = name.display().to_string();
+        match mtl {
+            Some(bytes) => Ok((name, Cow::Borrowed(bytes))),
+            None => Err(format!(
+                "material library {name}: no MTL data was given with the in-memory OBJ"
+            )),
+        }
+    };
+    parse(obj, path, &mtl_source, budget)
+}
+
+/// Parses OBJ bytes; `mtl_source` supplies the material libraries it names. Errors name `path`.
+fn parse<'m>(
+    bytes: &[u8],
+    path: &Path,
+    mtl_source: &dyn Fn(&Path) -> MtlSource<'m>,
+    budget: &mut Budget,
+) -> Result<Vec<Mesh>> {
+    let fail = |reason: String| Error::Load {
+        path: path.to_owned(),
+        reason,
+    };
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(fail("the file is empty".into()));
+    }
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        fail(format!(
+            "not a text file (invalid UTF-8 at byte {})",
+            e.valid_up_to()
+        ))
+    })?;
+    let size = check_obj(text).map_err(|r| fail(format!("OBJ parse error: {r}")))?;
+    budget
+        .charge_geometry(size.vertices, size.indices)
+        .map_err(&fail)?;
+    let used_materials = used_material_names(text);
+
+    let mtl_errors: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    let mtl_loader = |mtl: &Path| -> tobj::MTLLoadResult {
+        match mtl_source(mtl).and_then(|(name, bytes)| load_mtl(&name, &bytes)) {
+            Ok(loaded) => loaded,
+            Err(reason) => {
+                mtl_errors.borrow_mut().push(reason);
+                Err(tobj::LoadError::GenericFailure)
+            }
+        }
+    };
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let parsed = tobj::load_obj_buf(&mut Cursor::new(bytes), &options, mtl_loader);
+    if let Some(reason) = mtl_errors.borrow().first() {
+        return Err(fail(reason.clone()));
+    }
+    let (models, materials) = parsed.map_err(|e| fail(format!("OBJ parse error: {e}")))?;
+    let materials = materials.map_err(|e| fail(format!("material library: {e}")))?;
+    if let Some(missing) = used_materials
+        .iter()
+        .find(|name| !materials.iter().any(|m| &m.name == *name))
+    {
+        return Err(fail(format!(
+            "usemtl '{missing}' names a material that no mtllib defines"
+        )));
+    }
+    if models.iter().all(|m| m.mesh.indices.is_empty()) {
+        return Err(fail("the file has no faces".into()));
+    }
+
+    let mut meshes = Vec::with_capacity(models.len());
+    for (k, model) in models.into_iter().enumerate() {
+        if model.mesh.indices.is_empty() {
+            continue;
+        }
+        let material = match model.mesh.material_id {
+            Some(id) => match materials.get(id) {
+                Some(m) => {
+                    convert_material(m).map_err(|r| fail(format!("material '{}': {r}", m.name)))?
+                }
+                None => {
+                    return Err(fail(format!(
+                        "object {k} uses material {id}, which does not exist"
+                    )))
+                }
+            },
+            None => Material::default(),
+        };
+        let name = if model.name.is_empty() {
+            format!("object {k}")
+        } else {
+            model.name.clone()
+        };
+        let mesh = convert_mesh(name, model.mesh, material);
+        mesh.validate().map_err(|e| fail(e.to_string()))?;
+        meshes.push(mesh);
+    }
+    Ok(meshes)
+}
+
+/// Reads a whole file, refusing absurdly large ones.
+fn read_limited(path: &Path) -> Result<Vec<u8>> {
+    let fail = |reason: String| Error::Load {
+        path: path.to_owned(),
+        reason,
+    };
+    let meta = std::fs::metadata(path).map_err(|e| fail(e.to_string()))?;
+    if !meta.is_file() {
+        return Err(fail("not a regular file".into()));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(fail(format!(
+            "the file is {} bytes; the limit is {MAX_FILE_BYTES}",
+            meta.len()
+        )));
+    }
+    std::fs::read(path).map_err(|e| fail(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests;
