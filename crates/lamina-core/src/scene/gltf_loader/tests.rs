@@ -1,4 +1,7 @@
 use super::*;
+use crate::scene::gltf_loader::textures::{check_image_size, to_rgba8};
+use crate::scene::gltf_loader::uri::{base64_capacity, base64_decode};
+use crate::scene::AlphaMode;
 use std::fs;
 use std::path::PathBuf;
 
