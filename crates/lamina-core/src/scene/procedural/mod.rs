@@ -273,10 +273,7 @@ fn default_scene() -> Scene {
         camera: Camera {
             eye: [0.0, 2.5, 6.5],
             target: [0.0, 0.6, 0.0],
-            up: [0.0, 1.0, 0.0],
-            fov_y_degrees: 45.0,
-            near: 0.1,
-            far: 100.0,
+            ..Camera::default()
         },
         meshes,
         lights: vec![Light::Directional {
