@@ -1,6 +1,7 @@
 //! `lamina bench --soak N`: a long run that watches memory (see `lamina::soak`).
 
-use super::BenchArgs;
+use super::args::BenchArgs;
+use super::scenes::load_scene;
 use anyhow::{bail, Context as _, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lamina::soak::{soak, MemorySample, SoakPlan};
@@ -20,8 +21,7 @@ pub fn run(
         bail!("--soak needs at least one frame");
     }
     let spec = args.scenes.first().map_or("default", String::as_str);
-    let scene =
-        lamina_core::scene::resolve(spec).with_context(|| format!("loading scene '{spec}'"))?;
+    let scene = load_scene(spec)?;
     let ctx = lamina::gpu::Context::new(adapter)?;
     let (w, h) = (args.width, args.height);
     let sizes = vec![
