@@ -168,6 +168,19 @@ pub(super) fn title(adapter: &AdapterJson, what: &str) -> String {
 }
 
 /// A grouped bar chart: one group per scene, one bar per technique, median frame ms on a
+/// The smallest positive time of `series` (1 µs when there is none) and the largest (at least
+/// the smallest), in ms.
+fn time_range(series: &[Series]) -> (f64, f64) {
+    let times = || {
+        series
+            .iter()
+            .flat_map(|(_, _, p)| p.iter().map(|&(_, ms)| ms))
+    };
+    let y_min = times().filter(|&ms| ms > 0.0).fold(f64::INFINITY, f64::min);
+    let y_min = if y_min.is_finite() { y_min } else { 1e-3 };
+    (y_min, times().fold(0.0f64, f64::max).max(y_min))
+}
+
 /// logarithmic axis.
 pub fn bar_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> Result<()> {
     let (w, h) = CHART_SIZE;
@@ -179,15 +192,8 @@ pub fn bar_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> Res
     // Times of techniques and scenes span orders of magnitude: a logarithmic axis keeps the
     // small bars readable. Bars start at half the smallest time; the top 40 % of the axis stays
     // free for the legend.
-    let times = || {
-        series
-            .iter()
-            .flat_map(|(_, _, p)| p.iter().map(|&(_, ms)| ms))
-    };
-    let y_min = times().filter(|&ms| ms > 0.0).fold(f64::INFINITY, f64::min);
-    let y_min = if y_min.is_finite() { y_min } else { 1e-3 };
+    let (y_min, y_max) = time_range(&series);
     let y_lo = 0.5 * y_min;
-    let y_max = times().fold(0.0f64, f64::max).max(y_min);
     let decades = (1.2 * y_max / y_lo).log10().max(1.0);
     let y_hi = y_lo * 10f64.powf(decades / 0.6);
     let labels: Vec<String> = scenes.iter().map(|s| s.label.clone()).collect();
@@ -262,14 +268,7 @@ pub fn sweep_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> R
         .map(|s| f64::from(s.layers.unwrap_or(1)))
         .collect();
     let n_max = layers.iter().copied().fold(1.0f64, f64::max);
-    let times = || {
-        series
-            .iter()
-            .flat_map(|(_, _, p)| p.iter().map(|&(_, ms)| ms))
-    };
-    let y_min = times().filter(|&ms| ms > 0.0).fold(f64::INFINITY, f64::min);
-    let y_min = if y_min.is_finite() { y_min } else { 1e-3 };
-    let y_max = times().fold(0.0f64, f64::max).max(y_min);
+    let (y_min, y_max) = time_range(&series);
     let (y_lo, y_hi) = (0.5 * y_min, (3.0 * y_max).max(10.0 * y_min));
     // Label powers of two (and the largest count) rather than every count of a fine sweep.
     let mut ticks: Vec<f64> = layers

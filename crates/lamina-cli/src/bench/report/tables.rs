@@ -8,11 +8,9 @@ use crate::bench::report::rows::{resolve_pass, row_keys, store_rate, Row, RowKey
 use lamina::{Alloc, SortMethod, TechniqueKind};
 use std::fmt::Write as _;
 
-/// The paper-shaped table: techniques as rows, scenes as columns, `ms (fps)` per cell.
-pub fn summary_table(adapter: &AdapterJson, scenes: &[SceneRun], title: &str) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "### {title} — {} ({})\n", adapter.name, adapter.backend);
-    let _ = write!(s, "| technique |");
+/// The header and alignment lines of a table with a column per scene after `first`.
+fn scene_columns(s: &mut String, first: &str, scenes: &[SceneRun]) {
+    let _ = write!(s, "| {first} |");
     for scene in scenes {
         let _ = write!(s, " {} |", scene.label);
     }
@@ -21,21 +19,32 @@ pub fn summary_table(adapter: &AdapterJson, scenes: &[SceneRun], title: &str) ->
         let _ = write!(s, "--:|");
     }
     s.push('\n');
+}
+
+/// A line per row key of `scenes` with a cell per scene: `cell` of the key's row there
+/// (`None` where that scene has no such row).
+fn key_lines(s: &mut String, scenes: &[SceneRun], cell: impl Fn(Option<&Row>) -> String) {
     for (key, label) in row_keys(scenes) {
         let _ = write!(s, "| {label} |");
         for scene in scenes {
-            let cell = match scene.rows.iter().find(|r| r.key() == key) {
-                Some(row) => match &row.outcome {
-                    Outcome::Ran(t) => format!("{} ({:.0})", ms(t.median_ms), 1000.0 / t.median_ms),
-                    Outcome::Unsupported(_) => "unsupported".into(),
-                    Outcome::Failed(_) => "failed".into(),
-                },
-                None => "–".into(),
-            };
-            let _ = write!(s, " {cell} |");
+            let row = scene.rows.iter().find(|r| r.key() == key);
+            let _ = write!(s, " {} |", cell(row));
         }
         s.push('\n');
     }
+}
+
+/// The paper-shaped table: techniques as rows, scenes as columns, `ms (fps)` per cell.
+pub fn summary_table(adapter: &AdapterJson, scenes: &[SceneRun], title: &str) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "### {title} — {} ({})\n", adapter.name, adapter.backend);
+    scene_columns(&mut s, "technique", scenes);
+    key_lines(&mut s, scenes, |row| match row.map(|r| &r.outcome) {
+        Some(Outcome::Ran(t)) => format!("{} ({:.0})", ms(t.median_ms), 1000.0 / t.median_ms),
+        Some(Outcome::Unsupported(_)) => "unsupported".into(),
+        Some(Outcome::Failed(_)) => "failed".into(),
+        None => "–".into(),
+    });
     s
 }
 
@@ -47,28 +56,11 @@ pub fn error_table(adapter: &AdapterJson, scenes: &[SceneRun]) -> String {
         "### Largest channel error against linked-list (0–255) — {}\n",
         adapter.name
     );
-    let _ = write!(s, "| technique |");
-    for scene in scenes {
-        let _ = write!(s, " {} |", scene.label);
-    }
-    let _ = write!(s, "\n|:--|");
-    for _ in scenes {
-        let _ = write!(s, "--:|");
-    }
-    s.push('\n');
-    for (key, label) in row_keys(scenes) {
-        let _ = write!(s, "| {label} |");
-        for scene in scenes {
-            let cell = scene
-                .rows
-                .iter()
-                .find(|r| r.key() == key)
-                .and_then(|r| r.error)
-                .map_or_else(|| "–".to_string(), |e| e.max_abs.to_string());
-            let _ = write!(s, " {cell} |");
-        }
-        s.push('\n');
-    }
+    scene_columns(&mut s, "technique", scenes);
+    key_lines(&mut s, scenes, |row| {
+        row.and_then(|r| r.error)
+            .map_or_else(|| "–".to_string(), |e| e.max_abs.to_string())
+    });
     s
 }
 
@@ -158,15 +150,7 @@ pub fn resolve_table(adapter: &AdapterJson, scenes: &[SceneRun], title: &str) ->
     }
     let mut s = String::new();
     let _ = writeln!(s, "### {title} — {} ({})\n", adapter.name, adapter.backend);
-    let _ = write!(s, "| resolve |");
-    for scene in scenes {
-        let _ = write!(s, " {} |", scene.label);
-    }
-    let _ = write!(s, "\n|:--|");
-    for _ in scenes {
-        let _ = write!(s, "--:|");
-    }
-    s.push('\n');
+    scene_columns(&mut s, "resolve", scenes);
     let cell = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or_else(|| "–".into(), f);
     for (key, label) in &keys {
         let _ = write!(s, "| {label} |");
