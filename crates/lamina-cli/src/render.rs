@@ -187,6 +187,29 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
         }
         return Ok(());
     }
+    check_size_and_time(args)?;
+    let scene = lamina_core::scene::resolve_at(&args.scene, args.time)
+        .with_context(|| format!("loading scene '{}' at {} s", args.scene, args.time))?;
+    let ctx = lamina::gpu::Context::new(adapter)?;
+    check_linked_list_flags(args)?;
+    let gi = gi_settings(args, &scene)?;
+    if gi.mode == GiMode::Off && args.output_view != OutputView::Final {
+        bail!(
+            "--output-view {} shows GI light: it needs --gi indirect or shadowed",
+            args.output_view
+        );
+    }
+    let settings = settings(args, gi);
+    let mut renderer = lamina::Renderer::new(&ctx, settings)?;
+    let gpu_scene = renderer.upload(&ctx, &scene)?;
+    let frame = render_until_fits(&ctx, &mut renderer, &gpu_scene, &scene.camera)?;
+    lamina::image::write_png(&args.output, frame.width, frame.height, &frame.rgba8)?;
+    describe(args, &ctx, &gi, &frame);
+    Ok(())
+}
+
+/// Checks the frame size and `--time`.
+fn check_size_and_time(args: &RenderArgs) -> Result<()> {
     if args.width == 0 || args.height == 0 {
         bail!(
             "--width and --height must be at least 1 (got {}×{})",
@@ -200,9 +223,11 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             args.time
         );
     }
-    let scene = lamina_core::scene::resolve_at(&args.scene, args.time)
-        .with_context(|| format!("loading scene '{}' at {} s", args.scene, args.time))?;
-    let ctx = lamina::gpu::Context::new(adapter)?;
+    Ok(())
+}
+
+/// Checks that `--alloc` and `--nodes` go with linked-list.
+fn check_linked_list_flags(args: &RenderArgs) -> Result<()> {
     if args.alloc != lamina::Alloc::Atomic && args.technique != TechniqueKind::LinkedList {
         bail!(
             "--alloc {} applies to --technique linked-list only (got {})",
@@ -217,14 +242,12 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             args.technique
         );
     }
-    let gi = gi_settings(args, &scene)?;
-    if gi.mode == GiMode::Off && args.output_view != OutputView::Final {
-        bail!(
-            "--output-view {} shows GI light: it needs --gi indirect or shadowed",
-            args.output_view
-        );
-    }
-    let settings = Settings {
+    Ok(())
+}
+
+/// The library settings of a render with GI settings `gi`.
+fn settings(args: &RenderArgs, gi: GiSettings) -> Settings {
+    Settings {
         width: args.width,
         height: args.height,
         technique: args.technique,
@@ -243,18 +266,24 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
         node_layout: args.nodes,
         gi,
         output: args.output_view,
-    };
-    let mut renderer = lamina::Renderer::new(&ctx, settings)?;
-    let gpu_scene = renderer.upload(&ctx, &scene)?;
-    let mut frame = renderer.render(&ctx, &gpu_scene, &scene.camera)?;
-    // A frame that overflowed grows the pool (or, at its limit, the tiles), or the blocker
-    // grid's pool: render again until a frame fits or nothing more can grow.
+    }
+}
+
+/// Renders a frame; a frame that overflowed grows the pool (or, at its limit, the tiles), or
+/// the blocker grid's pool, and is rendered again, until one fits or nothing more can grow.
+fn render_until_fits(
+    ctx: &lamina::gpu::Context,
+    renderer: &mut lamina::Renderer,
+    gpu_scene: &lamina::GpuScene,
+    camera: &lamina_core::scene::Camera,
+) -> Result<lamina::FrameOutput> {
+    let mut frame = renderer.render(ctx, gpu_scene, camera)?;
     for _ in 0..4 {
         if let Some(grown) = frame.gi_grid_grown_to {
             eprintln!(
                 "the blocker grid's pool could not hold every cell overlap; grew it to {grown} and rendered again"
             );
-            frame = renderer.render(&ctx, &gpu_scene, &scene.camera)?;
+            frame = renderer.render(ctx, gpu_scene, camera)?;
             continue;
         }
         match (frame.pool_grown_to, frame.tiles_grown_to) {
@@ -268,9 +297,19 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             ),
             (None, None) => break,
         }
-        frame = renderer.render(&ctx, &gpu_scene, &scene.camera)?;
+        frame = renderer.render(ctx, gpu_scene, camera)?;
     }
-    lamina::image::write_png(&args.output, frame.width, frame.height, &frame.rgba8)?;
+    Ok(frame)
+}
+
+/// Prints what was rendered: the GI settings, the technique's counters, the time, and
+/// warnings for dropped fragments.
+fn describe(
+    args: &RenderArgs,
+    ctx: &lamina::gpu::Context,
+    gi: &GiSettings,
+    frame: &lamina::FrameOutput,
+) {
     if gi.mode != GiMode::Off {
         eprintln!(
             "GI {}: RSM {}² per light, kernel {}×{}, dither {}×{}, {} rays, grid {}³, view {}",
@@ -353,5 +392,4 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
             s.pixels_over_limit
         );
     }
-    Ok(())
 }

@@ -8,22 +8,7 @@ use std::fmt::Write as _;
 /// Per-scene detail: one row per technique with every measured quantity, then the pass times.
 pub fn detail_table(adapter: &AdapterJson, scene: &SceneRun) -> String {
     let mut s = String::new();
-    let _ = write!(s, "#### {} — {}", scene.label, adapter.name);
-    match &scene.reference {
-        Ok(r) => {
-            let _ = write!(
-                s,
-                ": {} covered pixels, depth complexity mean {:.2}, max {}",
-                r.complexity.covered_pixels, r.complexity.mean, r.complexity.max
-            );
-            if let Some(pool) = r.pool_fragments {
-                let _ = write!(s, "; node pool {pool} fragments");
-            }
-        }
-        Err(why) => {
-            let _ = write!(s, ": no linked-list reference ({why})");
-        }
-    }
+    heading(&mut s, adapter, scene);
     s.push_str("\n\n");
     s.push_str(
         "| technique | median ms | p95 ms | geometry passes | fragments | mean list | max list | memory MiB | dropped | over limit | max err | rmse | % off | ratio |\n",
@@ -78,7 +63,13 @@ pub fn detail_table(adapter: &AdapterJson, scene: &SceneRun) -> String {
             row.ratio.map_or_else(dash, |r| format!("{r:.2}")),
         );
     }
-    let timed: Vec<&Row> = scene.rows.iter().filter(|r| r.timed().is_some()).collect();
+    pass_breakdown(&mut s, &scene.rows);
+    s
+}
+
+/// The median time of each pass of every row that ran, a line per row.
+fn pass_breakdown(s: &mut String, rows: &[Row]) {
+    let timed: Vec<&Row> = rows.iter().filter(|r| r.timed().is_some()).collect();
     if !timed.is_empty() {
         s.push_str("\nmedian ms per pass:\n");
         for row in timed {
@@ -100,5 +91,25 @@ pub fn detail_table(adapter: &AdapterJson, scene: &SceneRun) -> String {
             );
         }
     }
-    s
+}
+
+/// The scene's heading: its coverage and depth complexity and the node pool, or why there is
+/// no reference.
+fn heading(s: &mut String, adapter: &AdapterJson, scene: &SceneRun) {
+    let _ = write!(s, "#### {} — {}", scene.label, adapter.name);
+    match &scene.reference {
+        Ok(r) => {
+            let _ = write!(
+                s,
+                ": {} covered pixels, depth complexity mean {:.2}, max {}",
+                r.complexity.covered_pixels, r.complexity.mean, r.complexity.max
+            );
+            if let Some(pool) = r.pool_fragments {
+                let _ = write!(s, "; node pool {pool} fragments");
+            }
+        }
+        Err(why) => {
+            let _ = write!(s, ": no linked-list reference ({why})");
+        }
+    }
 }
