@@ -45,42 +45,33 @@ impl Frame {
     ) -> Result<()> {
         stats.note = None;
         if self.choice.capture_lists {
-            return self.render_heat_map(ctx, camera, view, stats);
+            // The lists are read back (a stall) and turned into the heat map.
+            match self.renderer.render(ctx, &self.scene, camera) {
+                Ok(out) => {
+                    stats.record(out.stats, out.pass_ms, 0);
+                    self.heat = out
+                        .capture
+                        .and_then(|c| heat_texture(ctx, &self.choice, &c));
+                    if self.heat.is_none() {
+                        stats.note = Some(
+                            "the heat map needs one list per pixel (no MSAA per-sample nodes)"
+                                .into(),
+                        );
+                    }
+                }
+                Err(lamina::Error::InvalidSetting(reason)) => {
+                    // This technique keeps no lists: show the image and say why.
+                    *view = DebugView::Frame(OutputView::Final);
+                    stats.error = Some(format!("depth complexity: {reason}"));
+                }
+                Err(e) => return Err(e.into()),
+            }
+            return Ok(());
         }
         self.heat = None;
         self.renderer.submit(ctx, &self.scene, camera)?;
         if let Some(report) = self.renderer.poll_stats(ctx)? {
             stats.record(report.stats, report.pass_ms, report.latency_frames);
-        }
-        Ok(())
-    }
-
-    /// Renders with the lists read back (a stall) and turns them into the heat map.
-    fn render_heat_map(
-        &mut self,
-        ctx: &Context,
-        camera: &Camera,
-        view: &mut DebugView,
-        stats: &mut Stats,
-    ) -> Result<()> {
-        match self.renderer.render(ctx, &self.scene, camera) {
-            Ok(out) => {
-                stats.record(out.stats, out.pass_ms, 0);
-                self.heat = out
-                    .capture
-                    .and_then(|c| heat_texture(ctx, &self.choice, &c));
-                if self.heat.is_none() {
-                    stats.note = Some(
-                        "the heat map needs one list per pixel (no MSAA per-sample nodes)".into(),
-                    );
-                }
-            }
-            Err(lamina::Error::InvalidSetting(reason)) => {
-                // This technique keeps no lists: show the image and say why.
-                *view = DebugView::Frame(OutputView::Final);
-                stats.error = Some(format!("depth complexity: {reason}"));
-            }
-            Err(e) => return Err(e.into()),
         }
         Ok(())
     }
