@@ -31,7 +31,11 @@ pub fn run(adapter: Option<&str>) -> Result<()> {
                 println!("    {:<40} supported", technique.name());
             } else {
                 let why: Vec<String> = missing.iter().map(ToString::to_string).collect();
-                println!("    {:<40} unsupported: {}", technique.name(), why.join("; "));
+                println!(
+                    "    {:<40} unsupported: {}",
+                    technique.name(),
+                    why.join("; ")
+                );
             }
         }
     }

@@ -2,8 +2,8 @@
 //! what the GPU adapters can do.
 
 mod bench;
-mod gi_args;
 mod errors;
+mod gi_args;
 mod info;
 mod render;
 mod view;
@@ -79,7 +79,10 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if let Some(flag) = e.downcast_ref::<lamina::Error>().and_then(errors::flag_hint) {
+            if let Some(flag) = e
+                .downcast_ref::<lamina::Error>()
+                .and_then(errors::flag_hint)
+            {
                 eprintln!("  (set by {flag})");
             }
             std::process::ExitCode::FAILURE
