@@ -269,7 +269,7 @@ impl IndirectShadow {
 
 #[cfg(test)]
 mod tests {
-    use crate::gi::*;
+    use super::*;
 
     /// Every texel of the clipped kernel is in exactly one stratum, there are `min(rays,
     /// texels)` strata, none empty, and their weights sum to the kernel's texel count: for

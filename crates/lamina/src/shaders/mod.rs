@@ -112,3 +112,6 @@ pub fn compile(ctx: &Context, label: &str, source: &str) -> Result<wgpu::ShaderM
     ctx.keep_shader_module(label, &module);
     Ok(module)
 }
+
+#[cfg(test)]
+mod tests;

@@ -34,9 +34,6 @@ use crate::{Error, Result};
 use lamina_core::layout::ListStats;
 use wgpu::util::DeviceExt;
 
-/// Pixels per prefix-sum workgroup (`BLOCK` in `scan.wgsl`).
-const SCAN_BLOCK: u64 = 256;
-
 /// What an adapter needs for the precalc A-buffer, beyond linked-list's
 /// ([`crate::oit::linked_list::REQUIREMENTS`]): it stores the same nodes.
 pub const REQUIREMENTS: &[Requirement] = &[Requirement::feature(
@@ -73,7 +70,10 @@ impl Precalc {
         let (width, height) = targets.size();
         let pixels = u64::from(width) * u64::from(height);
         let capacity = ppll::pool_capacity(settings.pool_fragments, pixels, &ctx.limits())?;
-        let blocks = pixels.div_ceil(SCAN_BLOCK);
+        let scan_program = shaders::program("oit.precalc.scan", &[])?;
+        // Pixels per prefix-sum workgroup: `BLOCK` in `scan.wgsl`.
+        let scan_block = u64::from(scan_program.constant("BLOCK")?);
+        let blocks = pixels.div_ceil(scan_block);
         let max_groups = u64::from(ctx.limits().max_compute_workgroups_per_dimension);
         if blocks > max_groups {
             return Err(Error::InvalidSize {
@@ -83,7 +83,7 @@ impl Precalc {
             });
         }
         let geometry_module = shaders::program("oit.precalc.geometry", &[])?.module(ctx)?;
-        let scan_module = shaders::program("oit.precalc.scan", &[])?.module(ctx)?;
+        let scan_module = scan_program.module(ctx)?;
         let resolve_program =
             shaders::program("oit.precalc.resolve", &[("SORT", settings.sort.variant())])?;
         let resolve_module = resolve_program.module(ctx)?;

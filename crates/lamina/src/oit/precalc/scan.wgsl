@@ -38,7 +38,7 @@ fn workgroup_exclusive_scan(local: u32, value: u32) -> u32 {
     return scratch[local] - value;
 }
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(BLOCK)
 fn scan_blocks(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) local: u32, @builtin(workgroup_id) group: vec3<u32>) {
     var value = 0u;
     if id.x < params.pixels {
@@ -53,7 +53,7 @@ fn scan_blocks(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invo
     }
 }
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(BLOCK)
 fn scan_block_sums(@builtin(local_invocation_index) local: u32) {
     let per_thread = (params.blocks + BLOCK - 1u) / BLOCK;
     let first = local * per_thread;
@@ -73,7 +73,7 @@ fn scan_block_sums(@builtin(local_invocation_index) local: u32) {
     }
 }
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(BLOCK)
 fn add_block_offsets(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x < params.pixels {
         offsets[id.x] += block_sums[id.x / BLOCK];

@@ -13,7 +13,7 @@
 //! RMSE is under one sRGB step. No acne, peter-panning or misprojection was found, so
 //! `composite.wgsl` is unchanged.
 
-mod common;
+use crate::common;
 
 use common::{context, encode, output_dir, settings};
 use lamina::Renderer;

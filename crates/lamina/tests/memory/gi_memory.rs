@@ -17,7 +17,7 @@
 //! compute one alone, +0.0 to +0.1 MiB now, in modes indirect and shadowed and the grid view.
 //! The bound, 0.1 MiB a frame, fails either leak by a factor of three or more.
 
-mod common;
+use crate::common;
 
 use common::{context, settings};
 use lamina::{Renderer, Settings};
@@ -70,6 +70,7 @@ fn growth_over_frames(mode: GiMode, output: OutputView) -> f64 {
 
 #[test]
 fn gi_frames_do_not_grow_the_resident_set() {
+    let _alone = crate::one_at_a_time();
     for (mode, output) in [
         (GiMode::Indirect, OutputView::Final),
         (GiMode::Shadowed, OutputView::Final),

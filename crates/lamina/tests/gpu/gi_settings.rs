@@ -2,7 +2,7 @@
 //! gives exactly the frame a renderer built with those settings gives, and says when the scene
 //! must be uploaded again (mode shadowed needs the blocker triangles).
 
-mod common;
+use crate::common;
 
 use common::{context, settings};
 use lamina::{GpuScene, Renderer, Settings};

@@ -2,7 +2,7 @@
 //! without any readback, their counters arrive frames later, the pool grows from them, and the
 //! frames after the growth are exact — with nothing read back synchronously on the way.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, settings, uniform_image};
 use lamina::{FrameReport, Settings, STATS_FRAMES_IN_FLIGHT};

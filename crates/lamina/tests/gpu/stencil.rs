@@ -5,7 +5,7 @@
 //! exactly; the lists hold exactly window pixels × layers fragments, as an occlusion query
 //! independently counts.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, encode_one, render, settings};
 use lamina::{DepthTest, Error, Renderer, Settings, TechniqueKind};
@@ -255,7 +255,10 @@ fn techniques_without_a_stencil_test_reject_stencil_tested_transparency() {
                 ..
             }) => {
                 assert!(t.contains(technique.name()) && t.contains("stencil"), "{t}");
-                assert!(missing.contains("stencil"), "{missing}");
+                assert!(
+                    missing.iter().any(|m| m.capability.contains("stencil")),
+                    "{missing:?}"
+                );
             }
             Err(e) => panic!("{technique}: wrong error {e}"),
             Ok(_) => {

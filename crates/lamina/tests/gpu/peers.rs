@@ -2,7 +2,7 @@
 //! exact; weighted blended OIT must be exact where its approximation is (one layer, or layers of
 //! one colour), and its error elsewhere is measured.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, render, settings, uniform_image};
 use lamina::{Settings, TechniqueKind};

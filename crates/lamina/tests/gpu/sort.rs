@@ -3,7 +3,7 @@
 //! the 64 kept fragments (with ties and partial blocks), in the precalc resolve and in both MSAA
 //! resolves; and a 200-layer pixel keeps exactly its nearest 64.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, render, settings, uniform_image};
 use lamina::{MsaaNodes, MsaaResolve, Settings, SortMethod, TechniqueKind};

@@ -1,6 +1,6 @@
 //! A short soak: frames at changing sizes, techniques and MSAA leave memory flat.
 
-mod common;
+use crate::common;
 
 use lamina::soak::{soak, SoakPlan};
 use lamina::TechniqueKind;
@@ -8,6 +8,7 @@ use lamina_core::scene::procedural;
 
 #[test]
 fn a_short_soak_keeps_memory_flat() {
+    let _alone = crate::one_at_a_time();
     let ctx = common::context();
     let scene = procedural::builtin("teapot").expect("teapot");
     let plan = SoakPlan {
@@ -59,6 +60,9 @@ fn an_empty_plan_is_an_error() {
     };
     assert!(matches!(
         soak(&ctx, &scene, &plan, |_| {}),
-        Err(lamina::Error::InvalidSetting(_))
+        Err(lamina::Error::InvalidSetting {
+            setting: lamina::Setting::Soak,
+            ..
+        })
     ));
 }

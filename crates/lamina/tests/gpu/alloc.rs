@@ -5,7 +5,7 @@
 //! an occlusion query's; a pool that overflows must report its dropped fragments; paged lists
 //! read back as plain lists that the CPU reference resolves to the GPU's image.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, encode, render, settings};
 use lamina::gpu::Context;
@@ -271,7 +271,7 @@ fn other_techniques_refuse_a_non_default_allocation() {
     };
     assert!(matches!(
         Renderer::new(&ctx, s),
-        Err(lamina::Error::InvalidSetting(_))
+        Err(lamina::Error::InvalidSetting { reason: _, .. })
     ));
     // The default, as every other technique uses it, renders.
     let frame = render(

@@ -1,8 +1,9 @@
-//! Every WGSL program parses and validates with naga, and the structs shared with the host have
+//! Every composed WGSL program parses and validates with naga, and the structs shared with the host have
 //! the sizes `lamina_core::layout` declares. No GPU is needed.
 
-use lamina::ppll::{Alloc, NodeLayout};
-use lamina::shader::{all_programs, ll_store_program_for};
+use crate::oit::linked_list::{resolve_program, store_program};
+use crate::oit::sort::SortMethod;
+use crate::ppll::{Alloc, NodeLayout};
 use lamina_core::layout::{
     CompactNode, DrawUniforms, FrameUniforms, GpuLight, ListStats, Node, Vertex,
 };
@@ -12,7 +13,7 @@ fn parse(label: &str, source: &str) -> naga::Module {
         .unwrap_or_else(|e| panic!("{label}: {}", e.emit_to_string(source)))
 }
 
-fn validate(label: &str, module: &naga::Module, requires: lamina::shader::Requires) {
+fn validate(label: &str, module: &naga::Module, requires: crate::shaders::Requires) {
     let mut caps = baseline_caps();
     if requires.early_depth_test {
         caps |= naga::valid::Capabilities::EARLY_DEPTH_TEST;
@@ -40,18 +41,18 @@ fn validator(caps: naga::valid::Capabilities) -> naga::valid::Validator {
 }
 
 /// What every adapter that runs linked-list OIT offers: the `SHADER_F16_IN_F32` downlevel flag
-/// (`pack2x16float`), which `linked_list::check_support` requires.
+/// (`pack2x16float`), which `linked_list::REQUIREMENTS` asks for.
 fn baseline_caps() -> naga::valid::Capabilities {
     naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32
 }
 
 #[test]
 fn every_program_parses_and_validates() {
-    let programs: Vec<_> = all_programs().collect();
+    let programs = crate::shaders::all();
     // 18 linked-list stores (2 layouts × 3 allocations × 3 depth tests) and the rest.
     assert!(programs.len() >= 18 + 6, "the program list lost entries");
     for program in programs {
-        let module = parse(program.label, &program.source());
+        let module = parse(program.label, program.source);
         validate(program.label, &module, program.requires);
         assert!(
             !module.entry_points.is_empty(),
@@ -63,12 +64,13 @@ fn every_program_parses_and_validates() {
 
 #[test]
 fn subgroup_programs_declare_their_need() {
-    use lamina::ppll::Alloc;
+    use crate::ppll::Alloc;
     for early in [true, false] {
         for per_sample in [true, false] {
-            let program = lamina::shader::ll_store_program(Alloc::Subgroup, early, per_sample);
+            let program =
+                store_program(Alloc::Subgroup, early, per_sample, NodeLayout::Full16).unwrap();
             assert!(program.requires.subgroups, "{}", program.label);
-            let module = parse(program.label, &program.source());
+            let module = parse(program.label, program.source);
             let caps = baseline_caps()
                 | naga::valid::Capabilities::EARLY_DEPTH_TEST
                 | naga::valid::Capabilities::MULTISAMPLED_SHADING;
@@ -78,7 +80,7 @@ fn subgroup_programs_declare_their_need() {
                 program.label
             );
             for alloc in [Alloc::Atomic, Alloc::Paged] {
-                let other = lamina::shader::ll_store_program(alloc, early, per_sample);
+                let other = store_program(alloc, early, per_sample, NodeLayout::Full16).unwrap();
                 assert!(!other.requires.subgroups, "{}", other.label);
             }
         }
@@ -87,8 +89,8 @@ fn subgroup_programs_declare_their_need() {
 
 #[test]
 fn early_depth_program_is_rejected_without_the_capability() {
-    let program = ll_store_program_for(Alloc::Atomic, true, false, NodeLayout::Full16);
-    let module = parse(program.label, &program.source());
+    let program = store_program(Alloc::Atomic, true, false, NodeLayout::Full16).unwrap();
+    let module = parse(program.label, program.source);
     let result = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), baseline_caps())
         .validate(&module);
     assert!(
@@ -112,10 +114,10 @@ fn struct_size(module: &naga::Module, name: &str) -> u32 {
 #[test]
 fn sample_rate_programs_declare_their_need() {
     for program in [
-        ll_store_program_for(Alloc::Atomic, true, true, NodeLayout::Full16),
-        lamina::shader::LL_RESOLVE_SAMPLE_PROGRAM,
+        store_program(Alloc::Atomic, true, true, NodeLayout::Full16).unwrap(),
+        resolve_program(SortMethod::Insertion, true, NodeLayout::Full16).unwrap(),
     ] {
-        let module = parse(program.label, &program.source());
+        let module = parse(program.label, program.source);
         let caps = baseline_caps() | naga::valid::Capabilities::EARLY_DEPTH_TEST;
         let result = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
             .validate(&module);
@@ -129,14 +131,14 @@ fn sample_rate_programs_declare_their_need() {
 
 #[test]
 fn compact_node_layout_matches_and_labels_are_unique() {
-    let store = ll_store_program_for(Alloc::Atomic, false, false, NodeLayout::Compact12);
-    let module = parse(store.label, &store.source());
+    let store = store_program(Alloc::Atomic, false, false, NodeLayout::Compact12).unwrap();
+    let module = parse(store.label, store.source);
     assert_eq!(
         struct_size(&module, "Node"),
         std::mem::size_of::<CompactNode>() as u32
     );
     // The shader-module and pipeline caches are keyed by label.
-    let mut labels: Vec<&str> = all_programs().map(|p| p.label).collect();
+    let mut labels: Vec<&str> = crate::shaders::all().iter().map(|p| p.label).collect();
     labels.sort_unstable();
     let before = labels.len();
     labels.dedup();
@@ -145,8 +147,8 @@ fn compact_node_layout_matches_and_labels_are_unique() {
 
 #[test]
 fn host_layouts_match_the_shaders() {
-    let store = ll_store_program_for(Alloc::Atomic, false, false, NodeLayout::Full16);
-    let module = parse(store.label, &store.source());
+    let store = store_program(Alloc::Atomic, false, false, NodeLayout::Full16).unwrap();
+    let module = parse(store.label, store.source);
     let size = |t: usize| t as u32;
     assert_eq!(
         struct_size(&module, "Node"),
@@ -172,7 +174,12 @@ fn host_layouts_match_the_shaders() {
 
 #[test]
 fn vertex_attributes_match_the_vertex_shader_input() {
-    let module = parse("opaque", &lamina::shader::OPAQUE_PROGRAM.source());
+    let module = parse(
+        "opaque",
+        crate::shaders::program("renderer.opaque", &[])
+            .unwrap()
+            .source,
+    );
     let (_, vertex_in) = module
         .types
         .iter()
@@ -188,7 +195,7 @@ fn vertex_attributes_match_the_vertex_shader_input() {
             ref other => panic!("unexpected vertex input {other:?}"),
         })
         .collect();
-    let layout = lamina::gpu_scene::SceneLayouts::vertex_layout();
+    let layout = crate::raster::scene::SceneLayouts::vertex_layout();
     let host_floats: Vec<u64> = layout
         .attributes
         .iter()
@@ -197,4 +204,34 @@ fn vertex_attributes_match_the_vertex_shader_input() {
     assert_eq!(shader_floats, host_floats);
     assert_eq!(layout.array_stride, std::mem::size_of::<Vertex>() as u64);
     assert_eq!(host_floats.iter().sum::<u64>() * 4, layout.array_stride);
+}
+
+#[test]
+fn every_variant_a_technique_asks_for_was_composed() {
+    use crate::ppll::Alloc;
+    for nodes in NodeLayout::ALL {
+        for &alloc in Alloc::ALL {
+            for (early, per_sample) in [(true, false), (false, false), (true, true)] {
+                store_program(alloc, early, per_sample, *nodes).unwrap();
+            }
+        }
+        for &sort in SortMethod::ALL {
+            for per_sample in [false, true] {
+                resolve_program(sort, per_sample, *nodes).unwrap();
+            }
+        }
+    }
+    for &sort in SortMethod::ALL {
+        crate::shaders::program("oit.precalc.resolve", &[("SORT", sort.variant())]).unwrap();
+    }
+    assert!(crate::shaders::program("oit.precalc.resolve", &[("SORT", "bogus")]).is_err());
+    assert!(crate::shaders::program("no.such.program", &[]).is_err());
+}
+
+#[test]
+fn constants_come_from_the_wgsl() {
+    let scan = crate::shaders::program("oit.precalc.scan", &[]).unwrap();
+    assert!(scan.source.contains("const BLOCK: u32 = 256u;"));
+    assert_eq!(scan.constant("BLOCK").unwrap(), 256);
+    assert!(scan.constant("NO_SUCH_CONSTANT").is_err());
 }

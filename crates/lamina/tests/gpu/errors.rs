@@ -1,18 +1,11 @@
 //! wgpu errors come back as `lamina::Error` values; none reaches wgpu's panicking default handler.
 
-mod common;
-
-use lamina::shader::Program;
+use crate::common;
 
 #[test]
 fn a_shader_error_is_a_result() {
     let ctx = common::context();
-    let broken = Program {
-        label: "test.broken",
-        parts: &["fn broken( {"],
-        requires: lamina::shader::Requires::NONE,
-    };
-    match broken.module(&ctx) {
+    match lamina::shaders::compile(&ctx, "test.broken", "fn broken( {") {
         Err(lamina::Error::Gpu { what, message }) => {
             assert!(what.contains("test.broken"), "{what}");
             assert!(!message.is_empty());

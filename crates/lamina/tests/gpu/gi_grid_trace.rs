@@ -5,16 +5,16 @@
 //! the exact CPU visibility (`lamina_core::geometry::Bvh`) finds blocked. In every case the
 //! alpha channel is the luminance of the VPL term of all the traced rays, blocked or not.
 
-mod common;
+use crate::common;
 
 use glam::{Mat4, Vec3, Vec4};
-use lamina::gi::blockers::BlockerTriangles;
 use lamina::gi::grid::BlockerGrid;
 use lamina::gi::trace::{clipped_kernel, ray_texels, IndirectShadow, LUMINANCE, NORMAL_OFFSET};
 use lamina::gi::GiResources;
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::readback::TextureCopy;
 use lamina::gpu::Context;
+use lamina::raster::opaque_triangles::BlockerTriangles;
 use lamina_core::color::{f16_to_f32, f32_to_f16};
 use lamina_core::geometry::{Bvh, Triangle};
 use lamina_core::gi::GiSettings;

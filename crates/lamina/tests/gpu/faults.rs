@@ -1,7 +1,7 @@
 //! Device faults come back as errors: a device destroyed mid-run fails the next frame with
 //! `Error::DeviceLost` (or a GPU error naming the operation) instead of panicking or hanging.
 
-mod common;
+use crate::common;
 
 use lamina_core::scene::procedural;
 use std::time::{Duration, Instant};

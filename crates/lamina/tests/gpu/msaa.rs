@@ -2,7 +2,7 @@
 //! of the read-back lists, the per-pixel resolve stays close to it, coverage follows the
 //! per-sample depth test, quad stacks keep their closed form, and bad sample counts are errors.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, render, settings};
 use lamina::{MsaaResolve, Settings, TechniqueKind};
@@ -231,7 +231,7 @@ fn unsorted_runs_under_msaa_and_peers_without_it_say_so() {
     }
     for n in [0, 3, 64] {
         match lamina::Renderer::new(&ctx, msaa(n, MsaaResolve::PerSample, settings(8, 8))) {
-            Err(e @ lamina::Error::InvalidSetting(_)) => {
+            Err(e @ lamina::Error::InvalidSetting { reason: _, .. }) => {
                 assert!(e.to_string().contains("supported sample counts"), "{e}")
             }
             Err(e) => panic!("--msaa {n}: wrong error {e}"),

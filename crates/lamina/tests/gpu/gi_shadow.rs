@@ -4,7 +4,7 @@
 //! occluder that moves between frames. Every bound is measured on lavapipe first and stated
 //! beside its test.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, encode, settings};
 use lamina::gi::reference::r1_indirect;

@@ -1,7 +1,7 @@
 //! The compact 12-byte node layout (`NodeLayout::Compact12`: rgb9e5 colour, 8-bit alpha, 24-bit
 //! pointers) against the 16-byte one and against the CPU composite of its own read-back lists.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, deep, encode, render, settings, Rng};
 use lamina::{MsaaResolve, NodeLayout, Settings};
@@ -182,7 +182,7 @@ fn compact_pools_past_24_bit_pointers_are_clear_errors() {
             ..settings(8, 8)
         }),
     ) {
-        Err(e @ lamina::Error::InvalidSetting(_)) => {
+        Err(e @ lamina::Error::InvalidSetting { reason: _, .. }) => {
             assert!(e.to_string().contains("24-bit"), "{e}")
         }
         Err(e) => panic!("wrong error {e}"),
@@ -207,7 +207,7 @@ fn compact_nodes_refuse_other_blend_modes_and_techniques() {
     let mut renderer = lamina::Renderer::new(&ctx, compact(settings(16, 16))).expect("renderer");
     let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
     match renderer.render(&ctx, &gpu_scene, &scene.camera) {
-        Err(e @ lamina::Error::InvalidSetting(_)) => {
+        Err(e @ lamina::Error::InvalidSetting { reason: _, .. }) => {
             assert!(e.to_string().contains("blend mode"), "{e}")
         }
         Err(e) => panic!("wrong error {e}"),
@@ -220,7 +220,7 @@ fn compact_nodes_refuse_other_blend_modes_and_techniques() {
             ..settings(16, 16)
         }),
     ) {
-        Err(lamina::Error::InvalidSetting(_)) => {}
+        Err(lamina::Error::InvalidSetting { reason: _, .. }) => {}
         Err(e) => panic!("wrong error {e}"),
         Ok(_) => panic!("compact nodes were accepted for weighted-blended"),
     }

@@ -2,7 +2,7 @@
 //! of their own: every pushed payload lands in its slot's list exactly once, a full pool counts
 //! what it could not store, and a read-only pass walks the lists.
 
-mod common;
+use crate::common;
 
 use lamina::ppll::lists::{Lists, READ_WGSL, TYPES_WGSL, WRITE_WGSL};
 

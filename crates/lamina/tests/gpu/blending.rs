@@ -3,7 +3,7 @@
 //! read back from the GPU (each node with its blend mode), draw-order shuffles, and the PreCalc
 //! A-buffer, which shares the sort but not the lists.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, deep, encode, encode_one, render, settings, Rng};
 use lamina::{MsaaResolve, Settings, TechniqueKind};

@@ -2,7 +2,7 @@
 //! the GPU, closed-form composites of screen-covering quads, draw-order shuffles, and an occlusion
 //! query's count of the fragments that pass the depth test.
 
-mod common;
+use crate::common;
 
 use common::{
     assert_close, context, deep, encode, encode_one, render, settings, uniform_image, Rng,

@@ -2,7 +2,7 @@
 //! peeling with enough layers equals it, and stops early when told to; bucket peeling equals it
 //! where no two fragments share a bucket, and counts the collisions where some do.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, render, settings};
 use lamina::{Settings, TechniqueKind};

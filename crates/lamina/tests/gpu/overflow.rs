@@ -3,7 +3,7 @@
 //! of a pixel past the 64 the resolve sorts are merged behind those 64
 //! (`docs/linked-list-oit.md`, "When the pool is full" and "Beyond 64 fragments").
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, encode, render, settings, uniform_image};
 use lamina::{Alloc, DepthTest, MsaaResolve, Settings};

@@ -4,15 +4,13 @@
 //! answer is the BVH's exact one, a triangle listed in many cells is tested once, and a pool
 //! forced tiny grows so that the next frame is complete.
 
-mod common;
+use crate::common;
 
 use glam::Vec3;
-use lamina::gi::blockers::{blocker_triangles, BlockerTriangles};
-use lamina::gi::grid::{
-    BlockerGrid, GridReadback, Probe, BOX_ENLARGEMENT, BUILD_PROGRAM, PROBE_PROGRAM,
-};
+use lamina::gi::grid::{BlockerGrid, GridReadback, Probe, BOX_ENLARGEMENT};
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::Context;
+use lamina::raster::opaque_triangles::{blocker_triangles, BlockerTriangles};
 use lamina_core::geometry::{bin_triangles, triangle_box_overlap, Aabb, Bvh, Grid, Triangle};
 use lamina_core::gi::GiSettings;
 use lamina_core::scene::{procedural, Material};
@@ -163,9 +161,11 @@ fn cornell() -> Vec<Triangle> {
 
 #[test]
 fn shader_layouts_match_the_host() {
-    for program in [BUILD_PROGRAM, PROBE_PROGRAM] {
-        let source = program.source();
-        let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    for program in ["gi.grid.build", "gi.grid.probe"] {
+        let source = lamina::shaders::program(program, &[])
+            .expect("composed")
+            .source;
+        let module = naga::front::wgsl::parse_str(source).expect("parses");
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).expect("layout");
         let size = |name: &str| {
@@ -173,7 +173,7 @@ fn shader_layouts_match_the_host() {
                 .types
                 .iter()
                 .find(|(_, t)| t.name.as_deref() == Some(name))
-                .unwrap_or_else(|| panic!("{name} in {}", program.label));
+                .unwrap_or_else(|| panic!("{name} in {program}"));
             layouter[handle].size as usize
         };
         assert_eq!(
@@ -182,7 +182,7 @@ fn shader_layouts_match_the_host() {
         );
         assert_eq!(
             size("BlockerTriangle"),
-            std::mem::size_of::<lamina::gi::blockers::GpuTriangle>()
+            std::mem::size_of::<lamina::raster::opaque_triangles::GpuTriangle>()
         );
         assert_eq!(size("ListNode") as u64, lamina::gi::grid::NODE_BYTES);
     }
@@ -398,8 +398,10 @@ fn a_moving_scene_rebuilds_the_grid_over_its_new_bounds() {
 /// Measured on lavapipe: with no tolerance the GPU missed 91 of these 2000 segments; with it, none.
 #[test]
 fn a_segment_through_the_shared_diagonal_of_a_quad_is_blocked_on_cpu_and_gpu() {
-    let source = PROBE_PROGRAM.source();
-    let module = naga::front::wgsl::parse_str(&source).expect("parses");
+    let source = lamina::shaders::program("gi.grid.probe", &[])
+        .expect("composed")
+        .source;
+    let module = naga::front::wgsl::parse_str(source).expect("parses");
     let (_, constant) = module
         .constants
         .iter()

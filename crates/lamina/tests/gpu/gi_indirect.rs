@@ -2,7 +2,7 @@
 //! `lamina_core::reference::indirect`, and a scene that moves between frames. Mode `shadowed`,
 //! the RSM texels, a closed-form flux and GI off are tested in `gi_shadow.rs`.
 
-mod common;
+use crate::common;
 
 use common::{assert_close, context, encode, settings};
 use lamina::gi::reference::r1_indirect;

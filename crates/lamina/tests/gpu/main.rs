@@ -1,0 +1,25 @@
+//! Lamina's GPU tests, one module per subject, in one binary so that the workspace links it
+//! once. They run on whatever adapter is present (lavapipe on CI); with none they fail with the
+//! install hint. Tests that measure the whole process's memory live in `tests/memory`.
+
+mod alloc;
+mod async_stats;
+mod blending;
+mod common;
+mod compact;
+mod errors;
+mod faults;
+mod gi_direct;
+mod gi_grid;
+mod gi_grid_trace;
+mod gi_indirect;
+mod gi_settings;
+mod gi_shadow;
+mod linked_list;
+mod msaa;
+mod overflow;
+mod peers;
+mod peers_dual_bucket;
+mod ppll_lists;
+mod sort;
+mod stencil;
