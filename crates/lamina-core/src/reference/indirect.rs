@@ -83,7 +83,7 @@ pub enum Visibility<'a> {
 }
 
 /// True when the mesh is drawn into the G-buffer and the RSM.
-fn is_surface(mesh: &Mesh) -> bool {
+pub(super) fn is_surface(mesh: &Mesh) -> bool {
     !mesh.is_transparent()
         && !matches!(
             mesh.material.stencil,
@@ -96,7 +96,10 @@ fn is_surface(mesh: &Mesh) -> bool {
 
 /// The world-space triangles of the meshes that pass `keep`, mesh after mesh, with the mesh
 /// and the first index of each.
-fn triangles_of(scene: &Scene, keep: impl Fn(&Mesh) -> bool) -> (Vec<Triangle>, Vec<(u32, u32)>) {
+pub(super) fn triangles_of(
+    scene: &Scene,
+    keep: impl Fn(&Mesh) -> bool,
+) -> (Vec<Triangle>, Vec<(u32, u32)>) {
     let mut triangles = Vec::new();
     let mut owners = Vec::new();
     for (m, mesh) in scene.meshes.iter().enumerate() {
@@ -169,7 +172,10 @@ impl<'a> Surfaces<'a> {
 }
 
 /// `f` over `0..count`, split over the machine's cores.
-fn parallel_map<R: Send + Default + Clone>(count: usize, f: impl Fn(usize) -> R + Sync) -> Vec<R> {
+pub(super) fn parallel_map<R: Send + Default + Clone>(
+    count: usize,
+    f: impl Fn(usize) -> R + Sync,
+) -> Vec<R> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(16);

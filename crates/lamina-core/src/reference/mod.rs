@@ -4,8 +4,13 @@
 //! depth, blended back to front in linear floating point, each with its own [`BlendMode`]
 //! ([`BlendMode::blend`]): "over" `C = α·c + (1 − α)·C_behind`, "additive" `C = C_behind + α·c`,
 //! "multiply" `C = C_behind · (1 − α + α·c)`. [`composite`] is the all-"over" case.
+//!
+//! The indirect light has two references: [`indirect`] (R1) is the renderer's RSM kernel sum
+//! computed exactly; [`one_bounce`] (R2) is the one-bounce diffuse light itself, by Monte Carlo
+//! integration over the surfaces with exact visibility, independent of the RSM shortcut.
 
 pub mod indirect;
+pub mod one_bounce;
 
 use crate::layout::{Node, END_OF_LIST};
 use crate::scene::BlendMode;

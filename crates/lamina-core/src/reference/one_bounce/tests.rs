@@ -1,0 +1,642 @@
+use super::*;
+use crate::gi::{direction_to_light, light_radiance_at, GiSettings, LightProjection};
+use crate::reference::indirect::{blocker_bvh, cpu_rsm, indirect, Visibility};
+use crate::scene::{Material, Mesh, DEFAULT_BACKGROUND};
+use std::f64::consts::PI as PI64;
+
+fn scene_of(meshes: Vec<Mesh>, lights: Vec<Light>) -> Scene {
+    Scene {
+        camera: Camera::default(),
+        meshes,
+        lights,
+        background: DEFAULT_BACKGROUND,
+        gi: None,
+    }
+}
+
+/// The parallelogram with corner `origin` and edges `u`, `v`, facing `u × v`, of grey albedo.
+fn rect(origin: Vec3, u: Vec3, v: Vec3, albedo: f32) -> Mesh {
+    let n = u.cross(v).normalize();
+    Mesh {
+        name: "rect".into(),
+        positions: [origin, origin + u, origin + u + v, origin + v]
+            .map(Into::into)
+            .to_vec(),
+        normals: vec![n.into(); 4],
+        uvs: vec![[0.0; 2]; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material: Material::with_alpha([albedo; 3], 1.0),
+    }
+}
+
+fn receiver(position: Vec3, normal: Vec3, albedo: f32) -> Receiver {
+    Receiver {
+        position,
+        normal,
+        albedo: Vec3::splat(albedo),
+        lit: true,
+    }
+}
+
+fn settings(samples: u32, estimator: Estimator) -> OneBounceSettings {
+    OneBounceSettings {
+        samples,
+        estimator,
+        ..OneBounceSettings::default()
+    }
+}
+
+/// The form factor from a differential area to a parallel rectangle `a × b` at distance `d`
+/// whose corner lies on the area's normal (Howell's catalogue, C-11):
+/// `1/(2π) [A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))]`, `A = a/d`, `B = b/d`.
+fn form_factor_corner(a: f64, b: f64, d: f64) -> f64 {
+    let (a, b) = (a / d, b / d);
+    let (sa, sb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
+    (a / sa * (b / sa).atan() + b / sb * (a / sb).atan()) / (2.0 * PI64)
+}
+
+/// Lambert's contour form of the form factor from a differential area at `x` with unit normal
+/// `n` to a polygon wholly on its front side: `1/(2π) |Σ γ_i n · (r_i × r_{i+1}) / |r_i × r_{i+1}||`
+/// with `r_i` the corners relative to `x` and `γ_i` the angle between `r_i` and `r_{i+1}`.
+fn form_factor_polygon(x: [f64; 3], n: [f64; 3], corners: &[[f64; 3]]) -> f64 {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let mut sum = 0.0;
+    for i in 0..corners.len() {
+        let (r0, r1) = (sub(corners[i], x), sub(corners[(i + 1) % corners.len()], x));
+        let c = cross(r0, r1);
+        let len = dot(c, c).sqrt();
+        let gamma = (dot(r0, r1) / (dot(r0, r0) * dot(r1, r1)).sqrt())
+            .clamp(-1.0, 1.0)
+            .acos();
+        sum += gamma * dot(n, c) / len;
+    }
+    sum.abs() / (2.0 * PI64)
+}
+
+/// Prints and checks an estimate's red channel against `expected`: within 3 standard errors
+/// and within `relative` of it. Returns the relative error.
+fn check(name: &str, got: Estimate, expected: f64, relative: f64) -> f64 {
+    let (value, se) = (got.radiance[0] as f64, got.std_error[0] as f64);
+    let error = (value - expected).abs();
+    eprintln!(
+        "{name}: R2 {value:.6} ± {se:.6} vs {expected:.6}: error {:.3} σ, {:.4} %",
+        error / se,
+        100.0 * error / expected
+    );
+    assert!(error <= 3.0 * se, "{name}: {value} ± {se} vs {expected}");
+    assert!(
+        error <= relative * expected,
+        "{name}: {value} vs {expected}: relative error {}",
+        error / expected
+    );
+    error / expected
+}
+
+/// A square patch of half side 0.8 at height 1, facing down, albedo 0.6, lit from below by a
+/// directional light of intensity `e` at 30° off the vertical (uniform `E_dir = π e cos 30°`).
+fn lit_patch(e: f32) -> Scene {
+    let patch = rect(
+        Vec3::new(-0.8, 1.0, -0.8),
+        Vec3::new(1.6, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 1.6),
+        0.6,
+    );
+    let light = Light::Directional {
+        direction: [0.5, 0.75f32.sqrt(), 0.0],
+        color: [1.0; 3],
+        intensity: e,
+    };
+    scene_of(vec![patch], vec![light])
+}
+
+#[test]
+fn a_receiver_under_a_lit_patch_gets_the_corner_form_factor() {
+    let (e, rho_l, rho_p) = (3.0f64, 0.6f64, 0.5f64);
+    let scene = lit_patch(e as f32);
+    let r2 = OneBounce::new(&scene);
+    // Radiance = ρ_p/π × E_ind, E_ind = π L_o F, L_o = ρ_L e cos 30°.
+    let scale = rho_p * rho_l * e * 0.75f64.sqrt();
+    // Centred: four corner rectangles 0.8 × 0.8. Off centre at (0.3, −0.2): 0.5 or 1.1 by 1.0
+    // or 0.6.
+    let c = form_factor_corner;
+    let cases = [
+        ("centred", Vec3::ZERO, 4.0 * c(0.8, 0.8, 1.0)),
+        (
+            "off-centre",
+            Vec3::new(0.3, 0.0, -0.2),
+            c(0.5, 1.0, 1.0) + c(0.5, 0.6, 1.0) + c(1.1, 1.0, 1.0) + c(1.1, 0.6, 1.0),
+        ),
+    ];
+    for (stream, (name, at, f)) in cases.into_iter().enumerate() {
+        let x = receiver(at, Vec3::Y, rho_p as f32);
+        // Measured: centred, hemisphere 2.37 σ and 0.59 %, area 0.31 σ and 0.06 %;
+        // off centre, hemisphere 2.25 σ and 0.60 %, area 1.30 σ and 0.31 %.
+        for (estimator, samples) in [(Estimator::Hemisphere, 200_000), (Estimator::Area, 40_000)] {
+            let got = r2.estimate(&x, &settings(samples, estimator), stream as u64);
+            check(&format!("{name} {estimator:?}"), got, scale * f, 0.01);
+        }
+    }
+}
+
+#[test]
+fn a_receiver_perpendicular_to_a_lit_patch_gets_both_cosines() {
+    // A lit rectangle in the plane z = −0.7, x ∈ [0.3, 1.5], y ∈ [0, 1], facing +Z; the
+    // receiver at the origin faces +Y: the planes are perpendicular and the patch is off axis.
+    let (e, rho_l, rho_p) = (2.0f64, 0.8f64, 0.7f64);
+    let patch = rect(
+        Vec3::new(0.3, 0.0, -0.7),
+        Vec3::new(1.2, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        rho_l as f32,
+    );
+    let direction = Vec3::new(0.3, -0.2, -1.0);
+    let cos_l = 1.0 / direction.length() as f64;
+    let light = Light::Directional {
+        direction: direction.into(),
+        color: [1.0; 3],
+        intensity: e as f32,
+    };
+    let scene = scene_of(vec![patch], vec![light]);
+    let corners = [
+        [0.3, 0.0, -0.7],
+        [1.5, 0.0, -0.7],
+        [1.5, 1.0, -0.7],
+        [0.3, 1.0, -0.7],
+    ];
+    let f = form_factor_polygon([0.0; 3], [0.0, 1.0, 0.0], &corners);
+    // Lambert's contour formula is right on a known case: the corner formula of C-11.
+    let parallel = [
+        [0.0, 1.0, 0.0],
+        [0.5, 1.0, 0.0],
+        [0.5, 1.0, 0.9],
+        [0.0, 1.0, 0.9],
+    ];
+    let lambert = form_factor_polygon([0.0; 3], [0.0, 1.0, 0.0], &parallel);
+    assert!((lambert - form_factor_corner(0.5, 0.9, 1.0)).abs() < 1e-12);
+    // And, by a midpoint grid over the patch, so is its value here; the same grid with
+    // cos² θ_x in place of cos θ_x cos θ_y is what a one-cosine formula would give.
+    let (n, mut right, mut wrong) = (600, 0.0f64, 0.0f64);
+    let (du, dv) = (1.2 / n as f64, 1.0 / n as f64);
+    for i in 0..n {
+        for j in 0..n {
+            let (x, y, z) = (0.3 + (i as f64 + 0.5) * du, (j as f64 + 0.5) * dv, -0.7f64);
+            let d2 = x * x + y * y + z * z;
+            let (cos_x, cos_y) = (y / d2.sqrt(), -z / d2.sqrt());
+            right += cos_x * cos_y / (PI64 * d2) * du * dv;
+            wrong += cos_x * cos_x / (PI64 * d2) * du * dv;
+        }
+    }
+    assert!((right - f).abs() < 1e-5 * f, "{right} vs {f}");
+    // Measured: F = 0.05704, the one-cosine value 0.04595 (19 % lower, far outside the 1 %
+    // allowed below).
+    assert!(wrong < 0.9 * f, "{wrong} vs {f}");
+    let expected = rho_p * rho_l * e * cos_l * f;
+    let r2 = OneBounce::new(&scene);
+    let x = receiver(Vec3::ZERO, Vec3::Y, rho_p as f32);
+    // Measured: hemisphere 1.50 σ and 0.43 %, area 0.43 σ and 0.17 % (the patch fills a small
+    // part of the hemisphere, so the hemisphere estimator needs many more samples).
+    for (estimator, samples) in [
+        (Estimator::Hemisphere, 2_000_000),
+        (Estimator::Area, 40_000),
+    ] {
+        let got = r2.estimate(&x, &settings(samples, estimator), 1);
+        check(&format!("perpendicular {estimator:?}"), got, expected, 0.01);
+    }
+}
+
+#[test]
+fn blockers_between_the_patch_and_the_receiver_remove_their_light() {
+    // The patch of `lit_patch`, lit instead by a point light 0.2 below its centre; blocker
+    // plates at height 0.5, below the light, so they shadow nothing the light reaches, and the
+    // side they show the receiver is unlit.
+    let mut scene = lit_patch(1.0);
+    scene.lights = vec![Light::Point {
+        position: [0.0, 0.8, 0.0],
+        color: [1.0; 3],
+        intensity: 1.0,
+    }];
+    let plate = |x0: f32, x1: f32, half_z: f32| {
+        rect(
+            Vec3::new(x0, 0.5, -half_z),
+            Vec3::new(0.0, 0.0, 2.0 * half_z),
+            Vec3::new(x1 - x0, 0.0, 0.0),
+            0.9,
+        )
+    };
+    let x = receiver(Vec3::ZERO, Vec3::Y, 0.5);
+    let run = |scene: &Scene, estimator| {
+        OneBounce::new(scene).estimate(&x, &settings(100_000, estimator), 2)
+    };
+    for estimator in [Estimator::Hemisphere, Estimator::Area] {
+        let open = run(&scene, estimator);
+        assert!(open.radiance[0] > 20.0 * open.std_error[0], "{open:?}");
+        // The patch seen from the origin projects onto |x|, |z| ≤ 0.4 at height 0.5: a plate of
+        // half side 0.5 hides all of it.
+        let mut full = scene.clone();
+        full.meshes.push(plate(-0.5, 0.5, 0.5));
+        assert_eq!(run(&full, estimator), Estimate::default(), "{estimator:?}");
+        // A plate over x ≥ 0 hides the half x > 0 of the patch; light, patch and receiver are
+        // symmetric under x → −x, so exactly half the light is left.
+        let mut half = scene.clone();
+        half.meshes.push(plate(0.0, 0.6, 0.6));
+        let half = run(&half, estimator);
+        let ratio = half.radiance[0] / open.radiance[0];
+        let sigma = ratio
+            * ((half.std_error[0] / half.radiance[0]).powi(2)
+                + (open.std_error[0] / open.radiance[0]).powi(2))
+            .sqrt();
+        eprintln!("{estimator:?}: half blocked / open = {ratio:.4} ± {sigma:.4}");
+        // Measured: hemisphere 0.4955 ± 0.0070, area 0.5033 ± 0.0068.
+        assert!((ratio - 0.5).abs() <= 3.0 * sigma, "{ratio} ± {sigma}");
+        assert!((ratio - 0.5).abs() <= 0.01, "{ratio}");
+    }
+}
+
+#[test]
+fn r2_agrees_with_r1_where_the_kernel_covers_every_lit_texel() {
+    // A floor and a back wall, both lit by a directional light whose map covers the scene; R1
+    // with a kernel twice the map sums every texel, so its only error is the map's
+    // discretisation.
+    let floor = rect(
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        0.7,
+    );
+    let mut wall = rect(
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        Vec3::new(0.0, 2.0, 0.0),
+        0.5,
+    );
+    wall.material.base_color = [0.9, 0.3, 0.2, 1.0];
+    let light = Light::Directional {
+        direction: [0.3, -0.6, -0.7],
+        color: [1.0, 0.9, 0.8],
+        intensity: 2.0,
+    };
+    let scene = scene_of(vec![floor, wall], vec![light.clone()]);
+    let (min, max) = scene.bounds().unwrap();
+    let projection = LightProjection::for_light(&light, min, max).unwrap();
+    let size = 128;
+    let rsm = cpu_rsm(&scene, &projection, &light, size);
+    let gi = GiSettings {
+        rsm_size: size,
+        kernel: 2 * size,
+        distance_guard: 1e-4,
+        ..GiSettings::default()
+    };
+    let receivers = [
+        receiver(Vec3::new(0.0, 1.0, -2.0), Vec3::Z, 0.8),
+        receiver(Vec3::new(1.2, 0.6, -2.0), Vec3::Z, 0.8),
+        receiver(Vec3::new(0.0, 0.0, -1.0), Vec3::Y, 0.8),
+        receiver(Vec3::new(-1.0, 0.0, 0.5), Vec3::Y, 0.8),
+        receiver(Vec3::new(1.5, 0.0, -1.2), Vec3::Y, 0.8),
+    ]
+    .map(Some);
+    let bvh = blocker_bvh(&scene);
+    let r1 = indirect(
+        &receivers,
+        std::slice::from_ref(&rsm),
+        &gi,
+        Visibility::Exact(&bvh),
+    );
+    let r2 = one_bounce(
+        &scene,
+        &receivers,
+        &settings(300_000, Estimator::Hemisphere),
+    );
+    // Independently, Lambert's contour form factor: a wall receiver sees only the floor, a
+    // floor receiver only the wall, each of radiance ρ × colour × intensity × cos θ_light.
+    let to_light = -Vec3::new(0.3, -0.6, -0.7).normalize();
+    let wall_corners = [
+        [-2.0, 0.0, -2.0],
+        [2.0, 0.0, -2.0],
+        [2.0, 2.0, -2.0],
+        [-2.0, 2.0, -2.0],
+    ];
+    let floor_corners = [
+        [-2.0, 0.0, -2.0],
+        [2.0, 0.0, -2.0],
+        [2.0, 0.0, 2.0],
+        [-2.0, 0.0, 2.0],
+    ];
+    let (mut worst_r1, mut worst_r2) = (0.0f64, 0.0f64);
+    for (i, ((x, a), b)) in receivers.iter().flatten().zip(&r1).zip(&r2).enumerate() {
+        let (albedo, cos_l, corners) = if x.normal == Vec3::Z {
+            ([0.7; 3], to_light.y, &floor_corners)
+        } else {
+            ([0.9, 0.3, 0.2], to_light.z, &wall_corners)
+        };
+        let f = form_factor_polygon(
+            x.position.as_dvec3().into(),
+            x.normal.as_dvec3().into(),
+            corners,
+        );
+        for c in 0..3 {
+            let colour = [1.0, 0.9, 0.8][c];
+            let exact = 0.8 * albedo[c] * 2.0 * colour * cos_l as f64 * f;
+            let (r1, r2, se) = (a[c] as f64, b.radiance[c] as f64, b.std_error[c] as f64);
+            let (e1, e2) = ((r1 - exact).abs() / exact, (r2 - exact).abs() / exact);
+            eprintln!(
+                "receiver {i} channel {c}: exact {exact:.5}, R1 {r1:.5} ({:.3} %), \
+                 R2 {r2:.5} ± {se:.5} ({:.2} σ, {:.3} %), R2 − R1 {:.2} σ",
+                100.0 * e1,
+                (r2 - exact).abs() / se,
+                100.0 * e2,
+                (r2 - r1).abs() / se,
+            );
+            worst_r1 = worst_r1.max(e1);
+            worst_r2 = worst_r2.max(e2);
+            // R2 against the closed form: its own noise. Measured: at most 1.5 σ, 0.39 %.
+            assert!(
+                (r2 - exact).abs() <= 3.0 * se,
+                "receiver {i}: {r2} ± {se} vs {exact}"
+            );
+            assert!(e2 <= 0.006, "receiver {i}: R2 {r2} vs {exact}");
+            // R1 against the closed form: the map's discretisation, largest where the receiver
+            // is close to the wall's edges (texels cut by the floor and the wall's side).
+            // Measured: at most 0.91 % (receiver 4, 0.8 from the wall).
+            assert!(e1 <= 0.012, "receiver {i}: R1 {r1} vs {exact}");
+            // So R1 and R2 agree within R2's 3 σ plus R1's 1.2 %. Measured: at most 0.95 %.
+            assert!(
+                (r2 - r1).abs() <= 3.0 * se + 0.012 * exact,
+                "receiver {i}: R1 {r1} vs R2 {r2} ± {se}"
+            );
+        }
+    }
+    eprintln!("worst relative error: R1 {worst_r1:.4}, R2 {worst_r2:.4}");
+}
+
+/// A wall `x ∈ [−1, 1], y ∈ [0, 2]` at `z = 0` facing +Z, a floor `x ∈ [−2, 2], z ∈ [0, 4]`,
+/// and a spot 1.5 in front of the wall pointing at it with a 30° cone: the floor is outside the
+/// cone (and the light's map) everywhere.
+fn wall_and_floor() -> Scene {
+    let wall = rect(
+        Vec3::new(-1.0, 0.0, 0.0),
+        Vec3::new(2.0, 0.0, 0.0),
+        Vec3::new(0.0, 2.0, 0.0),
+        0.8,
+    );
+    let floor = rect(
+        Vec3::new(-2.0, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        0.5,
+    );
+    let light = Light::Spot {
+        position: [0.0, 1.0, 1.5],
+        direction: [0.0, 0.0, -1.0],
+        color: [1.0; 3],
+        intensity: 4.0,
+        cone_degrees: 30.0,
+    };
+    let mut scene = scene_of(vec![wall, floor], vec![light]);
+    scene.camera = Camera {
+        eye: [0.0, 1.6, 4.5],
+        target: [0.0, 0.4, 0.5],
+        ..Camera::default()
+    };
+    scene
+}
+
+/// The radiance `ρ_x/π ∫ ρ_w e(y) cos θ_l cos θ_x cos θ_y / d² dA` the wall of
+/// [`wall_and_floor`] sends to a floor point `(0, 0, z)` facing up, by the midpoint rule on an
+/// `n × n` grid over the wall, with the light model of [`crate::gi::light_radiance_at`] and no
+/// visibility test (nothing lies between).
+fn wall_to_floor(scene: &Scene, z: f64, rho_x: f64, n: usize) -> f64 {
+    let light = &scene.lights[0];
+    let Light::Spot { position, .. } = *light else {
+        unreachable!()
+    };
+    let cell = 2.0 / n as f64;
+    let mut sum = 0.0f64;
+    for i in 0..n {
+        for j in 0..n {
+            let (wx, wy) = (-1.0 + (i as f64 + 0.5) * cell, (j as f64 + 0.5) * cell);
+            let e = light_radiance_at(light, [wx as f32, wy as f32, 0.0])[0] as f64;
+            let to_light = [
+                position[0] as f64 - wx,
+                position[1] as f64 - wy,
+                position[2] as f64,
+            ];
+            let cos_l = to_light[2]
+                / (to_light[0].powi(2) + to_light[1].powi(2) + to_light[2].powi(2)).sqrt();
+            // From the floor point to the wall point: (wx, wy, −z).
+            let d2 = wx * wx + wy * wy + z * z;
+            let (cos_x, cos_y) = (wy / d2.sqrt(), z / d2.sqrt());
+            sum += 0.8 * e * cos_l * cos_x * cos_y / d2 * cell * cell;
+        }
+    }
+    rho_x / PI64 * sum
+}
+
+#[test]
+fn r2_reaches_receivers_outside_the_lights_view_with_the_right_falloff() {
+    let scene = wall_and_floor();
+    let r2 = OneBounce::new(&scene);
+    let near = receiver(Vec3::new(0.0, 0.0, 0.8), Vec3::Y, 0.5);
+    let far = receiver(Vec3::new(0.0, 0.0, 2.4), Vec3::Y, 0.5);
+    // No direct light on the floor; R1 gives it nothing (outside the spot's map).
+    let light = scene.lights[0].clone();
+    let (min, max) = scene.bounds().unwrap();
+    let projection = LightProjection::for_light(&light, min, max).unwrap();
+    let rsm = cpu_rsm(&scene, &projection, &light, 64);
+    let gi = GiSettings {
+        rsm_size: 64,
+        kernel: 128,
+        ..GiSettings::default()
+    };
+    let rsms = std::slice::from_ref(&rsm);
+    for x in [near, far] {
+        assert_eq!(r2.direct_irradiance(x.position, x.normal), Vec3::ZERO);
+        assert_eq!(
+            indirect(&[Some(x)], rsms, &gi, Visibility::Unshadowed)[0],
+            [0.0; 3]
+        );
+    }
+    assert!(rsm.texels.iter().flatten().any(|v| v.flux.x > 0.0));
+    let expected_near = wall_to_floor(&scene, 0.8, 0.5, 400);
+    let expected_far = wall_to_floor(&scene, 2.4, 0.5, 400);
+    // The grid has converged: halving it changes the value by (measured) 3e-7 relative.
+    let coarse = wall_to_floor(&scene, 0.8, 0.5, 200);
+    eprintln!(
+        "grid n = 200 vs 400: {:.2e}",
+        (coarse - expected_near).abs() / expected_near
+    );
+    assert!(
+        (coarse - expected_near).abs() < 2e-4 * expected_near,
+        "{coarse} vs {expected_near}"
+    );
+    let s = settings(200_000, Estimator::Hemisphere);
+    let got_near = r2.estimate(&near, &s, 3);
+    let got_far = r2.estimate(&far, &s, 4);
+    // Measured: 0.67 σ and 0.31 % at 0.8, 0.20 σ and 0.24 % at 2.4.
+    check("floor at 0.8", got_near, expected_near, 0.01);
+    check("floor at 2.4", got_far, expected_far, 0.01);
+    let ratio = got_far.radiance[0] as f64 / got_near.radiance[0] as f64;
+    let sigma = ratio
+        * ((got_far.std_error[0] / got_far.radiance[0]).powi(2)
+            + (got_near.std_error[0] / got_near.radiance[0]).powi(2))
+        .sqrt() as f64;
+    let expected_ratio = expected_far / expected_near;
+    eprintln!("far / near: R2 {ratio:.4} ± {sigma:.4} vs grid {expected_ratio:.4}");
+    // Measured: R2 0.1843 ± 0.0023 against the grid's 0.1853 (0.5 %); an inverse-square
+    // falloff from the wall's centre would give (0.8² + 1) / (2.4² + 1) = 0.24.
+    assert!(
+        (ratio - expected_ratio).abs() <= 3.0 * sigma,
+        "{ratio} vs {expected_ratio}"
+    );
+    assert!(
+        (ratio - expected_ratio).abs() <= 0.02 * expected_ratio,
+        "{ratio} vs {expected_ratio}"
+    );
+
+    // Through a camera: every floor pixel gets light from R2 and none from R1.
+    let (w, h) = (12u32, 12u32);
+    let receivers = cpu_receivers(&scene, &scene.camera, w, h);
+    let image = one_bounce_image(
+        &scene,
+        &scene.camera,
+        w,
+        h,
+        &settings(2048, Estimator::Hemisphere),
+    );
+    let r1 = indirect(&receivers, rsms, &gi, Visibility::Unshadowed);
+    let mut floor_pixels = 0;
+    for ((r, e), r1) in receivers.iter().zip(&image).zip(&r1) {
+        match r {
+            Some(r) if r.normal.y > 0.99 => {
+                floor_pixels += 1;
+                assert_eq!(*r1, [0.0; 3]);
+                assert!(e.radiance[0] > 0.0, "{r:?}: {e:?}");
+            }
+            Some(_) => {}
+            None => assert_eq!(*e, Estimate::default()),
+        }
+    }
+    assert!(floor_pixels > 40, "{floor_pixels}");
+}
+
+#[test]
+fn the_light_model_is_the_renderers() {
+    let lights = [
+        Light::Directional {
+            direction: [0.2, -1.0, 0.3],
+            color: [1.0, 0.5, 0.25],
+            intensity: 2.0,
+        },
+        Light::Point {
+            position: [0.5, 2.0, -0.5],
+            color: [0.3, 0.6, 0.9],
+            intensity: 5.0,
+        },
+        Light::Spot {
+            position: [0.0, 3.0, 0.0],
+            direction: [0.0, -1.0, 0.0],
+            color: [1.0; 3],
+            intensity: 7.0,
+            cone_degrees: 25.0,
+        },
+    ];
+    // Inside the cone, in its smooth edge, and beyond it.
+    let points = [
+        Vec3::ZERO,
+        Vec3::new(0.3, 0.0, 0.1),
+        Vec3::new(3.0f32 * 26f32.to_radians().tan(), 0.0, 0.0),
+        Vec3::new(3.0, 0.0, 0.0),
+    ];
+    for light in &lights {
+        for &p in &points {
+            let s = light_sample(light, p);
+            let renderer = Vec3::from(light_radiance_at(light, p.into()));
+            assert!(
+                (s.radiance - renderer).abs().max_element() <= 1e-5 * renderer.max_element(),
+                "{light:?} at {p}: {} vs {renderer}",
+                s.radiance
+            );
+            assert!((s.to_light - direction_to_light(light, p.into())).length() < 1e-6);
+        }
+    }
+    // The edge sample is strictly inside the smooth edge.
+    let edge = light_sample(&lights[2], points[2]).radiance.x * 9.0 / 7.0;
+    assert!(edge > 0.05 && edge < 0.95, "{edge}");
+    // E_dir = π Σ radiance cos θ, and a blocker over the point takes a light away.
+    let floor = rect(
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        0.5,
+    );
+    let mut scene = scene_of(vec![floor], lights[1..].to_vec());
+    let p = Vec3::new(0.3, 0.0, 0.1);
+    let by_hand = |lights: &[Light]| -> Vec3 {
+        lights
+            .iter()
+            .map(|l| light_sample(l, p).radiance * light_sample(l, p).to_light.y * PI)
+            .sum()
+    };
+    let e = OneBounce::new(&scene).direct_irradiance(p, Vec3::Y);
+    assert!(
+        (e - by_hand(&lights[1..])).abs().max_element() < 1e-5,
+        "{e}"
+    );
+    // A small plate right above p, under the spot but not between p and the point light.
+    scene.meshes.push(rect(
+        Vec3::new(0.2, 1.0, 0.0),
+        Vec3::new(0.2, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 0.2),
+        0.5,
+    ));
+    let e = OneBounce::new(&scene).direct_irradiance(p, Vec3::Y);
+    assert!(
+        (e - by_hand(&lights[1..2])).abs().max_element() < 1e-5,
+        "{e}"
+    );
+}
+
+#[test]
+fn the_standard_error_is_the_spread_over_seeds_and_seeds_are_deterministic() {
+    let scene = lit_patch(1.0);
+    let r2 = OneBounce::new(&scene);
+    let x = receiver(Vec3::new(0.3, 0.0, -0.2), Vec3::Y, 0.5);
+    let seeds = 40;
+    let runs: Vec<Estimate> = (0..seeds)
+        .map(|seed| {
+            let s = OneBounceSettings {
+                samples: 2000,
+                seed,
+                estimator: Estimator::Hemisphere,
+            };
+            r2.estimate(&x, &s, 0)
+        })
+        .collect();
+    let values: Vec<f64> = runs.iter().map(|e| e.radiance[0] as f64).collect();
+    let mean = values.iter().sum::<f64>() / seeds as f64;
+    let spread =
+        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (seeds - 1) as f64).sqrt();
+    let reported = runs.iter().map(|e| e.std_error[0] as f64).sum::<f64>() / seeds as f64;
+    let ratio = spread / reported;
+    eprintln!("spread over {seeds} seeds / reported standard error = {ratio:.3}");
+    // Measured: 0.875. With 40 seeds the spread itself is uncertain by about 11 %.
+    assert!((0.7..1.35).contains(&ratio), "{ratio}");
+    // Deterministic: the same seed and stream give the same bits; one_bounce uses stream i.
+    let s = settings(500, Estimator::Hemisphere);
+    assert_eq!(r2.estimate(&x, &s, 7), r2.estimate(&x, &s, 7));
+    assert_ne!(r2.estimate(&x, &s, 7), r2.estimate(&x, &s, 8));
+    let batch = one_bounce(&scene, &[None, Some(x), Some(x)], &s);
+    assert_eq!(batch[0], Estimate::default());
+    assert_eq!(batch[1], r2.estimate(&x, &s, 1));
+    assert_eq!(batch[2], r2.estimate(&x, &s, 2));
+    // Unlit receivers get nothing.
+    let unlit = Receiver { lit: false, ..x };
+    assert_eq!(r2.estimate(&unlit, &s, 0), Estimate::default());
+}
