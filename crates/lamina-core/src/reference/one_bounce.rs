@@ -28,8 +28,11 @@
 //! `crates/lamina/src/shaders/common.wgsl`); the factor π turns Lamina's radiance scale (π
 //! folded in, see [`crate::gi`]) into irradiance, so that `L_o(y) = ρ_y Σ radiance_l cos θ_l`
 //! is the direct radiance `shade()` draws at `y` without the ambient term. Both visibilities
-//! are exact segment tests against a [`Bvh`] of the blocker triangles ([`blocker_bvh`]'s
-//! triangles).
+//! are exact segment tests against a [`Bvh`] of the blocker triangles (those of
+//! [`super::indirect::blocker_bvh`]).
+//!
+//! Light models, sample counts and seeds aside, R2 takes no parameter: no distance guard, no
+//! map resolution. Its only approximation is its noise.
 //!
 //! # Estimators and noise
 //!
@@ -284,7 +287,7 @@ impl<'a> OneBounce<'a> {
         (self.bounds.center() - p).length() + half + 1.0
     }
 
-    /// The direct irradiance `E_dir` (π folded out: `π Σ radiance_l max(0, n·ω_l) V`) at
+    /// The direct irradiance `E_dir = π Σ radiance_l max(0, n·ω_l) V` (physical units) at
     /// `point` on a surface of unit normal `normal`, from every light of the scene, each seen
     /// through an exact shadow segment from `point + normal × RAY_OFFSET` to the light (for a
     /// directional light, out of the scene's bounds).
