@@ -1,6 +1,6 @@
 //! Reading small GPU buffers back without waiting for the GPU.
 //!
-//! [`crate::frame::Renderer::render`] maps its buffers right after submitting, which stalls the
+//! [`crate::Renderer::render`] maps its buffers right after submitting, which stalls the
 //! CPU until the frame is done. An interactive loop cannot afford that: it records copies of the
 //! frame's counters and timestamps into staging buffers of a [`ReadbackRing`], asks for them to
 //! be mapped once the frame is submitted, and collects them frames later, when the GPU has

@@ -143,7 +143,7 @@ pub trait Transparency {
     /// The buffer that holds this frame's GPU counters once its commands have run (usage
     /// `COPY_SRC`), for techniques that count on the GPU; `None` for those whose statistics are
     /// known on the CPU. The frame copies it into a staging buffer that it maps at once
-    /// ([`crate::frame::Renderer::render`]) or frames later ([`crate::frame::Renderer::submit`]).
+    /// ([`crate::Renderer::render`]) or frames later ([`crate::Renderer::submit`]).
     fn stats_buffer(&self) -> Option<&wgpu::Buffer> {
         None
     }

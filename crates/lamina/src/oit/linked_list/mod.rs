@@ -1,7 +1,7 @@
 //! Exact order-independent transparency with per-pixel linked lists (Yang, Hensley, Grün and
 //! Thibieroz, EGSR 2010; Yang & McKee, SIGGRAPH 2010 Advances course).
 //!
-//! 1. The opaque pass (in [`crate::frame`]) fills the HDR target and the depth buffer.
+//! 1. The opaque pass (in [`crate::renderer`]) fills the HDR target and the depth buffer.
 //! 2. **Store**: transparent meshes are drawn with depth test on and depth writes off; the
 //!    colour attachments are the overflow targets (below), which stored fragments leave alone. Each surviving fragment takes one node from the pool with an atomic counter and
 //!    swaps itself in as its pixel's head ([`crate::ppll`]). Hidden fragments never allocate: the
