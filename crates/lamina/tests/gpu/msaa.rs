@@ -225,7 +225,12 @@ fn unsorted_runs_under_msaa_and_peers_without_it_say_so() {
             },
         ),
     ) {
-        Err(e @ lamina::Error::Unsupported { .. }) => assert!(e.to_string().contains("msaa")),
+        Err(lamina::Error::Unsupported {
+            technique, missing, ..
+        }) => {
+            assert_eq!(technique, "depth-peeling with 4× MSAA");
+            assert!(missing[0].capability.contains("MSAA"), "{missing:?}");
+        }
         Err(e) => panic!("wrong error {e}"),
         Ok(_) => panic!("depth peeling accepted MSAA"),
     }
