@@ -24,7 +24,7 @@ pub mod compute_layout_entry {
     /// A pass's parameters: a read-only storage buffer, not a uniform buffer. Lavapipe (Mesa
     /// 22.3) specialises a large shader on the uniforms its loop bounds and branch conditions
     /// read at fixed offsets, rebuilds it whenever the bind group is set and never frees the
-    /// old build (see [`super::rsm`]); storage buffers are never inlined. Pair with
+    /// old build (see [`super::rsm`](crate::gi::rsm)); storage buffers are never inlined. Pair with
     /// [`super::params_buffer`].
     pub fn params(binding: u32) -> wgpu::BindGroupLayoutEntry {
         storage(binding)

@@ -1,7 +1,7 @@
 //! The blocker grid of the indirect shadows (Yang & McKee, "Real-Time OIT and Indirect
 //! Illumination using Direct3D 11", SIGGRAPH 2010 Advances course; Gruen, "Real-Time One-Bounce
 //! Indirect Illumination and Shadows using Ray Tracing", GPU Pro 2): a compute shader bins the
-//! frame's opaque blocker triangles ([`super::blockers`]) into `G³` cells, each cell a linked
+//! frame's opaque blocker triangles ([`super::blockers`](crate::raster::opaque_triangles)) into `G³` cells, each cell a linked
 //! list built with [`crate::ppll::lists`] — the same allocation as the transparency lists: one
 //! `atomicAdd` on a counter per node, one `atomicExchange` on the cell's head.
 //!

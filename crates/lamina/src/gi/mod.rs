@@ -53,7 +53,7 @@
 //!   without the receiver's albedo (see above), never negative; upsampled channel by channel.
 //! - A low-resolution pass at `frame / divisor` has `ceil(width / divisor) × ceil(height /
 //!   divisor)` pixels ([`lowres_size`]); its pixel `g` stands for the full-resolution pixel
-//!   `min(g·divisor + divisor/2, size − 1)` (`lowres.wgsl`, [`gather::LOWRES`]), whose
+//!   `min(g·divisor + divisor/2, size − 1)` (`lowres.wgsl`,), whose
 //!   G-buffer texels are its receiver, and its dither position is `g`.
 
 pub mod composite;

@@ -4,7 +4,7 @@
 //! pixel under one total order on their keys (depth and coverage, then the packed colour), so
 //! every sort gives a bit-identical image; they differ only in speed against depth complexity.
 //! The shared WGSL (key order, composite) is `oit/sort.wgsl`; each method adds one part,
-//! composed by [`crate::shader`].
+//! composed by [`crate::shader`](crate::shaders).
 //!
 //! # Implementation details
 //! - [`SortMethod::Insertion`] (`oit/sort_insertion.wgsl`): insertion into the sorted array; a

@@ -1,5 +1,5 @@
 //! The opaque blocker triangles of a scene in one storage buffer, in world space: what the
-//! blocker grid ([`super::grid`]) bins and the indirect shadow rays ([`super::trace`]) test
+//! blocker grid ([`super::grid`](crate::gi::grid)) bins and the indirect shadow rays ([`super::trace`](crate::gi::trace)) test
 //! (Yang & McKee, SIGGRAPH 2010 course, "indirect shadows"; Gruen, GPU Pro 2).
 //!
 //! Every mesh that the opaque pass draws blocks light: opaque and alpha-masked meshes (a

@@ -13,7 +13,7 @@ pub struct PassInputs<'a> {
     /// Render targets (HDR holds the opaque image, depth the opaque depth).
     pub targets: &'a Targets,
     /// Occlusion query set with one query, to wrap the technique's first transparent geometry
-    /// pass (the renderer resolves it into [`FrameOutput::occluded_samples_passed`]).
+    /// pass (the renderer resolves it into [`FrameOutput::occluded_samples_passed`](crate::FrameOutput::occluded_samples_passed)).
     pub occlusion: &'a wgpu::QuerySet,
     /// Timestamp slots: pass `timer.render_pass("label")` as each pass's `timestamp_writes`.
     pub timer: &'a PassTimer,

@@ -12,7 +12,7 @@ pub struct Targets {
     /// Multisampled linear HDR colour that the opaque pass and MSAA techniques draw into; `None`
     /// without MSAA, where they draw into `hdr`.
     pub hdr_samples: Option<(wgpu::Texture, wgpu::TextureView)>,
-    /// Depth-stencil buffer ([`depth_stencil_format`]), with `samples` samples. The opaque pass
+    /// Depth-stencil buffer ([`depth_stencil_format`](crate::raster::formats::depth_stencil_format)), with `samples` samples. The opaque pass
     /// writes depth and stencil; every later pass only reads them.
     pub depth: wgpu::Texture,
     /// View of both aspects of `depth`: for depth-stencil attachments.

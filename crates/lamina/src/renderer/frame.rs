@@ -114,8 +114,8 @@ impl Renderer {
 
     /// Records and submits one frame without reading anything back and without waiting for the
     /// GPU: the image stays in [`Self::output_texture`]; the frame's statistics are copied into
-    /// a [`ReadbackRing`] and reach [`Self::poll_stats`] a few frames later (when
-    /// [`STATS_FRAMES_IN_FLIGHT`] frames are already in flight, this one's are skipped). Returns
+    /// a [`ReadbackRing`](crate::gpu::readback_ring::ReadbackRing) and reach [`Self::poll_stats`] a few frames later (when
+    /// [`STATS_FRAMES_IN_FLIGHT`](crate::STATS_FRAMES_IN_FLIGHT) frames are already in flight, this one's are skipped). Returns
     /// the frame's number. Pool growth happens when the statistics arrive, so an overflowing
     /// frame is followed, a few frames later, by exact ones.
     pub fn submit(&mut self, ctx: &Context, scene: &GpuScene, camera: &Camera) -> Result<u64> {

@@ -18,15 +18,15 @@ pub struct FrameOutput {
     /// counted by an occlusion query. For linked-list and precalc this is an independent count
     /// of the fragments the lists should hold.
     pub occluded_samples_passed: u64,
-    /// The lists and the opaque image, when [`Settings::capture_lists`] is set.
+    /// The lists and the opaque image, when [`Settings::capture_lists`](crate::Settings::capture_lists) is set.
     pub capture: Option<ListCapture>,
     /// GPU milliseconds per pass label (empty without `TIMESTAMP_QUERY`).
     pub pass_ms: Vec<(String, f64)>,
-    /// When this frame overflowed the node pool and [`Settings::pool_growth`] is on: the
+    /// When this frame overflowed the node pool and [`Settings::pool_growth`](crate::Settings::pool_growth) is on: the
     /// capacity the pool was grown to for the next frame.
     pub pool_grown_to: Option<u64>,
     /// When this frame overflowed a pool already at its limit: the number of screen tiles the
-    /// next frame's linked-list work is split into (see [`Settings::tiles`]).
+    /// next frame's linked-list work is split into (see [`Settings::tiles`](crate::Settings::tiles)).
     pub tiles_grown_to: Option<u32>,
     /// When this frame's blocker grid (GI mode shadowed or the grid view) asked for more cell
     /// overlaps than its pool holds: the capacity the pool was grown to for the next frame
@@ -41,10 +41,10 @@ impl FrameOutput {
     }
 }
 
-/// The statistics of a frame recorded with [`Renderer::submit`], read back without waiting.
+/// The statistics of a frame recorded with [`Renderer::submit`](crate::Renderer::submit), read back without waiting.
 #[derive(Clone, Debug)]
 pub struct FrameReport {
-    /// The frame's number: 0 for the renderer's first [`Renderer::submit`].
+    /// The frame's number: 0 for the renderer's first [`Renderer::submit`](crate::Renderer::submit).
     pub frame: u64,
     /// Frames submitted after this one by the time its statistics were read.
     pub latency_frames: u64,
@@ -61,7 +61,7 @@ pub struct FrameReport {
     pub gi_grid_grown_to: Option<u64>,
 }
 
-/// Frames whose statistics may be in flight at once before [`Renderer::submit`] skips one's.
+/// Frames whose statistics may be in flight at once before [`Renderer::submit`](crate::Renderer::submit) skips one's.
 pub const STATS_FRAMES_IN_FLIGHT: usize = 4;
 
 /// What a submitted frame's readback needs to be decoded: its number, the technique that

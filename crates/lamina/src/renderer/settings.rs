@@ -17,7 +17,7 @@ pub struct Settings {
     pub technique: TechniqueKind,
     /// Node pool size in fragments; `None` picks the default (see [`crate::ppll`]).
     pub pool_fragments: Option<u64>,
-    /// Grow the node pool after a frame that overflowed it (see [`FrameOutput::pool_grown_to`]);
+    /// Grow the node pool after a frame that overflowed it (see [`FrameOutput::pool_grown_to`](crate::FrameOutput::pool_grown_to));
     /// past the adapter's limit, split linked-list's work into more screen tiles instead.
     pub pool_growth: bool,
     /// Most nodes the pool may grow to; `None`: the adapter's binding limit. Lower it to bound
@@ -49,7 +49,7 @@ pub struct Settings {
     /// How linked-list OIT lays out its nodes (see [`crate::ppll::NodeLayout`]); other
     /// techniques accept only the default.
     pub node_layout: crate::ppll::NodeLayout,
-    /// One-bounce indirect illumination ([`crate::gi`]); [`GiMode::Off`] (the default)
+    /// One-bounce indirect illumination ([`crate::gi`]); [`GiMode::Off`](lamina_core::gi::GiMode::Off) (the default)
     /// leaves the frame exactly as without it.
     pub gi: GiSettings,
     /// What the frame shows: the final image or a GI debug view (those need a GI mode).

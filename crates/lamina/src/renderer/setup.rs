@@ -224,7 +224,7 @@ impl Renderer {
         Ok(gpu_scene)
     }
 
-    /// The sRGB output image of the last frame ([`OUTPUT_FORMAT`], usable as a texture and a
+    /// The sRGB output image of the last frame ([`OUTPUT_FORMAT`](crate::raster::formats::OUTPUT_FORMAT), usable as a texture and a
     /// copy source), for callers that present it themselves.
     pub fn output_texture(&self) -> &wgpu::Texture {
         &self.targets.output

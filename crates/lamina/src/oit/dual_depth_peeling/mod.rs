@@ -16,7 +16,7 @@
 //!    other depth target (ping-pong), forming the next range.
 //! 3. **Stop test**: a full-screen pass over the new range, inside occlusion queries, counts the
 //!    pixels with layers left; the frame so far is submitted and the count read back. Peeling
-//!    stops when no pixel has a layer left, or after [`Settings::max_layers`] layers.
+//!    stops when no pixel has a layer left, or after [`Settings::max_layers`](crate::Settings::max_layers) layers.
 //! 4. **Combine**: a full-screen pass puts `front + T_front · back` over the opaque image with the
 //!    blend `dst = src.rgb + src.a · dst`, exactly as the linked-list resolve does.
 //!

@@ -10,14 +10,14 @@
 //!    test the stencil are kept out the same way: by the early hardware stencil test, or by the
 //!    shader loading the stencil (`docs/linked-list-oit.md`, "Stencil").
 //! 3. **Resolve**: a full-screen pass walks each list, sorts it by depth into a local array
-//!    ([`Settings::sort`]: insertion, or blocks sorted by a network and merged; see
+//!    ([`Settings::sort`](crate::Settings::sort): insertion, or blocks sorted by a network and merged; see
 //!    [`crate::oit::sort`]) and composites it front to back, each fragment with its material's
 //!    [`lamina_core::scene::BlendMode`], over a copy of the opaque image.
 //!
 //! # Implementation details
 //! - Node: 16 bytes, colour and alpha as four half floats (linear HDR, straight alpha), 24-bit
 //!   window depth with the coverage mask, next pointer. See [`lamina_core::layout::Node`]. Or,
-//!   with [`Settings::node_layout`] `Compact12`, 12 bytes ([`lamina_core::layout::CompactNode`]:
+//!   with [`Settings::node_layout`](crate::Settings::node_layout) `Compact12`, 12 bytes ([`lamina_core::layout::CompactNode`]:
 //!   rgb9e5 colour, 24-bit depth with 8-bit alpha, 24-bit next pointer with the coverage; `over`
 //!   only, at most 2^24 − 1 nodes). The layout is a WGSL part (`ppll/node_full.wgsl`,
 //!   `ppll/node_compact.wgsl`) that the store and resolve reach only through its functions.
@@ -44,7 +44,7 @@
 //!   full").
 //! - Memory: `4·W·H + 16·capacity + 16` bytes (`12·capacity` with compact nodes), plus the opaque copy (`8·W·H·samples`, none
 //!   for the per-pixel MSAA resolve) and the overflow targets (`10·W·H·samples`).
-//! - Allocation ([`Settings::alloc`], [`ppll::Alloc`]): one atomic per fragment (`store.wgsl`),
+//! - Allocation ([`Settings::alloc`](crate::Settings::alloc), [`ppll::Alloc`]): one atomic per fragment (`store.wgsl`),
 //!   one per subgroup (`store_subgroup.wgsl`) or per-pixel pages of 4 nodes (`store_paged.wgsl`,
 //!   walked by `gather_pages` in `resolve.wgsl`; 16 more bytes of page counters). The image is
 //!   the same; `docs/linked-list-oit.md`, "Allocation strategies".
