@@ -10,7 +10,9 @@
 //!   which the bilateral upsample ([`super::upsample`]) averages back together.
 //! - The result leaves out the receiver's albedo: see [`crate::gi`].
 
-use crate::gi::{compute_pipeline, light_texture, GiResources, KernelPass};
+use crate::gi::compute::{compute_pipeline, light_texture};
+use crate::gi::kernel::KernelPass;
+use crate::gi::resources::GiResources;
 use crate::gpu::Context;
 use crate::Result;
 use lamina_core::gi::GiSettings;

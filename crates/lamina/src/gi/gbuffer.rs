@@ -9,7 +9,7 @@
 //! buffer, so stencil-tested opaque meshes land in the G-buffer exactly where they are drawn.
 //! Transparent meshes are not in it. Formats: see [`crate::gi`].
 
-use crate::gi::{GBUFFER_ALBEDO_FORMAT, GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
+use crate::gi::resources::{GBUFFER_ALBEDO_FORMAT, GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::formats::depth_stencil_format;

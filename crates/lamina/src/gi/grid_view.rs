@@ -13,8 +13,9 @@
 //! blended linearly between these six equal steps of `s`. The alpha channel holds `n` itself
 //! (exact up to 2048 in `Rgba16Float`).
 
+use crate::gi::compute::{compute_layout_entry, dispatch_pixels, light_texture};
 use crate::gi::grid::{grid_pipeline, BlockerGrid};
-use crate::gi::{compute_layout_entry, dispatch_pixels, light_texture, LIGHT_FORMAT};
+use crate::gi::resources::LIGHT_FORMAT;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::{Error, Result};
@@ -65,7 +66,7 @@ impl GridView {
                 Some(&BlockerGrid::lists_layout(ctx)),
             ],
         )?;
-        let params = super::params_buffer(
+        let params = crate::gi::compute::params_buffer(
             device,
             "gi.grid.view.params",
             std::mem::size_of::<GridViewParams>(),

@@ -25,7 +25,7 @@
 //!   +3 MiB a frame in the cornell box. Without such a branch the pipeline's shader is built
 //!   once. `tests/gi_memory.rs` holds the resident set to its bound.
 
-use crate::gi::{
+use crate::gi::resources::{
     opaque_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
 };
 use crate::gpu::profiler::PassTimer;
@@ -304,7 +304,10 @@ impl Rsm {
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, frame_group, &[]);
             pass.set_bind_group(2, params_group, &[]);
-            for mesh in scene.opaque().filter(|m| super::is_surface(m)) {
+            for mesh in scene
+                .opaque()
+                .filter(|m| crate::gi::resources::is_surface(m))
+            {
                 mesh.draw(&mut pass);
             }
         }

@@ -35,8 +35,10 @@
 //!   negative. A receiver with nothing traced (the background, no blocker triangles) has 0 in
 //!   both.
 
+use crate::gi::compute::light_texture;
 use crate::gi::grid::{grid_pipeline, BlockerGrid};
-use crate::gi::{light_texture, GiResources, KernelPass, LIGHT_FORMAT};
+use crate::gi::kernel::KernelPass;
+use crate::gi::resources::{GiResources, LIGHT_FORMAT};
 use crate::gpu::{binding, Context};
 use crate::{Error, Result};
 use lamina_core::gi::GiSettings;

@@ -18,10 +18,8 @@
 //! there is no spatial fall-off inside the neighbourhood, which keeps the subsets equally
 //! weighted. A pixel with no matching sample takes its own low-resolution pixel.
 
-use crate::gi::{
-    compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture, GiResources,
-    LIGHT_FORMAT,
-};
+use crate::gi::compute::{compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture};
+use crate::gi::resources::{GiResources, LIGHT_FORMAT};
 use crate::gpu::{binding, Context};
 use crate::Result;
 
@@ -78,7 +76,7 @@ impl Upsample {
         );
         let pipeline =
             compute_pipeline(ctx, &module, "cs_upsample", &layout, "gi.upsample.pipeline");
-        let params = super::params_buffer(
+        let params = crate::gi::compute::params_buffer(
             device,
             "gi.upsample.params",
             std::mem::size_of::<UpsampleParams>(),
