@@ -4,9 +4,7 @@
 
 pub use crate::oit::{DepthTest, MsaaNodes, MsaaResolve, MAX_TILES};
 pub use crate::raster::formats::{depth_stencil_format, DEPTH_FORMAT, HDR_FORMAT, OUTPUT_FORMAT};
-pub use crate::raster::fullscreen::{
-    fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline, fullscreen_pipeline_samples,
-};
+pub use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
 pub use crate::raster::pass::PassInputs;
 pub use crate::raster::scene_pipeline::{
     draw_opaque_meshes, MeshPipelines, SceneDepth, ScenePipeline, SceneStencil,

@@ -44,6 +44,7 @@ impl Blit {
             &[Some(&layout)],
             format.into(),
             "view.blit.pipeline",
+            1,
         );
         Ok(Self { pipeline, layout })
     }

@@ -205,7 +205,7 @@ impl GridBlit {
             "gi.grid.blit.layout",
             &[binding::color_texture(0)],
         );
-        let pipeline = crate::raster::fullscreen::fullscreen_pipeline_samples(
+        let pipeline = crate::raster::fullscreen::fullscreen_pipeline(
             ctx,
             &module,
             "fs_grid_blit",

@@ -1,7 +1,7 @@
 //! Compute helpers every GI pass uses: bind group layout entries, parameter buffers,
 //! pipelines, the light output texture and the per-pixel dispatch.
 
-use super::resources::LIGHT_FORMAT;
+use crate::gi::resources::LIGHT_FORMAT;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::Context;
 

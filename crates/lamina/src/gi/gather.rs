@@ -10,7 +10,7 @@
 //!   which the bilateral upsample ([`super::upsample`]) averages back together.
 //! - The result leaves out the receiver's albedo: see [`crate::gi`].
 
-use crate::gi::compute::{compute_pipeline, light_texture};
+use crate::gi::compute::compute_pipeline;
 use crate::gi::kernel::KernelPass;
 use crate::gi::resources::GiResources;
 use crate::gpu::Context;
@@ -19,11 +19,9 @@ use lamina_core::gi::GiSettings;
 
 /// The gather pass and its output at `frame / gather_divisor`.
 pub struct Gather {
-    pass: KernelPass,
-    /// The gathered light (`Rgba16Float`, rgb without the receiver's albedo).
-    pub texture: wgpu::Texture,
-    /// View of `texture`.
-    pub view: wgpu::TextureView,
+    /// The kernel pass; its output is the gathered light (`Rgba16Float`, rgb without the
+    /// receiver's albedo).
+    pub pass: KernelPass,
 }
 
 impl Gather {
@@ -34,6 +32,7 @@ impl Gather {
         let pass = KernelPass::new(
             ctx,
             "gi.gather",
+            "gi.gather.light",
             (width, height),
             [s.gather_divisor, s.kernel, s.dither, s.rsm_size],
             [s.distance_guard, 0.0],
@@ -47,12 +46,7 @@ impl Gather {
                 ))
             },
         )?;
-        let (texture, view) = light_texture(&ctx.device, "gi.gather.light", pass.size());
-        Ok(Self {
-            pass,
-            texture,
-            view,
-        })
+        Ok(Self { pass })
     }
 
     /// The gather's size in pixels.
@@ -62,6 +56,6 @@ impl Gather {
 
     /// Records the gather (timestamp scope `gi.gather`).
     pub fn encode(&self, ctx: &Context, encoder: &mut wgpu::CommandEncoder, res: &GiResources) {
-        self.pass.record(ctx, encoder, res, &self.view, &[]);
+        self.pass.record(ctx, encoder, res, &[]);
     }
 }

@@ -1,8 +1,8 @@
 //! The pass shape that the gather and the indirect shadow share: a kernel over every light's
 //! RSM around each receiver's projection.
 
-use super::compute::{compute_layout_entry, dispatch_pixels, params_buffer};
-use super::resources::{lowres_size, GiResources, LIGHT_FORMAT};
+use crate::gi::compute::{compute_layout_entry, dispatch_pixels, light_texture, params_buffer};
+use crate::gi::resources::{lowres_size, GiResources, LIGHT_FORMAT};
 use crate::gpu::Context;
 use crate::Result;
 
@@ -20,7 +20,7 @@ struct KernelParams {
     guard: [f32; 4],
 }
 
-/// What a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`) holds besides its output:
+/// What a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`) holds:
 /// its size, its parameters, its group 0 (the parameters, the G-buffer, the RSMs, the lights
 /// and, at binding 7, the pass's [`LIGHT_FORMAT`] output) and its pipeline.
 pub struct KernelPass {
@@ -30,15 +30,20 @@ pub struct KernelPass {
     buffer: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    /// The pass's output ([`LIGHT_FORMAT`], the pass's size).
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
 }
 
 impl KernelPass {
-    /// The pass `label` over a `frame_size` frame at `frame / kernel[0]`, with `kernel` and
+    /// The pass `label` over a `frame_size` frame at `frame / kernel[0]`, writing its output
+    /// texture `output_label` ([`light_texture`]), with `kernel` and
     /// `guard` its `KernelParams::kernel` and the first two of `KernelParams::guard`; `pipeline`
     /// builds the pipeline from group 0's layout.
     pub fn new(
         ctx: &Context,
         label: &'static str,
+        output_label: &str,
         frame_size: (u32, u32),
         kernel: [u32; 4],
         guard: [f32; 2],
@@ -73,6 +78,7 @@ impl KernelPass {
             counts: [0; 4],
             guard: [guard[0], guard[1], 0.0, 0.0],
         };
+        let (texture, view) = light_texture(device, output_label, size);
         Ok(Self {
             label,
             size,
@@ -80,6 +86,8 @@ impl KernelPass {
             buffer,
             layout,
             pipeline,
+            texture,
+            view,
         })
     }
 
@@ -88,20 +96,29 @@ impl KernelPass {
         self.size
     }
 
-    /// Bytes of the parameters buffer.
+    /// The output texture.
+    pub fn texture(&self) -> &wgpu::Texture {
+        &self.texture
+    }
+
+    /// View of [`Self::texture`].
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.view
+    }
+
+    /// Bytes of the output texture and the parameters buffer.
     pub fn memory_bytes(&self) -> u64 {
-        self.buffer.size()
+        crate::gpu::binding::texture_bytes(self.size, LIGHT_FORMAT) + self.buffer.size()
     }
 
     /// Writes the parameters for `res`'s lights and records the pass (timestamp scope the
-    /// pass's label) into `output` with `res`'s G-buffer, RSMs and lights at group 0 and
+    /// pass's label) into its output with `res`'s G-buffer, RSMs and lights at group 0 and
     /// `groups` at their indices.
     pub fn record(
         &self,
         ctx: &Context,
         encoder: &mut wgpu::CommandEncoder,
         res: &GiResources,
-        output: &wgpu::TextureView,
         groups: &[(u32, &wgpu::BindGroup)],
     ) {
         let params = KernelParams {
@@ -123,7 +140,7 @@ impl KernelPass {
                 (4, R::TextureView(res.rsm_normal)),
                 (5, R::TextureView(res.rsm_flux)),
                 (6, res.lights.as_entire_binding()),
-                (7, R::TextureView(output)),
+                (7, R::TextureView(&self.view)),
             ],
         );
         let groups: Vec<_> = [(0, &group)]

@@ -316,7 +316,7 @@ impl GiFrame {
         let res = self.resources(scene, timer);
         self.gather.encode(ctx, encoder, &res);
         self.indirect
-            .encode(ctx, encoder, &res, &self.gather.view, self.eye);
+            .encode(ctx, encoder, &res, self.gather.pass.view(), self.eye);
         let (Some(grid), Some(blockers)) = (&self.grid, &scene.blockers) else {
             return Ok(());
         };

@@ -35,11 +35,10 @@
 //!   negative. A receiver with nothing traced (the background, no blocker triangles) has 0 in
 //!   both.
 
-use crate::gi::compute::light_texture;
 use crate::gi::grid::{grid_pipeline, BlockerGrid};
 use crate::gi::kernel::KernelPass;
-use crate::gi::resources::{GiResources, LIGHT_FORMAT};
-use crate::gpu::{binding, Context};
+use crate::gi::resources::GiResources;
+use crate::gpu::Context;
 use crate::{Error, Result};
 use lamina_core::gi::GiSettings;
 
@@ -183,12 +182,9 @@ pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2])
 
 /// The indirect shadow pass and its `blocked` output at `frame / shadow_divisor`.
 pub struct IndirectShadow {
-    pass: KernelPass,
-    /// The rays' sums (`Rgba16Float`, without the receiver's albedo): rgb the blocked light,
-    /// a the unshadowed luminance.
-    pub texture: wgpu::Texture,
-    /// View of `texture`.
-    pub view: wgpu::TextureView,
+    /// The kernel pass; its output holds the rays' sums (`Rgba16Float`, without the
+    /// receiver's albedo): rgb the blocked light, a the unshadowed luminance.
+    pub pass: KernelPass,
 }
 
 impl IndirectShadow {
@@ -203,6 +199,7 @@ impl IndirectShadow {
         let pass = KernelPass::new(
             ctx,
             "gi.shadow",
+            "gi.shadow.blocked",
             (width, height),
             [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
             [s.distance_guard, NORMAL_OFFSET],
@@ -220,12 +217,7 @@ impl IndirectShadow {
                 )
             },
         )?;
-        let (texture, view) = light_texture(&ctx.device, "gi.shadow.blocked", pass.size());
-        Ok(Self {
-            pass,
-            texture,
-            view,
-        })
+        Ok(Self { pass })
     }
 
     /// The pass's size in pixels.
@@ -235,12 +227,12 @@ impl IndirectShadow {
 
     /// The rays' sums: rgb the blocked light, a the unshadowed luminance.
     pub fn blocked_view(&self) -> &wgpu::TextureView {
-        &self.view
+        self.pass.view()
     }
 
     /// Bytes of the output texture and the parameters.
     pub fn memory_bytes(&self) -> u64 {
-        binding::texture_bytes(self.pass.size(), LIGHT_FORMAT) + self.pass.memory_bytes()
+        self.pass.memory_bytes()
     }
 
     /// Records the trace (timestamp scope `gi.shadow`) against `grid` as built earlier in the
@@ -258,13 +250,8 @@ impl IndirectShadow {
                 "the indirect shadow needs a built blocker grid",
             )
         })?;
-        self.pass.record(
-            ctx,
-            encoder,
-            res,
-            &self.view,
-            &[(2, &grid_group), (3, &lists_group)],
-        );
+        self.pass
+            .record(ctx, encoder, res, &[(2, &grid_group), (3, &lists_group)]);
         Ok(())
     }
 }

@@ -109,15 +109,16 @@ pub fn layout(
     })
 }
 
-/// A single-sample 2D texture of `size` and its default view.
-pub fn screen_texture(
+/// A 2D texture of `size` with `sample_count` samples (one mip level).
+pub fn texture_2d(
     device: &wgpu::Device,
     label: &str,
     (width, height): (u32, u32),
+    sample_count: u32,
     format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
-) -> (wgpu::Texture, wgpu::TextureView) {
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
             width,
@@ -125,12 +126,23 @@ pub fn screen_texture(
             depth_or_array_layers: 1,
         },
         mip_level_count: 1,
-        sample_count: 1,
+        sample_count,
         dimension: wgpu::TextureDimension::D2,
         format,
         usage,
         view_formats: &[],
-    });
+    })
+}
+
+/// A single-sample 2D texture of `size` and its default view.
+pub fn screen_texture(
+    device: &wgpu::Device,
+    label: &str,
+    size: (u32, u32),
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> (wgpu::Texture, wgpu::TextureView) {
+    let texture = texture_2d(device, label, size, 1, format, usage);
     let view = texture.create_view(&Default::default());
     (texture, view)
 }

@@ -20,6 +20,22 @@ pub enum Capability {
     },
 }
 
+/// Fragment shaders write storage buffers (per-pixel lists, counters).
+pub const FRAGMENT_STORAGE: Requirement = Requirement::downlevel(
+    wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE,
+    "fragment shaders cannot write storage buffers",
+);
+/// 32-bit float colour targets blend (the peelers' depth and accumulation targets).
+pub const FLOAT32_BLENDING: Requirement = Requirement::feature(
+    wgpu::Features::FLOAT32_BLENDABLE,
+    "32-bit float targets cannot blend",
+);
+/// Each colour target of a pass blends in its own way.
+pub const INDEPENDENT_BLENDING: Requirement = Requirement::downlevel(
+    wgpu::DownlevelFlags::INDEPENDENT_BLEND,
+    "targets cannot blend independently",
+);
+
 /// A capability and why it is needed.
 #[derive(Clone, Copy, Debug)]
 pub struct Requirement {
@@ -102,5 +118,20 @@ pub fn missing(adapter: &wgpu::Adapter, requirements: &[Requirement]) -> Vec<Mis
     requirements
         .iter()
         .filter_map(|r| r.missing_on(adapter))
+        .collect()
+}
+
+/// The features of `requirements` that `ctx`'s device was not opened with (an adapter may have
+/// a feature that the device did not enable).
+pub fn missing_on_device(ctx: &super::Context, requirements: &[Requirement]) -> Vec<Missing> {
+    requirements
+        .iter()
+        .filter_map(|r| match r.capability {
+            Capability::Feature(f) if !ctx.has(f) => Some(Missing {
+                capability: format!("feature {f:?} on the device"),
+                why: format!("{}; the device was opened without it", r.why),
+            }),
+            _ => None,
+        })
         .collect()
 }

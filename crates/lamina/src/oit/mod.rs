@@ -18,7 +18,7 @@ pub mod unsorted;
 pub mod weighted_blended;
 
 pub use config::{Config, DepthTest, MsaaNodes, MsaaResolve, MAX_TILES};
-pub use technique::{TechniqueKind, Transparency, TransparencyStats};
+pub use technique::{BuildInputs, TechniqueKind, Transparency, TransparencyStats};
 
 use crate::gpu::requirements::{self, Missing, Requirement};
 use crate::gpu::Context;
@@ -53,12 +53,23 @@ impl TechniqueKind {
     /// `Ok` when `adapter` can run the technique, else [`crate::Error::Unsupported`] naming
     /// every missing capability.
     pub fn check_support(self, adapter: &wgpu::Adapter) -> Result<()> {
-        let missing = self.missing_on(adapter);
+        self.refuse_unless_empty(adapter.get_info().name, self.missing_on(adapter))
+    }
+
+    /// [`Self::check_support`] on `ctx`'s adapter, and every feature it needs enabled on `ctx`'s
+    /// device.
+    pub fn check_device(self, ctx: &Context) -> Result<()> {
+        self.check_support(&ctx.adapter)?;
+        let missing = requirements::missing_on_device(ctx, &self.requirements());
+        self.refuse_unless_empty(ctx.info.name.clone(), missing)
+    }
+
+    fn refuse_unless_empty(self, adapter: String, missing: Vec<Missing>) -> Result<()> {
         if missing.is_empty() {
             return Ok(());
         }
         Err(crate::Error::Unsupported {
-            adapter: adapter.get_info().name,
+            adapter,
             technique: self.name().into(),
             missing,
         })
@@ -72,23 +83,26 @@ pub fn create(
     targets: &Targets,
     settings: &Config,
 ) -> Result<Box<dyn Transparency>> {
+    settings.technique.check_device(ctx)?;
+    let inputs = BuildInputs {
+        ctx,
+        layouts,
+        targets,
+        config: settings,
+    };
     Ok(match settings.technique {
-        TechniqueKind::LinkedList => Box::new(linked_list::LinkedList::new(
-            ctx, layouts, targets, settings,
-        )?),
-        TechniqueKind::Unsorted => Box::new(unsorted::Unsorted::new(ctx, layouts, targets)?),
-        TechniqueKind::DepthPeeling => Box::new(depth_peeling::DepthPeeling::new(
-            ctx, layouts, targets, settings,
-        )?),
-        TechniqueKind::DualDepthPeeling => Box::new(dual_depth_peeling::DualDepthPeeling::new(
-            ctx, layouts, targets, settings,
-        )?),
-        TechniqueKind::BucketDepthPeeling => Box::new(
-            bucket_depth_peeling::BucketDepthPeeling::new(ctx, layouts, targets, settings)?,
-        ),
-        TechniqueKind::Precalc => Box::new(precalc::Precalc::new(ctx, layouts, targets, settings)?),
-        TechniqueKind::WeightedBlended => Box::new(weighted_blended::WeightedBlended::new(
-            ctx, layouts, targets, settings,
-        )?),
+        TechniqueKind::LinkedList => Box::new(linked_list::LinkedList::new(&inputs)?),
+        TechniqueKind::Unsorted => Box::new(unsorted::Unsorted::new(&inputs)?),
+        TechniqueKind::DepthPeeling => Box::new(depth_peeling::DepthPeeling::new(&inputs)?),
+        TechniqueKind::DualDepthPeeling => {
+            Box::new(dual_depth_peeling::DualDepthPeeling::new(&inputs)?)
+        }
+        TechniqueKind::BucketDepthPeeling => {
+            Box::new(bucket_depth_peeling::BucketDepthPeeling::new(&inputs)?)
+        }
+        TechniqueKind::Precalc => Box::new(precalc::Precalc::new(&inputs)?),
+        TechniqueKind::WeightedBlended => {
+            Box::new(weighted_blended::WeightedBlended::new(&inputs)?)
+        }
     })
 }

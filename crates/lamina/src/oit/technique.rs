@@ -2,7 +2,10 @@
 //! ([`TransparencyStats`]) and the trait the renderer drives ([`Transparency`]).
 
 use crate::gpu::Context;
+use crate::oit::config::Config;
 use crate::raster::pass::PassInputs;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::targets::Targets;
 use crate::Result;
 use lamina_core::layout::Node;
 
@@ -72,6 +75,17 @@ impl TechniqueKind {
         )
     }
 
+    /// True when the technique's `encode` submits the frame so far and waits for the GPU
+    /// between its passes: the depth peelers read an occlusion query after each peel to stop
+    /// when no layer is left (Everitt 2001; Bavoil & Myers 2008), so a frame of theirs is never
+    /// wait-free. [`crate::Renderer::submit`] keeps its no-wait promise only for the others.
+    pub fn waits_mid_frame(self) -> bool {
+        matches!(
+            self,
+            TechniqueKind::DepthPeeling | TechniqueKind::DualDepthPeeling
+        )
+    }
+
     /// True for techniques whose image is exact (equal to linked-list within 1/255 on scenes
     /// within their limits); false for approximations and the unsorted baseline.
     pub fn is_exact(self) -> bool {
@@ -126,13 +140,26 @@ impl TransparencyStats {
     }
 }
 
+/// What a technique is built from: the device, the layouts scenes are uploaded with, the
+/// targets it draws into and its configuration.
+#[derive(Clone, Copy)]
+pub struct BuildInputs<'a> {
+    /// The device.
+    pub ctx: &'a Context,
+    /// The bind group layouts of uploaded scenes.
+    pub layouts: &'a SceneLayouts,
+    /// The frame's targets (their size and sample count fix the technique's buffers).
+    pub targets: &'a Targets,
+    /// The technique's configuration.
+    pub config: &'a Config,
+}
+
 /// One transparency technique: draws the scene's transparent meshes over the opaque HDR image.
 pub trait Transparency {
-    /// Which technique this is.
-    fn kind(&self) -> TechniqueKind;
-
     /// Records the technique's passes. On entry the HDR target holds the opaque image and the
-    /// depth buffer the opaque depth; on exit the HDR target holds the composite.
+    /// depth buffer the opaque depth; on exit the HDR target holds the composite. Only a
+    /// technique whose [`TechniqueKind::waits_mid_frame`] is true may submit what `encoder` holds and
+    /// wait for the GPU in here.
     fn encode(
         &mut self,
         ctx: &Context,

@@ -38,29 +38,10 @@ pub fn fullscreen_pass_into(
     }
 }
 
-/// A single-sample full-screen pipeline: `vs_fullscreen` plus `fragment_entry`, with the given
-/// layout, from `ctx`'s pipeline cache when built before under the same label.
+/// A full-screen pipeline for a target of `samples` samples: `vs_fullscreen` plus
+/// `fragment_entry`, with the given layout, from `ctx`'s pipeline cache when built before under
+/// the same label.
 pub fn fullscreen_pipeline(
-    ctx: &Context,
-    module: &wgpu::ShaderModule,
-    fragment_entry: &str,
-    bind_group_layouts: &[Option<&wgpu::BindGroupLayout>],
-    target: wgpu::ColorTargetState,
-    label: &str,
-) -> wgpu::RenderPipeline {
-    fullscreen_pipeline_samples(
-        ctx,
-        module,
-        fragment_entry,
-        bind_group_layouts,
-        target,
-        label,
-        1,
-    )
-}
-
-/// [`fullscreen_pipeline`] for a target of `samples` samples.
-pub fn fullscreen_pipeline_samples(
     ctx: &Context,
     module: &wgpu::ShaderModule,
     fragment_entry: &str,
@@ -74,54 +55,35 @@ pub fn fullscreen_pipeline_samples(
         bind_group_layouts.len()
     );
     ctx.render_pipeline(key, || {
-        create_fullscreen_pipeline(
-            &ctx.device,
-            module,
-            fragment_entry,
+        let device = &ctx.device;
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
             bind_group_layouts,
-            target,
-            label,
-            samples,
-        )
-    })
-}
-
-fn create_fullscreen_pipeline(
-    device: &wgpu::Device,
-    module: &wgpu::ShaderModule,
-    fragment_entry: &str,
-    bind_group_layouts: &[Option<&wgpu::BindGroupLayout>],
-    target: wgpu::ColorTargetState,
-    label: &str,
-    samples: u32,
-) -> wgpu::RenderPipeline {
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some(label),
-        bind_group_layouts,
-        immediate_size: 0,
-    });
-    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(label),
-        layout: Some(&layout),
-        vertex: wgpu::VertexState {
-            module,
-            entry_point: Some("vs_fullscreen"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: Default::default(),
-        depth_stencil: None,
-        multisample: wgpu::MultisampleState {
-            count: samples,
-            ..Default::default()
-        },
-        fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(fragment_entry),
-            compilation_options: Default::default(),
-            targets: &[Some(target)],
-        }),
-        multiview_mask: None,
-        cache: None,
+            immediate_size: 0,
+        });
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module,
+                entry_point: Some("vs_fullscreen"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState {
+                count: samples,
+                ..Default::default()
+            },
+            fragment: Some(wgpu::FragmentState {
+                module,
+                entry_point: Some(fragment_entry),
+                compilation_options: Default::default(),
+                targets: &[Some(target)],
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
     })
 }

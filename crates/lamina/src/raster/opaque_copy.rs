@@ -17,23 +17,17 @@ impl OpaqueCopy {
     /// A texture matching the scene colour target of `targets`.
     pub fn new(device: &wgpu::Device, targets: &Targets, label: &str) -> Self {
         let (width, height) = targets.size();
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: targets.samples,
-            dimension: wgpu::TextureDimension::D2,
-            format: HDR_FORMAT,
-            // Multisampled textures must allow RENDER_ATTACHMENT, though this one is only copied to.
-            usage: wgpu::TextureUsages::COPY_DST
+        // Multisampled textures must allow RENDER_ATTACHMENT, though this one is only copied to.
+        let texture = crate::gpu::binding::texture_2d(
+            device,
+            label,
+            (width, height),
+            targets.samples,
+            HDR_FORMAT,
+            wgpu::TextureUsages::COPY_DST
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::RENDER_ATTACHMENT,
-            view_formats: &[],
-        });
+        );
         let view = texture.create_view(&Default::default());
         Self { texture, view }
     }

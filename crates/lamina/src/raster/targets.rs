@@ -43,20 +43,7 @@ impl Targets {
         depth_format: wgpu::TextureFormat,
     ) -> Self {
         let texture = |label: &str, format, usage, sample_count| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
+            binding::texture_2d(device, label, (width, height), sample_count, format, usage)
         };
         use wgpu::TextureUsages as U;
         let hdr = texture(

@@ -112,7 +112,8 @@ impl Renderer {
         })
     }
 
-    /// Records and submits one frame without reading anything back and without waiting for the
+    /// Records and submits one frame without reading anything back and, unless the technique
+    /// [waits mid-frame](Self::waits_mid_frame) (the depth peelers), without waiting for the
     /// GPU: the image stays in [`Self::output_texture`]; the frame's statistics are copied into
     /// a [`ReadbackRing`](crate::gpu::readback_ring::ReadbackRing) and reach [`Self::poll_stats`] a few frames later (when
     /// [`STATS_FRAMES_IN_FLIGHT`](crate::STATS_FRAMES_IN_FLIGHT) frames are already in flight, this one's are skipped). Returns

@@ -1,6 +1,6 @@
 //! The renderer's own pieces of a frame: the frame uniforms and the encode pipeline.
 
-use crate::gpu::Context;
+use crate::gpu::{binding, Context};
 use crate::raster::formats::OUTPUT_FORMAT;
 use crate::raster::fullscreen::fullscreen_pipeline;
 use crate::raster::scene::GpuScene;
@@ -45,19 +45,7 @@ pub(super) fn encode_pipeline(
     targets: &Targets,
 ) -> (wgpu::RenderPipeline, wgpu::BindGroup) {
     let device = &ctx.device;
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("frame.encode.layout"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        }],
-    });
+    let layout = binding::layout(device, "frame.encode.layout", &[binding::color_texture(0)]);
     let pipeline = fullscreen_pipeline(
         ctx,
         module,
@@ -65,14 +53,13 @@ pub(super) fn encode_pipeline(
         &[Some(&layout)],
         OUTPUT_FORMAT.into(),
         "frame.encode.pipeline",
+        1,
     );
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("frame.encode.bind_group"),
-        layout: &layout,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: wgpu::BindingResource::TextureView(&targets.hdr_view),
-        }],
-    });
+    let bind_group = binding::group(
+        device,
+        "frame.encode.bind_group",
+        &layout,
+        &[(0, wgpu::BindingResource::TextureView(&targets.hdr_view))],
+    );
     (pipeline, bind_group)
 }

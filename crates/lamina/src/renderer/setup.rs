@@ -134,53 +134,36 @@ impl Renderer {
                 usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            (
+            // The technique and the GI passes scope their own work (nested error scopes).
+            let technique = oit::create(ctx, &layouts, &targets, &settings.oit_config())?;
+            let gi = gi_frame(ctx, &layouts, &settings)?;
+            Ok(Self {
+                settings,
+                layouts,
                 frame_uniforms,
                 frame_bind_group,
-                targets,
                 opaque_pipelines,
                 stencil_mask_pipelines,
                 encode_pipeline,
                 encode_bind_group,
-                occlusion,
-                occlusion_resolve,
-            )
-        })
-        .and_then(
-            |(
-                frame_uniforms,
-                frame_bind_group,
                 targets,
-                opaque_pipelines,
-                stencil_mask_pipelines,
-                encode_pipeline,
-                encode_bind_group,
+                technique,
                 occlusion,
                 occlusion_resolve,
-            )| {
-                let technique = oit::create(ctx, &layouts, &targets, &settings.oit_config())?;
-                let gi = gi_frame(ctx, &layouts, &settings)?;
-                Ok(Self {
-                    settings,
-                    layouts,
-                    frame_uniforms,
-                    frame_bind_group,
-                    opaque_pipelines,
-                    stencil_mask_pipelines,
-                    encode_pipeline,
-                    encode_bind_group,
-                    targets,
-                    technique,
-                    occlusion,
-                    occlusion_resolve,
-                    timer: PassTimer::new(ctx),
-                    readbacks: ReadbackRing::new("frame.stats.readback", STATS_FRAMES_IN_FLIGHT),
-                    frames_submitted: 0,
-                    technique_generation: 0,
-                    gi,
-                })
-            },
-        )
+                timer: PassTimer::new(ctx),
+                readbacks: ReadbackRing::new("frame.stats.readback", STATS_FRAMES_IN_FLIGHT),
+                frames_submitted: 0,
+                technique_generation: 0,
+                gi,
+            })
+        })?
+    }
+
+    /// True when this renderer's technique waits for the GPU inside a frame (depth peeling and
+    /// dual depth peeling read an occlusion query after each peel), so that
+    /// [`Self::submit`] is not wait-free; false for every other technique.
+    pub fn waits_mid_frame(&self) -> bool {
+        self.settings.technique.waits_mid_frame()
     }
 
     /// The settings this renderer was built with.

@@ -251,7 +251,7 @@ fn trace(
             shadow
                 .encode(ctx, &mut encoder, &res, &grid)
                 .expect("a built grid");
-            let copy = TextureCopy::record(&ctx.device, &mut encoder, &shadow.texture, 8);
+            let copy = TextureCopy::record(&ctx.device, &mut encoder, shadow.pass.texture(), 8);
             ctx.queue.submit([encoder.finish()]);
             copy
         })

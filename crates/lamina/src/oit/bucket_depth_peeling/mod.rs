@@ -43,19 +43,17 @@
 //! - Fragments behind opaque geometry never count: the passes have no depth attachment, so each
 //!   fragment loads the opaque depth and discards itself when hidden.
 
-use crate::gpu::requirements::Requirement;
+use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::{binding, Context};
-use crate::oit::config::Config;
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::ppll::storage_entry;
 use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
 use crate::raster::scene_pipeline::ScenePipeline;
 use crate::raster::targets::ScreenTarget;
-use crate::raster::targets::Targets;
 use crate::shaders;
 use crate::{Error, Result};
 use wgpu::util::DeviceExt;
@@ -77,14 +75,8 @@ fn bucket_limit(limits: &wgpu::Limits) -> u32 {
 
 /// What an adapter needs for bucket depth peeling.
 pub const REQUIREMENTS: &[Requirement] = &[
-    Requirement::feature(
-        wgpu::Features::FLOAT32_BLENDABLE,
-        "32-bit float targets cannot blend",
-    ),
-    Requirement::downlevel(
-        wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE,
-        "fragment shaders cannot write storage buffers",
-    ),
+    requirements::FLOAT32_BLENDING,
+    requirements::FRAGMENT_STORAGE,
     Requirement::limit(
         "max_color_attachments",
         |l| l.max_color_attachments.into(),
@@ -123,22 +115,13 @@ pub struct BucketDepthPeeling {
 
 impl BucketDepthPeeling {
     /// Allocates the buckets for `targets`' size and builds the pipelines.
-    pub fn new(
-        ctx: &Context,
-        layouts: &SceneLayouts,
-        targets: &Targets,
-        settings: &Config,
-    ) -> Result<Self> {
-        if !ctx.has(wgpu::Features::FLOAT32_BLENDABLE) {
-            return Err(Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: TechniqueKind::BucketDepthPeeling.name().into(),
-                missing: vec![crate::gpu::requirements::Missing {
-                    capability: "feature FLOAT32_BLENDABLE on the device".into(),
-                    why: "the device was opened without it".into(),
-                }],
-            });
-        }
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            config: settings,
+        } = *inputs;
         let buckets = bucket_limit(&ctx.limits()).min(settings.max_layers.max(1));
         let size = targets.size();
         let minmax_module =
@@ -319,6 +302,7 @@ impl BucketDepthPeeling {
                     write_mask: wgpu::ColorWrites::ALL,
                 },
                 "oit.bucket_depth_peeling.resolve.pipeline",
+                1,
             );
             let pixels = u64::from(size.0) * u64::from(size.1);
             let memory_bytes = pixels * (8 + 16 * u64::from(buckets)) + 16 + STATS_BYTES;
@@ -358,10 +342,6 @@ fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl Transparency for BucketDepthPeeling {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::BucketDepthPeeling
-    }
-
     fn encode(
         &mut self,
         _ctx: &Context,

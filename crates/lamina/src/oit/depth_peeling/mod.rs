@@ -17,15 +17,13 @@
 
 use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, readback, Context};
-use crate::oit::config::Config;
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::blend;
 use crate::raster::formats::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
 use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
-use crate::raster::targets::Targets;
 use crate::shaders;
 use crate::Result;
 
@@ -57,12 +55,13 @@ pub struct DepthPeeling {
 
 impl DepthPeeling {
     /// Creates the peel buffers, targets and pipelines.
-    pub fn new(
-        ctx: &Context,
-        layouts: &SceneLayouts,
-        targets: &Targets,
-        settings: &Config,
-    ) -> Result<Self> {
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            config: settings,
+        } = *inputs;
         if settings.max_layers == 0 {
             return Err(crate::Error::invalid(
                 crate::error::Setting::MaxLayers,
@@ -168,6 +167,7 @@ impl DepthPeeling {
                 &[Some(&texture_layout)],
                 target(LAYER_FORMAT, blend::UNDER),
                 "oit.depth_peeling.under.pipeline",
+                1,
             );
             let composite_pipeline = fullscreen_pipeline(
                 ctx,
@@ -176,6 +176,7 @@ impl DepthPeeling {
                 &[Some(&texture_layout)],
                 target(HDR_FORMAT, blend::OVER_OPAQUE),
                 "oit.depth_peeling.composite.pipeline",
+                1,
             );
             let layer_queries = device.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("oit.depth_peeling.layers"),
@@ -289,10 +290,6 @@ fn clear_attachment(
 }
 
 impl Transparency for DepthPeeling {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::DepthPeeling
-    }
-
     fn encode(
         &mut self,
         ctx: &Context,

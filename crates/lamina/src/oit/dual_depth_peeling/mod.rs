@@ -47,18 +47,16 @@
 //! - Stats: `max_list_length` is the number of layers peeled in the deepest pixel;
 //!   `fragments_*` are 0, since nothing is stored per fragment.
 
-use crate::gpu::requirements::Requirement;
+use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::{binding, readback, Context};
-use crate::oit::config::Config;
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
 use crate::raster::scene_pipeline::ScenePipeline;
 use crate::raster::targets::ScreenTarget;
-use crate::raster::targets::Targets;
 use crate::shaders;
 use crate::{Error, Result};
 
@@ -69,14 +67,8 @@ pub const ACCUM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 
 /// What an adapter needs for dual depth peeling.
 pub const REQUIREMENTS: &[Requirement] = &[
-    Requirement::feature(
-        wgpu::Features::FLOAT32_BLENDABLE,
-        "32-bit float targets cannot blend",
-    ),
-    Requirement::downlevel(
-        wgpu::DownlevelFlags::INDEPENDENT_BLEND,
-        "targets cannot blend independently",
-    ),
+    requirements::FLOAT32_BLENDING,
+    requirements::INDEPENDENT_BLENDING,
     Requirement::limit(
         "max_color_attachments",
         |l| l.max_color_attachments.into(),
@@ -123,22 +115,13 @@ pub struct DualDepthPeeling {
 
 impl DualDepthPeeling {
     /// Allocates the targets for `targets`' size and builds the pipelines.
-    pub fn new(
-        ctx: &Context,
-        layouts: &SceneLayouts,
-        targets: &Targets,
-        settings: &Config,
-    ) -> Result<Self> {
-        if !ctx.has(wgpu::Features::FLOAT32_BLENDABLE) {
-            return Err(Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: TechniqueKind::DualDepthPeeling.name().into(),
-                missing: vec![crate::gpu::requirements::Missing {
-                    capability: "feature FLOAT32_BLENDABLE on the device".into(),
-                    why: "the device was opened without it".into(),
-                }],
-            });
-        }
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            config: settings,
+        } = *inputs;
         let size = targets.size();
         let peel_module = shaders::program("oit.dual_depth_peeling.peel", &[])?.module(ctx)?;
         let check_module = shaders::program("oit.dual_depth_peeling.check", &[])?.module(ctx)?;
@@ -269,6 +252,7 @@ impl DualDepthPeeling {
                     write_mask: wgpu::ColorWrites::ALL,
                 },
                 "oit.dual_depth_peeling.combine.pipeline",
+                1,
             );
 
             let queries = device.create_query_set(&wgpu::QuerySetDescriptor {
@@ -526,10 +510,6 @@ fn check_pipeline(
 }
 
 impl Transparency for DualDepthPeeling {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::DualDepthPeeling
-    }
-
     fn encode(
         &mut self,
         ctx: &Context,

@@ -52,20 +52,17 @@
 mod overflow;
 mod programs;
 
-use crate::gpu::requirements::Requirement;
+use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::{binding, readback, Context};
-use crate::oit::config::{Config, DepthTest, MsaaNodes, MsaaResolve};
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::config::{DepthTest, MsaaNodes, MsaaResolve};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::ppll::{self, storage_entry, ListBuffers};
 use crate::raster::formats::HDR_FORMAT;
-use crate::raster::fullscreen::{
-    fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline_samples,
-};
+use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
 use crate::raster::opaque_copy::OpaqueCopy;
-use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
+use crate::raster::pass::{PassInputs, TransparentPass};
 use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
-use crate::raster::targets::Targets;
 use crate::Result;
 use lamina_core::layout::{CompactNode, ListStats, Node};
 use overflow::OverflowTargets;
@@ -77,10 +74,7 @@ pub const MAX_SORTED: u32 = 64;
 
 /// What an adapter needs for linked-list OIT.
 pub const REQUIREMENTS: &[Requirement] = &[
-    Requirement::downlevel(
-        wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE,
-        "fragment shaders cannot write storage buffers",
-    ),
+    requirements::FRAGMENT_STORAGE,
     Requirement::downlevel(
         wgpu::DownlevelFlags::SHADER_F16_IN_F32,
         "shaders cannot pack half floats",
@@ -136,12 +130,13 @@ const PAGE_COUNTER_BYTES: u64 = 16;
 
 impl LinkedList {
     /// Allocates the lists for `targets` and builds the store and resolve pipelines.
-    pub fn new(
-        ctx: &Context,
-        layouts: &SceneLayouts,
-        targets: &Targets,
-        settings: &Config,
-    ) -> Result<Self> {
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            config: settings,
+        } = *inputs;
         let (width, height) = targets.size();
         if settings.tiles == 0 || settings.tiles > crate::oit::config::MAX_TILES.min(height) {
             return Err(crate::Error::invalid(
@@ -389,7 +384,7 @@ impl LinkedList {
                 (n, MsaaResolve::PerSample) => ("fs_resolve_sample", n, Resolve::Samples),
                 (_, MsaaResolve::PerPixel) => ("fs_resolve_pixel", 1, Resolve::SamplesInShader),
             };
-            let resolve_pipeline = fullscreen_pipeline_samples(
+            let resolve_pipeline = fullscreen_pipeline(
                 ctx,
                 &resolve_module,
                 entry,
@@ -450,32 +445,18 @@ impl LinkedList {
         if let Some(counters) = &self.page_counters {
             encoder.clear_buffer(counters, 0, None);
         }
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("oit.linked_list.store"),
-                timestamp_writes: inputs.timer.render_pass("oit.linked_list.store"),
+        inputs.transparent_pass(
+            ctx,
+            encoder,
+            TransparentPass {
+                label: "oit.linked_list.store",
                 color_attachments: &self.overflow.attachments(),
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &inputs.targets.depth_view,
-                    depth_ops: None,
-                    stencil_ops: None,
-                }),
-                occlusion_query_set: first.then_some(inputs.occlusion),
-                ..Default::default()
-            });
-            if first {
-                pass.begin_occlusion_query(0);
-            }
-            if self.tiles == 1 || inputs.scissor(&mut pass) {
-                pass.set_bind_group(0, inputs.frame_bind_group, &[]);
-                pass.set_bind_group(2, &self.store_bind_group, &[]);
-                self.store_pipelines
-                    .draw(ctx, &mut pass, inputs.scene.transparent());
-            }
-            if first {
-                pass.end_occlusion_query();
-            }
-        }
+                groups: &[&self.store_bind_group],
+                pipelines: &mut self.store_pipelines,
+                counted: first,
+                scissored: self.tiles > 1,
+            },
+        );
         if self.resolve == Resolve::SamplesInShader {
             // Later tiles must not overwrite the earlier tiles' composites with the opaque image.
             if first {
@@ -533,10 +514,6 @@ impl LinkedList {
 }
 
 impl Transparency for LinkedList {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::LinkedList
-    }
-
     fn encode(
         &mut self,
         ctx: &Context,

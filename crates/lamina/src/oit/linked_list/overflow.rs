@@ -22,21 +22,14 @@ impl OverflowTargets {
     pub(super) fn new(device: &wgpu::Device, targets: &Targets) -> Self {
         let (width, height) = targets.size();
         let make = |label, format| {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: targets.samples,
-                dimension: wgpu::TextureDimension::D2,
+            let texture = crate::gpu::binding::texture_2d(
+                device,
+                label,
+                (width, height),
+                targets.samples,
                 format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            );
             let view = texture.create_view(&Default::default());
             (texture, view)
         };

@@ -19,16 +19,14 @@
 
 use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, Context};
-use crate::oit::config::Config;
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::ppll::{self, NODE_BYTES};
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::opaque_copy::OpaqueCopy;
-use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
+use crate::raster::pass::{PassInputs, TransparentPass};
 use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
-use crate::raster::targets::Targets;
 use crate::shaders;
 use crate::{Error, Result};
 use lamina_core::layout::ListStats;
@@ -60,13 +58,13 @@ pub struct Precalc {
 
 impl Precalc {
     /// Allocates counts, offsets and the fragment array, and builds the passes.
-    pub fn new(
-        ctx: &Context,
-        layouts: &SceneLayouts,
-        targets: &Targets,
-        settings: &Config,
-    ) -> Result<Self> {
-        TechniqueKind::Precalc.check_support(&ctx.adapter)?;
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            config: settings,
+        } = *inputs;
         let (width, height) = targets.size();
         let pixels = u64::from(width) * u64::from(height);
         let capacity = ppll::pool_capacity(settings.pool_fragments, pixels, &ctx.limits())?;
@@ -221,16 +219,7 @@ impl Precalc {
                     binding::storage(2, true),
                     binding::storage(3, false),
                     binding::uniform(4, wgpu::ShaderStages::FRAGMENT),
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 5,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Texture {
-                            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                            view_dimension: wgpu::TextureViewDimension::D2,
-                            multisampled: false,
-                        },
-                        count: None,
-                    },
+                    binding::color_texture(5),
                 ],
             );
             let opaque_copy = OpaqueCopy::new(device, targets, "oit.precalc.resolve.opaque");
@@ -258,6 +247,7 @@ impl Precalc {
                     write_mask: wgpu::ColorWrites::ALL,
                 },
                 &resolve_pipeline_label,
+                1,
             );
             let memory_bytes = counts.size()
                 + offsets.size()
@@ -292,41 +282,28 @@ impl Precalc {
         label: &'static str,
         count_fragments: bool,
     ) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some(label),
-            timestamp_writes: inputs.timer.render_pass(label),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &inputs.targets.depth_view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
-            occlusion_query_set: count_fragments.then_some(inputs.occlusion),
-            ..Default::default()
-        });
-        pass.set_bind_group(0, inputs.frame_bind_group, &[]);
-        pass.set_bind_group(2, &self.geometry_bind_group, &[]);
-        if count_fragments {
-            pass.begin_occlusion_query(0);
-        }
         let pipelines = if count_fragments {
             &mut self.count_pipelines
         } else {
             &mut self.store_pipelines
         };
         // Both passes test the same read-only stencil, so they see the same fragments.
-        pipelines.draw(ctx, &mut pass, inputs.scene.transparent());
-        if count_fragments {
-            pass.end_occlusion_query();
-        }
+        inputs.transparent_pass(
+            ctx,
+            encoder,
+            TransparentPass {
+                label,
+                color_attachments: &[],
+                groups: &[&self.geometry_bind_group],
+                pipelines,
+                counted: count_fragments,
+                scissored: false,
+            },
+        );
     }
 }
 
 impl Transparency for Precalc {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::Precalc
-    }
-
     fn encode(
         &mut self,
         ctx: &Context,

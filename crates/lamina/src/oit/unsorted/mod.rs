@@ -3,12 +3,11 @@
 //! front out of order; the tests use it to show what exact OIT fixes.
 
 use crate::gpu::Context;
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::formats::HDR_FORMAT;
-use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
+use crate::raster::pass::{PassInputs, TransparentPass};
 use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
-use crate::raster::targets::Targets;
 use crate::shaders;
 use crate::Result;
 
@@ -19,7 +18,13 @@ pub struct Unsorted {
 
 impl Unsorted {
     /// Builds the blending pipeline.
-    pub fn new(ctx: &Context, layouts: &SceneLayouts, targets: &Targets) -> Result<Self> {
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            ..
+        } = *inputs;
         let module = shaders::program("oit.unsorted", &[])?.module(ctx)?;
         ctx.scoped("creating unsorted blending", || {
             let target = wgpu::ColorTargetState {
@@ -43,33 +48,24 @@ impl Unsorted {
 }
 
 impl Transparency for Unsorted {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::Unsorted
-    }
-
     fn encode(
         &mut self,
         ctx: &Context,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
     ) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("oit.unsorted"),
-            timestamp_writes: inputs.timer.render_pass("oit.unsorted"),
-            color_attachments: &[Some(inputs.targets.scene_color_attachment())],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &inputs.targets.depth_view,
-                depth_ops: None,
-                stencil_ops: None,
-            }),
-            occlusion_query_set: Some(inputs.occlusion),
-            ..Default::default()
-        });
-        pass.set_bind_group(0, inputs.frame_bind_group, &[]);
-        pass.begin_occlusion_query(0);
-        self.pipelines
-            .draw(ctx, &mut pass, inputs.scene.transparent());
-        pass.end_occlusion_query();
+        inputs.transparent_pass(
+            ctx,
+            encoder,
+            TransparentPass {
+                label: "oit.unsorted",
+                color_attachments: &[Some(inputs.targets.scene_color_attachment())],
+                groups: &[],
+                pipelines: &mut self.pipelines,
+                counted: true,
+                scissored: false,
+            },
+        );
     }
 
     fn decode_stats(&mut self, _counters: &[u8]) -> Result<TransparencyStats> {

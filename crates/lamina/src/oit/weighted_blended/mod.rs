@@ -15,16 +15,14 @@
 //!   approximation whose error the bench and the tests measure.
 
 use crate::gpu::binding;
-use crate::gpu::requirements::Requirement;
+use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::Context;
-use crate::oit::config::Config;
-use crate::oit::technique::{TechniqueKind, Transparency, TransparencyStats};
+use crate::oit::technique::BuildInputs;
+use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::fullscreen_pipeline;
-use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
+use crate::raster::pass::{PassInputs, TransparentPass};
 use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
-use crate::raster::targets::Targets;
 use crate::shaders;
 use crate::Result;
 
@@ -32,10 +30,7 @@ const ACCUM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const REVEALAGE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R16Float;
 
 /// What an adapter needs for weighted blended OIT.
-pub const REQUIREMENTS: &[Requirement] = &[Requirement::downlevel(
-    wgpu::DownlevelFlags::INDEPENDENT_BLEND,
-    "no independent blend states per render target",
-)];
+pub const REQUIREMENTS: &[Requirement] = &[requirements::INDEPENDENT_BLENDING];
 
 /// Weighted blended OIT: see the module documentation.
 pub struct WeightedBlended {
@@ -49,12 +44,13 @@ pub struct WeightedBlended {
 
 impl WeightedBlended {
     /// Creates the two accumulation targets and the pipelines.
-    pub fn new(
-        ctx: &Context,
-        layouts: &SceneLayouts,
-        targets: &Targets,
-        _settings: &Config,
-    ) -> Result<Self> {
+    pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
+        let BuildInputs {
+            ctx,
+            layouts,
+            targets,
+            config: _settings,
+        } = *inputs;
         let accumulate_module =
             shaders::program("oit.weighted_blended.accumulate", &[])?.module(ctx)?;
         let composite_module =
@@ -127,6 +123,7 @@ impl WeightedBlended {
                     write_mask: wgpu::ColorWrites::ALL,
                 },
                 "oit.weighted_blended.composite.pipeline",
+                1,
             );
             Self {
                 accum_view,
@@ -142,10 +139,6 @@ impl WeightedBlended {
 }
 
 impl Transparency for WeightedBlended {
-    fn kind(&self) -> TechniqueKind {
-        TechniqueKind::WeightedBlended
-    }
-
     fn encode(
         &mut self,
         ctx: &Context,
@@ -162,26 +155,21 @@ impl Transparency for WeightedBlended {
                 };
                 Some(binding::color_attachment(view, wgpu::LoadOp::Clear(color)))
             };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("oit.weighted_blended.accumulate"),
-                timestamp_writes: inputs.timer.render_pass("oit.weighted_blended.accumulate"),
-                color_attachments: &[
-                    clear(&self.accum_view, 0.0),
-                    clear(&self.revealage_view, 1.0),
-                ],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &inputs.targets.depth_view,
-                    depth_ops: None,
-                    stencil_ops: None,
-                }),
-                occlusion_query_set: Some(inputs.occlusion),
-                ..Default::default()
-            });
-            pass.set_bind_group(0, inputs.frame_bind_group, &[]);
-            pass.begin_occlusion_query(0);
-            self.accumulate_pipelines
-                .draw(ctx, &mut pass, inputs.scene.transparent());
-            pass.end_occlusion_query();
+            inputs.transparent_pass(
+                ctx,
+                encoder,
+                TransparentPass {
+                    label: "oit.weighted_blended.accumulate",
+                    color_attachments: &[
+                        clear(&self.accum_view, 0.0),
+                        clear(&self.revealage_view, 1.0),
+                    ],
+                    groups: &[],
+                    pipelines: &mut self.accumulate_pipelines,
+                    counted: true,
+                    scissored: false,
+                },
+            );
         }
         crate::raster::fullscreen::fullscreen_pass(
             encoder,
