@@ -2,7 +2,7 @@
 //! `[gi]` table, which overrides [`GiSettings::default`].
 
 use clap::Args;
-use lamina_core::gi::{GiMode, GiSettings};
+use lamina_core::gi::{GatherMode, GiMode, GiSettings};
 use lamina_core::scene::Scene;
 
 /// The GI settings a scene asks for: its own (a scene TOML's `[gi]` table, or a built-in GI
@@ -22,6 +22,11 @@ pub fn scene_default(scene: &Scene) -> GiSettings {
 /// GI settings given on the command line; unset flags keep the base value.
 #[derive(Args, Debug, Clone, Default)]
 pub struct GiArgs {
+    /// Which VPLs each pixel gathers: `pyramid`, the whole map of every light (fine texels
+    /// near the pixel's projection, 32² flux-weighted cells elsewhere), or `local`, the talk's
+    /// K×K kernel around the projection alone [default: pyramid, or the scene's].
+    #[arg(long, value_name = "MODE", value_parser = GatherMode::from_name)]
+    pub gather: Option<GatherMode>,
     /// RSM width and height in texels, per light [default: 512, or the scene's].
     #[arg(long, value_name = "N")]
     pub rsm_size: Option<u32>,
@@ -46,6 +51,7 @@ impl GiArgs {
     pub fn apply(&self, base: GiSettings, mode: Option<GiMode>) -> Result<GiSettings, String> {
         let settings = GiSettings {
             mode: mode.unwrap_or(base.mode),
+            gather: self.gather.unwrap_or(base.gather),
             rsm_size: self.rsm_size.unwrap_or(base.rsm_size),
             kernel: self.kernel.unwrap_or(base.kernel),
             dither: self.dither.unwrap_or(base.dither),

@@ -77,6 +77,50 @@ impl fmt::Display for GiMode {
     }
 }
 
+/// Which VPLs a receiver gathers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum GatherMode {
+    /// The talk's local kernel: the `K × K` RSM texels around the receiver's projection into
+    /// each light's map. A receiver outside a light's view gets nothing from it.
+    Local,
+    /// The whole map for every receiver: the RSM reduced to [`VPL_CELLS`]² flux-weighted cells
+    /// per light (one VPL each), with the cells around the receiver's projection replaced by
+    /// their full-resolution texels. Every lit texel reaches every receiver.
+    #[default]
+    Pyramid,
+}
+
+/// Cells per side of the reduced VPL map of [`GatherMode::Pyramid`] (fewer when the RSM is
+/// smaller).
+pub const VPL_CELLS: u32 = 32;
+
+impl GatherMode {
+    /// Every mode, in CLI order.
+    pub const ALL: [GatherMode; 2] = [GatherMode::Local, GatherMode::Pyramid];
+
+    /// The CLI and TOML name.
+    pub fn name(self) -> &'static str {
+        match self {
+            GatherMode::Local => "local",
+            GatherMode::Pyramid => "pyramid",
+        }
+    }
+
+    /// Parses a CLI or TOML name.
+    pub fn from_name(name: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| format!("unknown gather `{name}` (expected local or pyramid)"))
+    }
+}
+
+impl fmt::Display for GatherMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// What a frame shows: the final image or one of the GI debug views.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum OutputView {
@@ -135,10 +179,13 @@ impl fmt::Display for OutputView {
 pub struct GiSettings {
     /// Which indirect light to compute.
     pub mode: GiMode,
+    /// Which VPLs each receiver gathers (and its shadow rays aim at).
+    pub gather: GatherMode,
     /// RSM width and height in texels, per light (the talk: at least 512²).
     pub rsm_size: u32,
     /// Kernel width `K` in RSM texels: a receiver's VPLs are the `K × K` texels around its
-    /// projection (the talk: at least 80×80).
+    /// projection (the talk: at least 80×80); with [`GatherMode::Pyramid`], the full-resolution
+    /// window around the projection, rounded to whole cells.
     pub kernel: u32,
     /// Dither `N`: the gather visits one texel in `N × N` of the kernel, chosen by screen
     /// position modulo `N`, and scales by `N²`.
@@ -159,6 +206,7 @@ impl Default for GiSettings {
     fn default() -> Self {
         Self {
             mode: GiMode::Off,
+            gather: GatherMode::Pyramid,
             rsm_size: 512,
             kernel: 80,
             dither: 4,

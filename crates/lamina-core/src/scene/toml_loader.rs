@@ -1,7 +1,7 @@
 //! Scene TOML files: a camera, meshes (model files or built-in shapes) with placement and
 //! material overrides, and lights. The format is documented in `docs/scene-format.md`.
 
-use crate::gi::{GiMode, GiSettings};
+use crate::gi::{GatherMode, GiMode, GiSettings};
 use crate::scene::budget::Budget;
 use crate::scene::camera::Camera;
 use crate::scene::light::{default_light, Light};
@@ -37,6 +37,7 @@ struct SceneFile {
 #[serde(deny_unknown_fields)]
 struct GiEntry {
     mode: Option<String>,
+    gather: Option<String>,
     #[serde(alias = "rsm-size")]
     rsm_size: Option<u32>,
     kernel: Option<u32>,
@@ -297,6 +298,10 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         mode: match &entry.mode {
             Some(name) => GiMode::from_name(name)?,
             None => GiMode::Shadowed,
+        },
+        gather: match &entry.gather {
+            Some(name) => GatherMode::from_name(name)?,
+            None => d.gather,
         },
         rsm_size: entry.rsm_size.unwrap_or(d.rsm_size),
         kernel: entry.kernel.unwrap_or(d.kernel),

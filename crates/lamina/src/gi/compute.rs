@@ -59,12 +59,21 @@ pub mod compute_layout_entry {
         binding: u32,
         format: wgpu::TextureFormat,
     ) -> wgpu::BindGroupLayoutEntry {
+        storage_texture_of(binding, format, wgpu::TextureViewDimension::D2)
+    }
+
+    /// A write-only storage texture of `dimension`.
+    pub fn storage_texture_of(
+        binding: u32,
+        format: wgpu::TextureFormat,
+        dimension: wgpu::TextureViewDimension,
+    ) -> wgpu::BindGroupLayoutEntry {
         entry(
             binding,
             wgpu::BindingType::StorageTexture {
                 access: wgpu::StorageTextureAccess::WriteOnly,
                 format,
-                view_dimension: wgpu::TextureViewDimension::D2,
+                view_dimension: dimension,
             },
         )
     }

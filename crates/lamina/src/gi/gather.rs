@@ -27,7 +27,8 @@ pub struct Gather {
 impl Gather {
     /// The pass for a `width × height` frame.
     pub fn new(ctx: &Context, settings: &GiSettings, width: u32, height: u32) -> Result<Self> {
-        let module = crate::shaders::program("gi.gather", &[])?.module(ctx)?;
+        let module = crate::shaders::program("gi.gather", &[("GATHER", settings.gather.name())])?
+            .module(ctx)?;
         let s = settings;
         let pass = KernelPass::new(
             ctx,

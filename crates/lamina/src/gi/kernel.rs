@@ -22,7 +22,8 @@ struct KernelParams {
 
 /// What a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`) holds:
 /// its size, its parameters, its group 0 (the parameters, the G-buffer, the RSMs, the lights
-/// and, at binding 7, the pass's [`LIGHT_FORMAT`] output) and its pipeline.
+/// and, at binding 7, the pass's [`LIGHT_FORMAT`] output; at 8 to 10 the reduced VPL map) and
+/// its pipeline.
 pub struct KernelPass {
     label: &'static str,
     size: (u32, u32),
@@ -64,6 +65,9 @@ impl KernelPass {
                 compute_layout_entry::texture(5, D::D2Array),
                 compute_layout_entry::storage(6),
                 compute_layout_entry::storage_texture(7, LIGHT_FORMAT),
+                compute_layout_entry::texture(8, D::D2Array),
+                compute_layout_entry::texture(9, D::D2Array),
+                compute_layout_entry::texture(10, D::D2Array),
             ],
         );
         let pipeline = pipeline(&layout)?;
@@ -122,7 +126,7 @@ impl KernelPass {
         groups: &[(u32, &wgpu::BindGroup)],
     ) {
         let params = KernelParams {
-            counts: [res.light_count, 0, 0, 0],
+            counts: [res.light_count, res.vpl_cells.0, res.vpl_cells.1, 0],
             ..self.params
         };
         ctx.queue
@@ -141,6 +145,9 @@ impl KernelPass {
                 (5, R::TextureView(res.rsm_flux)),
                 (6, res.lights.as_entire_binding()),
                 (7, R::TextureView(&self.view)),
+                (8, R::TextureView(res.vpl[0])),
+                (9, R::TextureView(res.vpl[1])),
+                (10, R::TextureView(res.vpl[2])),
             ],
         );
         let groups: Vec<_> = [(0, &group)]

@@ -65,6 +65,7 @@ pub mod reference;
 pub mod rsm;
 pub mod trace;
 pub mod upsample;
+pub mod vpl_map;
 
 pub mod compute;
 pub mod kernel;
@@ -80,7 +81,7 @@ use crate::gpu::profiler::PassTimer;
 use crate::gpu::Context;
 use crate::raster::scene::{GpuScene, SceneLayouts};
 use crate::{Error, Result};
-use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::scene::Camera;
 
 /// Every GI pass of one frame size, in frame order, and the bind group of the GI opaque pass.
@@ -97,6 +98,8 @@ pub struct GiFrame {
     pub gbuffer: gbuffer::GBuffer,
     /// The reflective shadow maps.
     pub rsm: rsm::Rsm,
+    /// The reduced VPL map of the pyramid gather (built with the RSM, filled only in that mode).
+    pub vpl_map: vpl_map::VplMap,
     /// The gather at `frame / gather_divisor`.
     pub gather: gather::Gather,
     /// The gather upsampled to the frame size.
@@ -170,6 +173,7 @@ impl GiFrame {
         Ok(Self {
             gbuffer: gbuffer::GBuffer::new(ctx, &layouts, width, height)?,
             rsm: rsm::Rsm::new(ctx, &layouts, settings.rsm_size, 1)?,
+            vpl_map: vpl_map::VplMap::new(ctx, settings.rsm_size, 1)?,
             gather: gather::Gather::new(ctx, settings, width, height)?,
             indirect: upsample::Upsample::new(
                 ctx,
@@ -227,6 +231,12 @@ impl GiFrame {
             rsm_normal: normal,
             rsm_flux: flux,
             rsm_depth: depth,
+            vpl: [
+                &self.vpl_map.views[0],
+                &self.vpl_map.views[1],
+                &self.vpl_map.views[2],
+            ],
+            vpl_cells: (self.vpl_map.cells(), self.vpl_map.cell()),
             lights: &self.rsm.lights,
             light_count: scene
                 .light_sources
@@ -251,6 +261,7 @@ impl GiFrame {
             .min(lamina_core::layout::MAX_LIGHTS) as u32;
         if lights > self.rsm.layers() {
             self.rsm = rsm::Rsm::new(ctx, &self.layouts, self.settings.rsm_size, lights)?;
+            self.vpl_map = vpl_map::VplMap::new(ctx, self.settings.rsm_size, lights)?;
         }
         self.rsm.prepare(ctx, scene);
         if self.needs_blockers() {
@@ -313,6 +324,11 @@ impl GiFrame {
         self.gbuffer
             .encode(ctx, encoder, scene, frame_bind_group, timer);
         self.rsm.encode(encoder, scene, timer);
+        if self.settings.gather == GatherMode::Pyramid {
+            let [position, normal, flux, _] = &self.rsm.array_views;
+            self.vpl_map
+                .encode(ctx, encoder, [position, normal, flux], timer);
+        }
         let res = self.resources(scene, timer);
         self.gather.encode(ctx, encoder, &res);
         self.indirect

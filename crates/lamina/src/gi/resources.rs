@@ -39,6 +39,10 @@ pub struct GiResources<'a> {
     pub rsm_flux: &'a wgpu::TextureView,
     /// `rsm.depth` (`Depth32Float`, `D2Array`, depth aspect).
     pub rsm_depth: &'a wgpu::TextureView,
+    /// The reduced VPL map's position, normal and flux (`D2Array`, [`crate::gi::vpl_map`]).
+    pub vpl: [&'a wgpu::TextureView; 3],
+    /// The reduced map's cells per side and RSM texels per cell side.
+    pub vpl_cells: (u32, u32),
     /// `array<GpuRsmLight>`, one per light (storage, read-only).
     pub lights: &'a wgpu::Buffer,
     /// Lights in `lights` (and RSM layers in use).

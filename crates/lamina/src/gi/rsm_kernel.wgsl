@@ -11,7 +11,8 @@ struct KernelParams {
     size: vec4<u32>,
     // x: divisor; y: kernel K; z: the gather's dither N or the trace's rays; w: RSM size.
     kernel: vec4<u32>,
-    // x: light count.
+    // x: light count; y, z (pyramid gather): cells per side of the reduced VPL map and RSM
+    // texels per cell side.
     counts: vec4<u32>,
     // x: r_min; y (the trace): the receiver's and the VPL's offset along their normals, as a
     // fraction of the grid's diagonal.
@@ -31,6 +32,10 @@ const PI: f32 = 3.14159265358979;
 @group(0) @binding(4) var rsm_normal: texture_2d_array<f32>;
 @group(0) @binding(5) var rsm_flux: texture_2d_array<f32>;
 @group(0) @binding(6) var<storage, read> lights: array<RsmLight>;
+// The reduced VPL map (vpl_map.wgsl): one flux-weighted VPL per cell, the same layout as the RSM.
+@group(0) @binding(8) var vpl_position: texture_2d_array<f32>;
+@group(0) @binding(9) var vpl_normal: texture_2d_array<f32>;
+@group(0) @binding(10) var vpl_flux: texture_2d_array<f32>;
 
 // The receiver of pass pixel `g` (the full-resolution pixel `lowres_pixel` picks): its
 // G-buffer position and normal, `surface` false on the background.
@@ -80,8 +85,27 @@ struct Vpl {
 }
 
 fn vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vpl {
+    return vpl_term_in(rsm_position, rsm_normal, rsm_flux, layer, t, p, n, r2);
+}
+
+// The VPL of cell `t` of light `layer`'s reduced VPL map seen from the receiver (p, n).
+fn cell_vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vpl {
+    return vpl_term_in(vpl_position, vpl_normal, vpl_flux, layer, t, p, n, r2);
+}
+
+// The VPL at texel `t` of layer `layer` of the maps `positions`, `normals`, `fluxes`.
+fn vpl_term_in(
+    positions: texture_2d_array<f32>,
+    normals: texture_2d_array<f32>,
+    fluxes: texture_2d_array<f32>,
+    layer: u32,
+    t: vec2<i32>,
+    p: vec3<f32>,
+    n: vec3<f32>,
+    r2: f32,
+) -> Vpl {
     var vpl = Vpl(vec3<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), false);
-    let position = textureLoad(rsm_position, t, layer, 0);
+    let position = textureLoad(positions, t, layer, 0);
     if position.w < 0.5 {
         return vpl;
     }
@@ -91,14 +115,14 @@ fn vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vp
         return vpl;
     }
     let dir = d * inverseSqrt(d2);
-    let vn = textureLoad(rsm_normal, t, layer, 0).xyz;
+    let vn = textureLoad(normals, t, layer, 0).xyz;
     let weight = max(dot(n, dir), 0.0) * max(dot(vn, -dir), 0.0);
     if !(weight > 0.0) {
         return vpl;
     }
     vpl.position = position.xyz;
     vpl.normal = vn;
-    vpl.term = textureLoad(rsm_flux, t, layer, 0).rgb * (weight / max(d2, r2));
+    vpl.term = textureLoad(fluxes, t, layer, 0).rgb * (weight / max(d2, r2));
     vpl.lit = true;
     return vpl;
 }

@@ -206,7 +206,7 @@ impl IndirectShadow {
             |layout| {
                 grid_pipeline(
                     ctx,
-                    crate::shaders::program("gi.shadow", &[])?,
+                    crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name())])?,
                     "cs_trace",
                     &[
                         Some(layout),

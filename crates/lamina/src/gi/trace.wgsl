@@ -1,4 +1,5 @@
 #program gi.shadow
+#variant GATHER pyramid local
 #import gi/rsm_kernel.wgsl
 #import gi/grid_walk.wgsl
 // The indirect shadow (Yang & McKee, SIGGRAPH 2010 course; Gruen, GPU Pro 2), composed after
@@ -16,6 +17,10 @@
 // trace.rs). Each stratum gets one ray, to the texel (position · stride) mod size per axis
 // (`stratum_step`: the dither, spread over the stratum), weighted by w_j = the stratum's texel count: an unbiased
 // stratified estimate whose weights add up to the kernel's texels.
+//
+// With GATHER == pyramid the rays follow the pyramid gather's reach: the strata cut the whole
+// reduced VPL map (vpl_map.wgsl, counts.y cells per side) and each ray goes to its cell's VPL,
+// weighted by the stratum's cell count, so receivers outside a light's map are shadowed too.
 
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
@@ -76,7 +81,12 @@ fn ray_term(
     offset: f32,
     r2: f32,
 ) -> vec4<f32> {
+#if GATHER == local
     let vpl = vpl_term(layer, t, p, n, r2);
+#endif
+#if GATHER == pyramid
+    let vpl = cell_vpl_term(layer, t, p, n, r2);
+#endif
     if !vpl.lit {
         return vec4<f32>(0.0);
     }
@@ -90,6 +100,11 @@ fn ray_term(
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
 // at a receiver (p, n), before the 1/π.
 fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
+#if GATHER == pyramid
+    let lo = vec2<i32>(0);
+    let hi = vec2<i32>(i32(params.counts.y) - 1);
+#endif
+#if GATHER == local
     let kernel = kernel_centre(layer, p);
     if !kernel.inside {
         return vec4<f32>(0.0);
@@ -99,6 +114,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let k = i32(params.kernel.y);
     let lo = max(centre - vec2<i32>(k / 2), vec2<i32>(0));
     let hi = min(centre + vec2<i32>(k - k / 2 - 1), vec2<i32>(size - 1));
+#endif
     if any(hi < lo) {
         return vec4<f32>(0.0);
     }

@@ -17,7 +17,7 @@ use lamina::gpu::Context;
 use lamina::raster::opaque_triangles::BlockerTriangles;
 use lamina_core::color::{f16_to_f32, f32_to_f16};
 use lamina_core::geometry::{Bvh, Triangle};
-use lamina_core::gi::GiSettings;
+use lamina_core::gi::{GatherMode, GiSettings};
 use lamina_core::layout::GpuRsmLight;
 
 /// Frame size, shadow divisor, RSM size.
@@ -28,6 +28,8 @@ const FLUX: [f32; 3] = [1.0, 0.5, 0.25];
 
 fn settings() -> GiSettings {
     GiSettings {
+        // The talk's local kernel: what R1 sums.
+        gather: GatherMode::Local,
         rsm_size: RSM,
         kernel: 12,
         dither: 2,
@@ -227,6 +229,9 @@ fn trace(
         rsm_normal: &views[4],
         rsm_flux: &views[5],
         rsm_depth: &views[6],
+        // The local gather's rays read no reduced map: the RSM stands in for it.
+        vpl: [&views[3], &views[4], &views[5]],
+        vpl_cells: (RSM, 1),
         lights: &lights,
         light_count: 1,
         settings: &s,

@@ -7,7 +7,7 @@ use crate::common;
 use common::{assert_close, context, encode, settings};
 use lamina::gi::reference::r1_indirect;
 use lamina::Renderer;
-use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::scene::procedural::quad;
 use lamina_core::scene::{Camera, Light, Material, Scene};
 
@@ -47,6 +47,8 @@ fn corner() -> Scene {
 
 fn gi(mode: GiMode) -> GiSettings {
     GiSettings {
+        // The talk's local kernel: what R1 sums.
+        gather: GatherMode::Local,
         mode,
         rsm_size: RSM,
         kernel: 32,

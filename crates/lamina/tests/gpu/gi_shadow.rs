@@ -14,7 +14,7 @@ use lamina::gpu::readback::TextureCopy;
 use lamina::gpu::Context;
 use lamina::{FrameOutput, Renderer};
 use lamina_core::color::{f16_to_f32, srgb_to_linear};
-use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::reference::indirect::{cpu_receivers, cpu_rsm};
 use lamina_core::scene::procedural::{quad, thin_wall, thin_wall_shadow_region};
 use lamina_core::scene::{Camera, Light, Material, Scene};
@@ -35,6 +35,8 @@ const RSM: u32 = 64;
 /// 13.61 over a 2N × 2N upsample); the spread texels subtracted 11.7, 8.55.
 fn gi(mode: GiMode) -> GiSettings {
     GiSettings {
+        // The talk's local kernel: what R1 sums.
+        gather: GatherMode::Local,
         mode,
         rsm_size: RSM,
         kernel: RSM,
@@ -299,6 +301,7 @@ fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
     let plain = common::render(&ctx, &scene, settings(SIZE, SIZE)).rgba8;
     let odd = GiSettings {
         mode: GiMode::Off,
+        gather: GatherMode::Local,
         rsm_size: 64,
         kernel: 12,
         dither: 3,

@@ -432,13 +432,14 @@ fn a_gi_table_sets_the_scene_settings() {
     // Every key, in both spellings.
     let text = format!(
         "{mesh}[gi]\nmode = \"indirect\"\nrsm_size = 64\nkernel = 32\ndither = 2\nrays = 4\n\
-         grid = 16\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n"
+         grid = 16\ngather = \"local\"\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n"
     );
     let gi = parse(&text, base, None).unwrap().gi.unwrap();
     assert_eq!(
         gi,
         GiSettings {
             mode: GiMode::Indirect,
+            gather: GatherMode::Local,
             rsm_size: 64,
             kernel: 32,
             dither: 2,
