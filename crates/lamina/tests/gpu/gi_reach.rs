@@ -135,15 +135,189 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
          vs R2: pyramid {err_pyramid:?}\n       local   {err_local:?}"
     );
     assert!(r2_far > 20.0, "R2 sees no light on the far floor");
-    assert!(local_far < 1.0, "the local kernel reached the far floor: {local_far}");
+    assert!(
+        local_far < 1.0,
+        "the local kernel reached the far floor: {local_far}"
+    );
     assert!(
         (pyramid_far - r2_far).abs() <= 0.1 * r2_far,
         "far floor: pyramid {pyramid_far:.1} against R2 {r2_far:.1}"
     );
-    assert!(err_pyramid.rmse <= 10.5, "pyramid RMSE {} > 10.5", err_pyramid.rmse);
-    assert!(err_local.rmse >= 25.0, "the local kernel's RMSE {} was 32.2", err_local.rmse);
+    assert!(
+        err_pyramid.rmse <= 10.5,
+        "pyramid RMSE {} > 10.5",
+        err_pyramid.rmse
+    );
+    assert!(
+        err_local.rmse >= 25.0,
+        "the local kernel's RMSE {} was 32.2",
+        err_local.rmse
+    );
 }
 
 fn compare(actual: &[u8], expected: &[u8]) -> lamina_core::metrics::ImageError {
     lamina_core::metrics::compare_rgba8(actual, expected).expect("same size")
+}
+
+/// The mean red, green and blue (sRGB8) of `rgba` over the pixels `keep` selects.
+fn mean_where(rgba: &[u8], keep: &[bool]) -> [f64; 3] {
+    let mut sum = [0.0f64; 3];
+    let mut n = 0.0f64;
+    for (p, _) in rgba.chunks_exact(4).zip(keep).filter(|(_, &k)| k) {
+        for c in 0..3 {
+            sum[c] += f64::from(p[c]);
+        }
+        n += 1.0;
+    }
+    sum.map(|s| s / n.max(1.0))
+}
+
+/// The pixels of `scene` seen from its camera whose surface normal is within 25° of `normal`.
+fn pixels_facing(scene: &Scene, size: (u32, u32), normal: glam::Vec3) -> Vec<bool> {
+    lamina_core::reference::indirect::cpu_receivers(scene, &scene.camera, size.0, size.1)
+        .iter()
+        .map(|r| r.is_some_and(|r| r.normal.dot(normal) > 0.9))
+        .collect()
+}
+
+/// Measured on lavapipe (48², RSM 128², K 16, N 2; R2 with 256 area samples): the Cornell
+/// ceiling, outside the spot's view, has a mean indirect sRGB8 of [128.7, 121.3, 108.1] in R2,
+/// [133.1, 125.1, 112.0] with the pyramid gather (3.6 % off at most) and 0 with the local kernel.
+#[test]
+fn the_pyramid_gather_lights_the_cornell_ceiling() {
+    let mut scene = lamina_core::scene::procedural::cornell();
+    scene.gi = None;
+    let size = (48, 48);
+    let ceiling = pixels_facing(&scene, size, glam::Vec3::NEG_Y);
+    assert!(
+        ceiling.iter().filter(|&&c| c).count() > 100,
+        "the ceiling is out of view"
+    );
+    let render = |gather| {
+        let ctx = context();
+        let s = lamina::Settings {
+            gi: GiSettings {
+                mode: GiMode::Indirect,
+                gather,
+                rsm_size: 128,
+                kernel: 16,
+                dither: 2,
+                ..GiSettings::default()
+            },
+            output: OutputView::Indirect,
+            ..settings(size.0, size.1)
+        };
+        let mut renderer = Renderer::new(&ctx, s).expect("renderer");
+        let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+        let frame = renderer
+            .render(&ctx, &gpu_scene, &scene.camera)
+            .expect("render");
+        mean_where(&frame.rgba8, &ceiling)
+    };
+    let estimates = one_bounce_image(
+        &scene,
+        &scene.camera,
+        size.0,
+        size.1,
+        &OneBounceSettings {
+            samples: 256,
+            estimator: Estimator::Area,
+            seed: 11,
+        },
+    );
+    let r2 = mean_where(
+        &encode(&estimates.iter().map(|e| e.radiance).collect::<Vec<_>>()),
+        &ceiling,
+    );
+    let pyramid = render(GatherMode::Pyramid);
+    let local = render(GatherMode::Local);
+    eprintln!("ceiling mean sRGB8: R2 {r2:.1?}, pyramid {pyramid:.1?}, local {local:.1?}");
+    for c in 0..3 {
+        assert!(r2[c] > 10.0, "R2 gives the ceiling no light: {r2:?}");
+        assert!(
+            local[c] < 1.0,
+            "the local kernel lit the ceiling: {local:?}"
+        );
+        assert!(
+            (pyramid[c] - r2[c]).abs() <= 0.1 * r2[c],
+            "ceiling channel {c}: pyramid {pyramid:?} against R2 {r2:?}"
+        );
+    }
+}
+
+/// [`wall_and_floor`] with a grey plate (2 m wide, 0.5 m tall) standing on the floor 1.3 m in
+/// front of the wall, facing it: it hides the wall's lower part from the floor behind it but
+/// stays out of the spot's cone, so it changes no direct light.
+fn wall_floor_and_plate() -> Scene {
+    let mut scene = wall_and_floor();
+    let mut plate = quad([0.0, 0.0, 0.0], 1.0, colored([0.5, 0.5, 0.5]));
+    plate.transform_by(
+        &(glam::Mat4::from_translation(glam::vec3(0.0, 0.25, 0.3))
+            * glam::Mat4::from_scale(glam::vec3(1.0, 0.25, 1.0))),
+    );
+    plate.name = "plate".into();
+    scene.meshes.push(plate);
+    scene
+}
+
+/// The mean linear red over `keep` of an sRGB8 image.
+fn linear_red(rgba: &[u8], keep: &[bool]) -> f64 {
+    let reds: Vec<f64> = rgba
+        .chunks_exact(4)
+        .zip(keep)
+        .filter(|(_, &k)| k)
+        .map(|(p, _)| f64::from(lamina_core::color::srgb_to_linear(f32::from(p[0]) / 255.0)))
+        .collect();
+    reds.iter().sum::<f64>() / reds.len().max(1) as f64
+}
+
+/// Behind the plate, the fraction of the bounce light that the floor keeps: R2 with the plate
+/// over R2 without it (exact visibility), against the GPU's shadowed indirect light with the
+/// plate over its unshadowed indirect light without it. Measured on lavapipe (64×48, RSM 64²,
+/// K 16, N 2, 16 rays, grid 16³): R2 keeps 0.195, the pyramid gather's shadow 0.141.
+#[test]
+fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
+    let with = wall_floor_and_plate();
+    let without = wall_and_floor();
+    // Floor pixels behind the plate: facing up, between the plate (z = 0.3) and z = 1.3.
+    let behind: Vec<bool> =
+        lamina_core::reference::indirect::cpu_receivers(&with, &with.camera, WIDTH, HEIGHT)
+            .iter()
+            .map(|r| {
+                r.is_some_and(|r| r.normal.y > 0.9 && r.position.z > 0.35 && r.position.z < 1.3)
+            })
+            .collect();
+    assert!(
+        behind.iter().filter(|&&b| b).count() > 50,
+        "too few floor pixels behind the plate"
+    );
+    let r2_kept =
+        linear_red(&r2_indirect(&with), &behind) / linear_red(&r2_indirect(&without), &behind);
+    let render = |scene: &Scene, mode| {
+        let ctx = context();
+        let s = lamina::Settings {
+            gi: GiSettings {
+                mode,
+                rays: 16,
+                grid: 16,
+                ..gi(GatherMode::Pyramid)
+            },
+            output: OutputView::Indirect,
+            ..settings(WIDTH, HEIGHT)
+        };
+        let mut renderer = Renderer::new(&ctx, s).expect("renderer");
+        let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
+        renderer
+            .render(&ctx, &gpu_scene, &scene.camera)
+            .expect("render")
+            .rgba8
+    };
+    let gpu_kept = linear_red(&render(&with, GiMode::Shadowed), &behind)
+        / linear_red(&render(&without, GiMode::Indirect), &behind);
+    eprintln!("behind the plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}");
+    assert!(r2_kept < 0.9, "the plate hides little in R2: {r2_kept:.3}");
+    assert!(
+        (gpu_kept - r2_kept).abs() <= 0.1,
+        "kept fraction: GPU {gpu_kept:.3} against R2 {r2_kept:.3}"
+    );
 }
