@@ -47,7 +47,9 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         "gather",
         "shadow",
         "upsample",
-        "RMSE vs R1",
+        "RMSE vs R2",
+        "| local |",
+        "| pyramid |",
     ] {
         assert!(out.contains(column), "no {column} column:\n{out}");
     }
@@ -59,9 +61,15 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("valid JSON");
     assert_eq!(doc["kind"], "gi");
     let rows = doc["scenes"][0]["rows"].as_array().expect("rows");
-    assert_eq!(rows.len(), 2);
+    // Two rays settings, each with both gathers.
+    assert_eq!(rows.len(), 4);
+    let gathers: Vec<&str> = rows
+        .iter()
+        .map(|r| r["gather"].as_str().expect("gather"))
+        .collect();
+    assert_eq!(gathers, ["local", "pyramid", "local", "pyramid"]);
     for row in rows {
-        let rmse = row["rmse_vs_r1"].as_f64().expect("rmse");
+        let rmse = row["rmse_vs_r2"].as_f64().expect("rmse");
         assert!(rmse.is_finite() && rmse >= 0.0, "{row}");
         assert!(row["wall_ms"].as_f64().expect("wall") > 0.0, "{row}");
     }

@@ -78,8 +78,9 @@ pub struct BenchArgs {
     pub soak: Option<u64>,
     /// Instead of the transparency comparison: time each indirect illumination pass (gbuffer,
     /// rsm, grid, gather, shadow, upsample) against the rest of the frame, in this mode
-    /// (indirect or shadowed), and measure the indirect light's RMSE against R1, the exact
-    /// CPU reference, for the base GI settings or each value of --gi-sweep. Scenes are used
+    /// (indirect or shadowed), with the local and the pyramid gather (or the one --gather
+    /// names), and measure the indirect light's RMSE against R2, the CPU one-bounce reference
+    /// with exact visibility, for the base GI settings or each value of --gi-sweep. Scenes are used
     /// as they are (not made transparent) [default scene: cornell]; --json and --chart
     /// (quality against cost) apply.
     #[arg(long, value_parser = lamina_core::gi::GiMode::from_name, value_name = "MODE", conflicts_with_all = ["sweep", "soak"])]

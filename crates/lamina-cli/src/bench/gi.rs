@@ -6,11 +6,12 @@
 //! `--width × --height` and takes the median GPU time of every pass: the GI passes (`gi.gbuffer`,
 //! `gi.rsm`, `gi.grid`, `gi.gather`, `gi.shadow`, `gi.upsample`) and the rest of the frame (the
 //! opaque composite, transparency, encode). A frame with GI off is measured first, for
-//! comparison. Quality is the RMSE (sRGB8 steps) of the frame's `indirect` view against R1, the
-//! exact reference (every kernel texel, exact visibility through a BVH:
-//! [`lamina::gi::reference::r1_indirect`]), rendered at `--gi-quality-size` because R1 runs on the
-//! CPU. Mode `indirect` is measured against the same exact R1, so its error includes the
-//! missing indirect shadows.
+//! comparison. Every setting runs with both gathers (the talk's local kernel and the pyramid
+//! gather over the whole map), unless `--gather` picks one. Quality is the RMSE (sRGB8 steps) of
+//! the frame's `indirect` view against R2, the CPU one-bounce reference with exact visibility on
+//! both legs ([`lamina_core::reference::one_bounce`], 256 area samples per pixel), rendered at
+//! `--gi-quality-size` because R2 runs on the CPU. Mode `indirect` is measured against the same
+//! R2, so its error includes the missing indirect shadows.
 
 use super::chart::{draw_error, draw_legend, title, write_rgb_png, CHART_SIZE, FAMILY};
 use super::report::{ms, AdapterJson};
@@ -18,7 +19,7 @@ use crate::gi_args::GiArgs;
 use anyhow::{anyhow, bail, Context as _, Result};
 use lamina::gpu::Context;
 use lamina::{Renderer, Settings};
-use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::metrics::compare_rgba8;
 use lamina_core::scene::Scene;
 use plotters::prelude::*;
@@ -112,7 +113,7 @@ pub struct GiBench<'a> {
     pub sweep: Option<&'a GiSweep>,
     /// Frame size of the timed runs.
     pub size: (u32, u32),
-    /// Frame size of the quality runs (R1 is computed on the CPU).
+    /// Frame size of the quality runs (R2 is computed on the CPU).
     pub quality_size: (u32, u32),
     /// Untimed frames per setting.
     pub warmup: u32,
@@ -125,6 +126,8 @@ pub struct GiBench<'a> {
 pub struct GiRow {
     /// `name=value` of the swept setting, or `base`.
     pub label: String,
+    /// The gather: `local` or `pyramid`.
+    pub gather: String,
     /// The settings as run.
     pub rsm_size: u32,
     /// Kernel width K.
@@ -146,10 +149,10 @@ pub struct GiRow {
     /// What GI adds to a frame's wall-clock time, relative to the frame with GI off:
     /// `(wall_ms − off_wall_ms) / off_wall_ms`.
     pub wall_gi_over_off: f64,
-    /// RMSE (sRGB8 steps) of the `indirect` view against R1 with exact visibility.
-    pub rmse_vs_r1: f64,
-    /// Largest per-channel difference against R1.
-    pub max_vs_r1: u8,
+    /// RMSE (sRGB8 steps) of the `indirect` view against R2.
+    pub rmse_vs_r2: f64,
+    /// Largest per-channel difference against R2.
+    pub max_vs_r2: u8,
 }
 
 /// One scene's results.
@@ -236,12 +239,30 @@ fn median_passes(
     })
 }
 
-/// The RMSE and max error of the `indirect` view against R1 with exact visibility.
+/// R2's `indirect` view of `scene` at `size` (sRGB8): 256 area samples per pixel.
+fn r2_view(scene: &Scene, (width, height): (u32, u32)) -> Vec<u8> {
+    let estimates = lamina_core::reference::one_bounce::one_bounce_image(
+        scene,
+        &scene.camera,
+        width,
+        height,
+        &lamina_core::reference::one_bounce::OneBounceSettings {
+            samples: 256,
+            estimator: lamina_core::reference::one_bounce::Estimator::Area,
+            seed: 1,
+        },
+    );
+    let linear: Vec<[f32; 3]> = estimates.iter().map(|e| e.radiance).collect();
+    lamina_core::color::linear_rgb_to_srgb8_image(&linear)
+}
+
+/// The RMSE and max error of the `indirect` view against `expected` (R2's).
 fn quality(
     ctx: &Context,
     scene: &Scene,
     gi: GiSettings,
     (width, height): (u32, u32),
+    expected: &[u8],
 ) -> Result<(f64, u8)> {
     let settings = Settings {
         width,
@@ -253,18 +274,8 @@ fn quality(
     let mut renderer = Renderer::new(ctx, settings)?;
     let gpu_scene = renderer.upload(ctx, scene)?;
     let frame = renderer.render(ctx, &gpu_scene, &scene.camera)?;
-    let r1 = lamina::gi::reference::r1_indirect(
-        scene,
-        &gpu_scene,
-        &scene.camera,
-        width,
-        height,
-        &gi,
-        true,
-    );
-    let expected = lamina_core::color::linear_rgb_to_srgb8_image(&r1);
-    let err = compare_rgba8(&frame.rgba8, &expected)
-        .ok_or_else(|| anyhow!("the indirect view and R1 differ in size"))?;
+    let err = compare_rgba8(&frame.rgba8, expected)
+        .ok_or_else(|| anyhow!("the indirect view and R2 differ in size"))?;
     Ok((err.rmse, err.max_abs))
 }
 
@@ -295,7 +306,7 @@ pub fn measure_scene(
     let off_timed = median_passes(ctx, frame_settings(off), scene, bench.warmup, bench.frames)?;
     let off_ms = off_timed.passes.iter().map(|(_, t)| t).sum();
     let off_wall_ms = off_timed.wall_ms;
-    let settings: Vec<(String, GiSettings)> = match bench.sweep {
+    let swept: Vec<(String, GiSettings)> = match bench.sweep {
         Some(sweep) => sweep
             .values
             .iter()
@@ -303,6 +314,20 @@ pub fn measure_scene(
             .collect(),
         None => vec![("base".to_owned(), base)],
     };
+    let gathers = match bench.flags.gather {
+        Some(gather) => vec![gather],
+        None => GatherMode::ALL.to_vec(),
+    };
+    let settings: Vec<(String, GiSettings)> = swept
+        .iter()
+        .flat_map(|(label, gi)| {
+            gathers
+                .iter()
+                .map(move |&gather| (label.clone(), GiSettings { gather, ..*gi }))
+        })
+        .collect();
+    progress("R2 (CPU reference)");
+    let expected = r2_view(scene, bench.quality_size);
     let mut rows = Vec::new();
     for (row_label, gi) in settings {
         gi.validate()
@@ -324,11 +349,12 @@ pub fn measure_scene(
             .collect();
         let gi_ms = passes.iter().filter(|(l, _)| is_gi(l)).map(|x| x.1).sum();
         let rest_ms = passes.iter().filter(|(l, _)| !is_gi(l)).map(|x| x.1).sum();
-        progress(&format!("{row_label}: quality against R1"));
-        let (rmse_vs_r1, max_vs_r1) = quality(ctx, scene, gi, bench.quality_size)
+        progress(&format!("{row_label} {}: quality against R2", gi.gather));
+        let (rmse_vs_r2, max_vs_r2) = quality(ctx, scene, gi, bench.quality_size, &expected)
             .with_context(|| format!("{label} {row_label}: quality"))?;
         rows.push(GiRow {
             label: row_label,
+            gather: gi.gather.to_string(),
             rsm_size: gi.rsm_size,
             kernel: gi.kernel,
             dither: gi.dither,
@@ -339,8 +365,8 @@ pub fn measure_scene(
             rest_ms,
             wall_ms: timed.wall_ms,
             wall_gi_over_off: (timed.wall_ms - off_wall_ms) / off_wall_ms,
-            rmse_vs_r1,
-            max_vs_r1,
+            rmse_vs_r2,
+            max_vs_r2,
         });
     }
     Ok(GiSceneRun {
@@ -364,19 +390,19 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
         ms(run.off_ms),
         ms(run.off_wall_ms)
     );
-    out.push_str("| setting | RSM | K | N | rays | G |");
+    out.push_str("| setting | gather | RSM | K | N | rays | G |");
     for p in GI_PASSES {
         out.push_str(&format!(" {} |", p.trim_start_matches("gi.")));
     }
     out.push_str(
-        " GI total | rest of frame | GI / rest | frame wall-clock | GI / GI off (wall) | RMSE vs R1 | max vs R1 |\n",
+        " GI total | rest of frame | GI / rest | frame wall-clock | GI / GI off (wall) | RMSE vs R2 | max vs R2 |\n",
     );
-    out.push_str(&"|---".repeat(6 + GI_PASSES.len() + 7));
+    out.push_str(&"|---".repeat(7 + GI_PASSES.len() + 7));
     out.push_str("|\n");
     for r in &run.rows {
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |",
-            r.label, r.rsm_size, r.kernel, r.dither, r.rays, r.grid
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            r.label, r.gather, r.rsm_size, r.kernel, r.dither, r.rays, r.grid
         ));
         for (_, t) in &r.pass_ms {
             out.push_str(&format!(" {} |", ms(*t)));
@@ -388,12 +414,12 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
             r.gi_ms / r.rest_ms,
             ms(r.wall_ms),
             r.wall_gi_over_off,
-            r.rmse_vs_r1,
-            r.max_vs_r1
+            r.rmse_vs_r2,
+            r.max_vs_r2
         ));
     }
     out.push_str(&format!(
-        "\nQuality at {}×{} (R1: every kernel texel, exact BVH visibility). Times are medians of {} frames; \
+        "\nQuality at {}×{} (R2: one bounce with exact visibility on both legs, 256 area samples per pixel). Times are medians of {} frames; \
          GI / GI off (wall) is what GI adds to the wall-clock frame, relative to the frame without it.\n",
         bench.quality_size.0, bench.quality_size.1, bench.frames
     ));
@@ -422,8 +448,8 @@ pub fn write_json(
     std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
 }
 
-/// Quality against cost: one point per setting (GI ms, RMSE against R1), one colour per scene,
-/// each point labelled with its setting.
+/// Quality against cost: one point per setting (GI ms, RMSE against R2), one colour per scene
+/// and gather, each point labelled with its setting.
 pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Result<()> {
     let (w, h) = CHART_SIZE;
     let points = || scenes.iter().flat_map(|s| s.rows.iter());
@@ -432,7 +458,7 @@ pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Resul
     }
     let x_max = points().map(|r| r.gi_ms).fold(0.0f64, f64::max).max(1e-3) * 1.2;
     let y_max = points()
-        .map(|r| r.rmse_vs_r1)
+        .map(|r| r.rmse_vs_r2)
         .fold(0.0f64, f64::max)
         .max(0.1)
         * 1.2;
@@ -460,24 +486,34 @@ pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Resul
         chart
             .configure_mesh()
             .x_desc("GI passes, median ms per frame")
-            .y_desc("RMSE of the indirect light against R1 (sRGB8 steps)")
+            .y_desc("RMSE of the indirect light against R2 (sRGB8 steps)")
             .label_style((FAMILY, 14))
             .axis_desc_style((FAMILY, 14))
             .draw()
             .map_err(draw_error)?;
-        for (i, scene) in scenes.iter().enumerate() {
+        let series = scenes.iter().flat_map(|scene| {
+            GatherMode::ALL.into_iter().filter_map(move |gather| {
+                let rows: Vec<&GiRow> = scene
+                    .rows
+                    .iter()
+                    .filter(|r| r.gather == gather.name())
+                    .collect();
+                (!rows.is_empty()).then(|| (format!("{} ({gather})", scene.label), rows))
+            })
+        });
+        for (i, (name, rows)) in series.enumerate() {
             let color = colors[i % colors.len()];
-            let xy: Vec<(f64, f64)> = scene.rows.iter().map(|r| (r.gi_ms, r.rmse_vs_r1)).collect();
+            let xy: Vec<(f64, f64)> = rows.iter().map(|r| (r.gi_ms, r.rmse_vs_r2)).collect();
             chart
                 .draw_series(LineSeries::new(xy.clone(), color.stroke_width(2)))
                 .map_err(draw_error)?
-                .label(scene.label.as_str())
+                .label(name)
                 .legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
                 });
             chart
-                .draw_series(scene.rows.iter().map(|r| {
-                    EmptyElement::at((r.gi_ms, r.rmse_vs_r1))
+                .draw_series(rows.iter().map(|r| {
+                    EmptyElement::at((r.gi_ms, r.rmse_vs_r2))
                         + Circle::new((0, 0), 4, color.filled())
                         + Text::new(r.label.clone(), (6, -14), (FAMILY, 13))
                 }))

@@ -52,7 +52,8 @@ fn measure_scenes(
     bench: &GiBench<'_>,
     specs: &[String],
 ) -> Result<Vec<GiSceneRun>> {
-    let settings_per_scene = args.gi_sweep.as_ref().map_or(1, |s| s.values.len()) as u64;
+    let gathers = if bench.flags.gather.is_some() { 1 } else { 2 };
+    let settings_per_scene = args.gi_sweep.as_ref().map_or(1, |s| s.values.len()) as u64 * gathers;
     let per_run = u64::from(args.warmup + args.frames);
     let progress = progress_bar(specs.len() as u64 * (settings_per_scene + 1) * per_run);
     eprintln!(
@@ -70,7 +71,7 @@ fn measure_scenes(
         let label = scene_label(spec);
         let run = gi::measure_scene(ctx, bench, &label, &scene, |what| {
             progress.set_message(format!("{label}: {what}"));
-            if what.ends_with("quality against R1") || what == "GI off" {
+            if what.ends_with("quality against R2") || what == "GI off" {
                 progress.inc(per_run);
             }
         })?;
