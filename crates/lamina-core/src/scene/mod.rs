@@ -14,6 +14,7 @@ mod mesh;
 mod obj_loader;
 pub mod procedural;
 mod toml_loader;
+mod warnings;
 mod world;
 
 pub(crate) use budget::Budget;
@@ -21,6 +22,7 @@ pub use budget::{MAX_IMAGE_BYTES, MAX_IMAGE_SIDE, MAX_INDICES, MAX_TEXTURE_BYTES
 pub use camera::Camera;
 pub use light::{default_light, Light};
 pub use mesh::{bounds, AlphaMode, BlendMode, Material, Mesh, Stencil, StencilTest, Texture};
+pub use warnings::collect_warnings;
 pub use world::{framed, Scene, DEFAULT_BACKGROUND};
 
 use crate::{Error, Result};

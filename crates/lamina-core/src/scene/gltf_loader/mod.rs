@@ -40,6 +40,7 @@
 
 mod buffers;
 mod error;
+mod extensions;
 mod loader;
 mod materials;
 mod nodes;
@@ -50,10 +51,12 @@ mod validate;
 
 use crate::scene::budget::Budget;
 use crate::scene::mesh::Mesh;
+use crate::scene::warnings::Once;
 use crate::Result;
 use buffers::{load_buffers, read_limited, MAX_FILE_BYTES};
 use error::Fail;
 use std::path::Path;
+pub(in crate::scene) use textures::{decode_texture, ImageProblem};
 use validate::{check_glb_header, check_position_indices, check_views};
 
 /// How errors name a glTF loaded from memory.
@@ -93,11 +96,16 @@ fn from_bytes(
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| fail.err(format!("glTF: {e}")))?;
     let json = gltf.document.into_json();
+    let mut warnings = Once::default();
+    // Before validation, which refuses an unsupported required extension with the crate's
+    // own message.
+    extensions::check(&json, &path.display().to_string(), &mut warnings)
+        .map_err(|r| fail.err(r))?;
     check_position_indices(&json).map_err(|r| fail.err(r))?;
     let document = gltf::Document::from_json(json).map_err(|e| fail.err(format!("glTF: {e}")))?;
     check_views(&document).map_err(|r| fail.err(r))?;
     let buffers = load_buffers(&document, base, gltf.blob).map_err(|r| fail.err(r))?;
-    nodes::walk(fail, base, &buffers, &document, budget)
+    nodes::walk(fail, base, &buffers, &document, budget, warnings)
 }
 
 #[cfg(test)]

@@ -4,6 +4,7 @@ use crate::scene::budget::Budget;
 use crate::scene::gltf_loader::error::Fail;
 use crate::scene::gltf_loader::loader::Loader;
 use crate::scene::mesh::Mesh;
+use crate::scene::warnings::Once;
 use crate::Result;
 use glam::Mat4;
 use std::collections::HashMap;
@@ -25,6 +26,7 @@ pub(super) fn walk<'a>(
     buffers: &'a [gltf::buffer::Data],
     document: &'a gltf::Document,
     budget: &'a mut Budget,
+    warnings: Once,
 ) -> Result<Vec<Mesh>> {
     let roots: Vec<gltf::Node> = match document
         .default_scene()
@@ -56,6 +58,7 @@ pub(super) fn walk<'a>(
         instances: 0,
         visits: 0,
         on_path: vec![false; document.nodes().len()],
+        warnings,
     };
 
     for root in roots {

@@ -20,7 +20,16 @@ impl Loader<'_> {
         ) {
             return Ok(None);
         }
-        let (material, tex_coord_set) = self.material(&primitive.material())?;
+        let converted = self.material(&primitive.material())?;
+        let (material, tex_coord_set) = (converted.material, converted.tex_coord_set);
+        if primitive.get(&gltf::Semantic::Colors(0)).is_some() {
+            let source = self.source();
+            self.warnings.warn_keyed("COLOR_0", || {
+                format!(
+                    "{source}: {name}: COLOR_0 vertex colours are not supported; the material's                      base colour is used (said once per file)"
+                )
+            });
+        }
         let buffers = self.buffers;
         let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
 
@@ -124,7 +133,10 @@ impl Loader<'_> {
                         uvs.len()
                     ));
                 }
-                uvs
+                match converted.uv_transform {
+                    Some(t) => uvs.into_iter().map(|uv| t.apply(uv)).collect(),
+                    None => uvs,
+                }
             }
             None => vec![[0.0, 0.0]; count],
         };

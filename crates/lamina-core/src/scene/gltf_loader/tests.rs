@@ -304,8 +304,8 @@ fn malformed_gltf_is_an_error_not_a_panic() {
         (
             "imgview.gltf",
             r#""uri": "data:image/png"#,
-            r#""bufferView": 3, "mimeType": "image/png", "x": "data:image/png"#,
-            "image 0",
+            r#""bufferView": 9, "mimeType": "image/png", "x": "data:image/png"#,
+            "images[0].bufferView",
         ),
         (
             "postype.gltf",
@@ -718,7 +718,18 @@ fn an_image_with_no_source_is_an_error() {
     assert!(json.contains(with_mime));
     let without = json.replace(with_mime, r#"{"bufferView": 3}"#);
     check_loaded(&from_memory(&glb_bytes(&without, &bin)).unwrap());
+    // Bytes that are no image: the texture is dropped with a warning, not the model.
     let not_an_image = json.replace(with_mime, r#"{"bufferView": 0}"#);
-    let e = memory_err(&glb_bytes(&not_an_image, &bin));
-    assert!(e.contains("neither PNG nor JPEG"), "{e}");
+    let (meshes, warnings) =
+        crate::scene::collect_warnings(|| from_memory(&glb_bytes(&not_an_image, &bin)));
+    let meshes = meshes.unwrap();
+    assert!(meshes[0].material.base_color_texture.is_none());
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("material 'glass'")
+            && warnings[0].contains("image 0")
+            && warnings[0].contains("neither PNG nor JPEG")
+            && warnings[0].contains("drawn with the baseColorFactor only"),
+        "{warnings:?}"
+    );
 }

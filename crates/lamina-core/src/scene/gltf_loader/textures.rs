@@ -7,9 +7,29 @@ use crate::scene::gltf_loader::uri::{base64_decode, truncated, Uri};
 use crate::scene::mesh::Texture;
 use std::borrow::Cow;
 
+/// Why an image cannot be used.
+#[derive(Debug)]
+pub(in crate::scene) enum ImageProblem {
+    /// The image cannot be had or decoded (not PNG or JPEG, e.g. KTX2; corrupt; a missing
+    /// file): the material is drawn without it, with a warning.
+    Unusable(String),
+    /// The image breaks a size limit or the file's structure: the load is an error.
+    Refused(String),
+}
+
+impl ImageProblem {
+    /// The reason in words.
+    pub(in crate::scene) fn reason(&self) -> &str {
+        match self {
+            ImageProblem::Unusable(r) | ImageProblem::Refused(r) => r,
+        }
+    }
+}
+
 impl Loader<'_> {
     /// Fetches, checks and decodes one image into RGBA8.
-    pub(super) fn image(&self, image: &gltf::Image) -> std::result::Result<Texture, String> {
+    pub(super) fn image(&self, image: &gltf::Image) -> std::result::Result<Texture, ImageProblem> {
+        use ImageProblem::{Refused, Unusable};
         // From the JSON, not `Image::source`, which unwraps a missing `uri` or `mimeType`
         // (found by fuzzing).
         let json = self
@@ -17,49 +37,65 @@ impl Loader<'_> {
             .as_json()
             .images
             .get(image.index())
-            .ok_or("it does not exist")?;
+            .ok_or_else(|| Refused("it does not exist".into()))?;
         let mime_type = json.mime_type.as_ref().map(|m| m.0.as_str());
         let (encoded, mime, name): (Cow<[u8]>, Option<&str>, Option<&str>) =
             match (&json.buffer_view, &json.uri) {
                 (Some(index), _) => {
-                    let view =
-                        self.document.views().nth(index.value()).ok_or_else(|| {
-                            format!("buffer view {} does not exist", index.value())
-                        })?;
-                    let data = self
-                        .buffers
-                        .get(view.buffer().index())
-                        .ok_or_else(|| format!("buffer {} is missing", view.buffer().index()))?;
+                    let view = self.document.views().nth(index.value()).ok_or_else(|| {
+                        Refused(format!("buffer view {} does not exist", index.value()))
+                    })?;
+                    let data = self.buffers.get(view.buffer().index()).ok_or_else(|| {
+                        Refused(format!("buffer {} is missing", view.buffer().index()))
+                    })?;
                     let bytes = view
                         .offset()
                         .checked_add(view.length())
                         .and_then(|end| data.0.get(view.offset()..end))
                         .ok_or_else(|| {
-                            format!("buffer view {} lies outside its buffer", view.index())
+                            Refused(format!(
+                                "buffer view {} lies outside its buffer",
+                                view.index()
+                            ))
                         })?;
                     (Cow::Borrowed(bytes), mime_type, None)
                 }
-                (None, Some(uri)) => match Uri::parse(uri)? {
+                (None, Some(uri)) => match Uri::parse(uri).map_err(Refused)? {
                     Uri::Data { mime, payload } => (
-                        Cow::Owned(base64_decode(payload)?),
+                        Cow::Owned(base64_decode(payload).map_err(Refused)?),
                         mime_type.or(mime),
                         None,
                     ),
                     Uri::File(file) => (
                         Cow::Owned(
                             read_external(&file, self.base, 0)
-                                .map_err(|r| format!("'{}': {r}", truncated(uri)))?,
+                                .map_err(|r| Unusable(format!("'{}': {r}", truncated(uri))))?,
                         ),
                         mime_type,
                         Some(uri.as_str()),
                     ),
                 },
-                (None, None) => return Err("the image has neither a bufferView nor a uri".into()),
+                (None, None) => {
+                    return Err(Refused(
+                        "the image has neither a bufferView nor a uri".into(),
+                    ))
+                }
             };
-        let format = image_format(mime, name, &encoded)?;
-        let data = decode_image(&encoded, format)?;
-        to_rgba8(&data)
+        decode_texture(&encoded, mime, name)
     }
+}
+
+/// Decodes an encoded PNG or JPEG (format from `mime`, else `name`'s extension, else the data's
+/// signature) into an RGBA8 texture, its size checked before it is decoded. The image loading
+/// every loader shares.
+pub(in crate::scene) fn decode_texture(
+    encoded: &[u8],
+    mime: Option<&str>,
+    name: Option<&str>,
+) -> std::result::Result<Texture, ImageProblem> {
+    let format = image_format(mime, name, encoded).map_err(ImageProblem::Unusable)?;
+    let data = decode_image(encoded, format)?;
+    to_rgba8(&data).map_err(ImageProblem::Unusable)
 }
 
 /// Refuses images larger than [`MAX_IMAGE_SIDE`] per side or [`MAX_IMAGE_BYTES`] as RGBA8.
@@ -80,14 +116,15 @@ pub(super) fn check_image_size(width: u32, height: u32) -> std::result::Result<(
 pub(super) fn decode_image(
     encoded: &[u8],
     format: image::ImageFormat,
-) -> std::result::Result<gltf::image::Data, String> {
+) -> std::result::Result<gltf::image::Data, ImageProblem> {
     use gltf::image::Format;
     use image::DynamicImage as Dyn;
+    use ImageProblem::{Refused, Unusable};
     let reader = || image::ImageReader::with_format(std::io::Cursor::new(encoded), format);
     let (width, height) = reader()
         .into_dimensions()
-        .map_err(|e| format!("{format:?} header: {e}"))?;
-    check_image_size(width, height)?;
+        .map_err(|e| Unusable(format!("{format:?} header: {e}")))?;
+    check_image_size(width, height).map_err(Refused)?;
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_IMAGE_SIDE);
     limits.max_image_height = Some(MAX_IMAGE_SIDE);
@@ -97,7 +134,7 @@ pub(super) fn decode_image(
     decoder.limits(limits);
     let decoded = decoder
         .decode()
-        .map_err(|e| format!("{format:?} decoding: {e}"))?;
+        .map_err(|e| Unusable(format!("{format:?} decoding: {e}")))?;
     let wide = |pixels: Vec<u16>| pixels.iter().flat_map(|v| v.to_ne_bytes()).collect();
     let (format, pixels) = match decoded {
         Dyn::ImageLuma8(i) => (Format::R8, i.into_raw()),

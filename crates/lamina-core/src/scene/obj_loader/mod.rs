@@ -31,17 +31,19 @@
 mod check;
 mod mesh;
 mod mtl;
+mod textures;
 
 use crate::scene::budget::Budget;
 use crate::scene::mesh::{Material, Mesh};
 use crate::{Error, Result};
 use check::{check_obj, used_material_names};
 use mesh::convert_mesh;
-use mtl::{convert_material, load_mtl};
+use mtl::{convert_material, load_mtl, transparency, Context};
 use std::borrow::Cow;
 use std::cell::RefCell;
+use std::collections::hash_map::{Entry, HashMap};
 use std::io::Cursor;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Largest OBJ or MTL file accepted (tobj keeps all of it in memory, several times over).
 const MAX_FILE_BYTES: u64 = 1 << 31;
@@ -49,8 +51,16 @@ const MAX_FILE_BYTES: u64 = 1 << 31;
 /// How errors name an OBJ loaded from memory.
 const IN_MEMORY: &str = "<in-memory OBJ>";
 
-/// A material library's display name and contents, or why it cannot be had.
-type MtlSource<'a> = std::result::Result<(String, Cow<'a, [u8]>), String>;
+/// A material library: its display name, its contents, and the folder its textures are read
+/// from (none for an OBJ loaded from memory).
+struct MtlLib<'a> {
+    name: String,
+    bytes: Cow<'a, [u8]>,
+    folder: Option<PathBuf>,
+}
+
+/// A material library, or why it cannot be had.
+type MtlSource<'a> = std::result::Result<MtlLib<'a>, String>;
 
 /// Loads every object of an OBJ file (and its MTL files) as world-space meshes.
 pub(super) fn load(path: &Path, budget: &mut Budget) -> Result<Vec<Mesh>> {
@@ -60,7 +70,11 @@ pub(super) fn load(path: &Path, budget: &mut Budget) -> Result<Vec<Mesh>> {
         let full = base.join(mtl);
         let name = full.display().to_string();
         match read_limited(&full) {
-            Ok(bytes) => Ok((name, Cow::Owned(bytes))),
+            Ok(bytes) => Ok(MtlLib {
+                name,
+                bytes: Cow::Owned(bytes),
+                folder: full.parent().map(Path::to_owned),
+            }),
             Err(Error::Load { reason, .. }) => Err(format!("material library {name}: {reason}")),
             Err(other) => Err(other.to_string()),
         }
@@ -83,7 +97,11 @@ pub(super) fn load_bytes(obj: &[u8], mtl: Option<&[u8]>, budget: &mut Budget) ->
     let mtl_source = |name: &Path| -> MtlSource<'_> {
         let name = name.display().to_string();
         match mtl {
-            Some(bytes) => Ok((name, Cow::Borrowed(bytes))),
+            Some(bytes) => Ok(MtlLib {
+                name,
+                bytes: Cow::Borrowed(bytes),
+                folder: None,
+            }),
             None => Err(format!(
                 "material library {name}: no MTL data was given with the in-memory OBJ"
             )),
@@ -119,9 +137,21 @@ fn parse<'m>(
     let used_materials = used_material_names(text);
 
     let mtl_errors: RefCell<Vec<String>> = RefCell::new(Vec::new());
+    // The folder and material count of each library loaded, in order: tobj appends their
+    // materials in this order.
+    let libraries: RefCell<Vec<(Option<PathBuf>, usize)>> = RefCell::new(Vec::new());
     let mtl_loader = |mtl: &Path| -> tobj::MTLLoadResult {
-        match mtl_source(mtl).and_then(|(name, bytes)| load_mtl(&name, &bytes)) {
-            Ok(loaded) => loaded,
+        let loaded = mtl_source(mtl).and_then(|lib| {
+            let loaded = load_mtl(&lib.name, &lib.bytes)?;
+            Ok((lib.folder, loaded))
+        });
+        match loaded {
+            Ok((folder, loaded)) => {
+                if let Ok((materials, _)) = &loaded {
+                    libraries.borrow_mut().push((folder, materials.len()));
+                }
+                loaded
+            }
             Err(reason) => {
                 mtl_errors.borrow_mut().push(reason);
                 Err(tobj::LoadError::GenericFailure)
@@ -152,6 +182,33 @@ fn parse<'m>(
         return Err(fail("the file has no faces".into()));
     }
 
+    // The MeshLab rule: when every material the faces use has `Tr 1` and no `d`, `Tr` is the
+    // opacity (as transparency the whole model would be invisible).
+    let tr_is_opacity = models
+        .iter()
+        .filter(|m| !m.mesh.indices.is_empty())
+        .all(|model| {
+            model
+                .mesh
+                .material_id
+                .and_then(|id| materials.get(id))
+                .is_some_and(|m| m.dissolve.is_none() && matches!(transparency(m), Some(Ok(1.0))))
+        });
+    let libraries = libraries.into_inner();
+    let folder_of = |id: usize| -> Option<&Path> {
+        let mut end = 0;
+        for (folder, count) in &libraries {
+            end += count;
+            if id < end {
+                return folder.as_deref();
+            }
+        }
+        None
+    };
+    let source = path.display().to_string();
+    // Each material is converted (and its textures read, and its warnings said) once.
+    let mut converted: HashMap<usize, Material> = HashMap::new();
+
     let mut meshes = Vec::with_capacity(models.len());
     for (k, model) in models.into_iter().enumerate() {
         if model.mesh.indices.is_empty() {
@@ -160,7 +217,26 @@ fn parse<'m>(
         let material = match model.mesh.material_id {
             Some(id) => match materials.get(id) {
                 Some(m) => {
-                    convert_material(m).map_err(|r| fail(format!("material '{}': {r}", m.name)))?
+                    let material = match converted.entry(id) {
+                        Entry::Occupied(done) => done.get().clone(),
+                        Entry::Vacant(slot) => {
+                            let ctx = Context {
+                                source: &source,
+                                folder: folder_of(id),
+                                tr_is_opacity,
+                            };
+                            let material = convert_material(m, &ctx)
+                                .map_err(|r| fail(format!("material '{}': {r}", m.name)))?;
+                            slot.insert(material).clone()
+                        }
+                    };
+                    if let Some(texture) = &material.base_color_texture {
+                        // Each mesh holds its own copy.
+                        budget.charge_texture(texture.rgba8.len()).map_err(|r| {
+                            fail(format!("material '{}': map_Kd/map_d: {r}", m.name))
+                        })?;
+                    }
+                    material
                 }
                 None => {
                     return Err(fail(format!(
