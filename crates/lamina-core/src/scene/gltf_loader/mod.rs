@@ -109,4 +109,6 @@ fn from_bytes(
 }
 
 #[cfg(test)]
+mod extension_tests;
+#[cfg(test)]
 mod tests;

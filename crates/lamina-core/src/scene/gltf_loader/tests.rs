@@ -10,7 +10,7 @@ fn load(path: &Path) -> Result<Vec<Mesh>> {
 }
 
 /// Standard base64 with padding (RFC 4648), written here for the tests' data URIs.
-fn base64(bytes: &[u8]) -> String {
+pub(super) fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
@@ -41,7 +41,7 @@ fn base64_matches_rfc_4648_vectors() {
 }
 
 /// A 2×1 RGB PNG: red, then (0, 128, 255).
-fn png_rgb() -> Vec<u8> {
+pub(super) fn png_rgb() -> Vec<u8> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, 2, 1);
@@ -54,7 +54,7 @@ fn png_rgb() -> Vec<u8> {
 }
 
 /// Geometry: one triangle (0,0,0), (1,0,0), (0,1,0); u16 indices; UVs. 68 bytes.
-fn geometry() -> Vec<u8> {
+pub(super) fn geometry() -> Vec<u8> {
     let mut b = Vec::new();
     for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
         b.extend_from_slice(&v.to_le_bytes());

@@ -279,3 +279,6 @@ fn read_limited(path: &Path) -> Result<Vec<u8>> {
 
 #[cfg(test)]
 mod tests;
+
+#[cfg(test)]
+mod material_tests;
