@@ -134,7 +134,55 @@ def normalized_uvs():
                textures=[{"source": 0}], images=[{"uri": data_uri(tex, "image/png")}])
 
 
+def with_material(material, images=(), **extra):
+    """The normalised-UV triangle with one material, the given images (each its own texture)."""
+    d = normalized_uvs()
+    d["materials"] = [material]
+    d["images"] = list(images) or d["images"]
+    d["textures"] = [{"source": i} for i in range(len(d["images"]))]
+    d.update(extra)
+    return d
+
+
+def extension_seeds():
+    """The material and texture extensions Lamina reads or warns about (scene::gltf_loader)."""
+    tex = {"index": 0, "texCoord": 1}
+    write("gltf", "ok-ext-optional.gltf", with_material(
+        {"extensions": {"KHR_materials_clearcoat": {"clearcoatFactor": 1}}, "emissiveFactor": [1, 0, 0]},
+        extensionsUsed=["KHR_materials_clearcoat", "EXT_meshopt_compression"]))
+    write("gltf", "bad-ext-required.gltf", with_material(
+        {}, extensionsUsed=["KHR_draco_mesh_compression"],
+        extensionsRequired=["KHR_draco_mesh_compression"]))
+    write("gltf", "ok-spec-gloss.gltf", with_material(
+        {"extensions": {"KHR_materials_pbrSpecularGlossiness": {
+            "diffuseFactor": [0.1, 0.2, 0.3, 0.4], "diffuseTexture": tex}}, "alphaMode": "BLEND"},
+        extensionsUsed=["KHR_materials_pbrSpecularGlossiness"]))
+    write("gltf", "ok-transmission-volume.gltf", with_material(
+        {"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.8, 1, 1]}, "extensions": {
+            "KHR_materials_transmission": {"transmissionFactor": 0.5, "transmissionTexture": tex},
+            "KHR_materials_volume": {"thicknessFactor": 2, "attenuationDistance": 1,
+                                     "attenuationColor": [0.25, 0.5, 1]}}},
+        extensionsUsed=["KHR_materials_transmission", "KHR_materials_volume"]))
+    write("gltf", "ok-texture-transform.gltf", with_material(
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 0, "extensions": {
+            "KHR_texture_transform": {"offset": [0.5, 0], "scale": [2, 1], "rotation": 0.4,
+                                      "texCoord": 1}}}}},
+        extensionsUsed=["KHR_texture_transform"], extensionsRequired=["KHR_texture_transform"]))
+    ktx2 = bytes([0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A]) + bytes(16)
+    write("gltf", "ok-ktx2-fallback.gltf", with_material(
+        {"pbrMetallicRoughness": {"baseColorTexture": tex}},
+        images=[{"uri": data_uri(ktx2, "image/ktx2"), "mimeType": "image/ktx2"}]))
+    d = with_material({"pbrMetallicRoughness": {"baseColorTexture": tex}}, images=[
+        {"bufferView": 2, "mimeType": "image/ktx2"}])
+    b = TRI + u16(0, 0, 65535, 0, 0, 65535) + ktx2
+    d["bufferViews"].append({"buffer": 0, "byteOffset": 48, "byteLength": len(ktx2)})
+    del d["buffers"][0]["uri"]
+    d["buffers"][0]["byteLength"] = len(b)
+    write("glb", "ok-ktx2-fallback.glb", glb_bytes(d, b))
+
+
 def main():
+    extension_seeds()
     write("gltf", "ok-triangle.gltf", triangle())
     write("gltf", "ok-textured.gltf", textured(False)[0])
     write("gltf", "ok-interleaved-strip-fan.gltf", interleaved())
