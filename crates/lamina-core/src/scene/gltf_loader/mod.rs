@@ -11,12 +11,23 @@
 //! unsigned byte/short; zeros when absent) and the indices (generated when absent). Read per
 //! material: `baseColorFactor` (already linear), `alphaMode` (`OPAQUE` forces alpha 1, `MASK` keeps
 //! `alphaCutoff`, default 0.5, `BLEND` is transparent), `KHR_materials_unlit`, and the base colour
-//! texture, converted to RGBA8 (sRGB colour, linear alpha). Everything else (metallic-roughness,
-//! normal/occlusion/emissive maps, samplers, `KHR_texture_transform`, vertex colours, skins,
-//! morph targets, sparse accessors, `KHR_mesh_quantization`, cameras, lights) is ignored or, where
-//! it would change the geometry, refused.
+//! texture, converted to RGBA8 (sRGB colour, linear alpha).
 //!
-//! This file drives the load: [`validate`] checks the file before the `gltf` crate reads it,
+//! Extensions ([`extensions::SUPPORTED`]): `KHR_materials_pbrSpecularGlossiness` (its diffuse
+//! factor and texture are the base colour), `KHR_materials_transmission` (a transmission factor
+//! `t` > 0 is drawn as a [`BlendMode::Multiply`](crate::scene::BlendMode::Multiply) filter of the
+//! base colour with strength `t` × alpha), `KHR_materials_volume` (the filter colour is multiplied
+//! by `attenuationColor^(thickness / attenuationDistance)`), and `KHR_texture_transform` on the
+//! base colour texture (baked into the texture coordinates at load). A required extension not in
+//! that list is an error naming it; an optional one is one [warning](crate::scene::collect_warnings).
+//! An image that cannot be used (not PNG or JPEG, e.g. KTX2; corrupt; a missing file) is a
+//! warning and the material keeps its factor; emission and `COLOR_0` are warned about. Everything
+//! else (metallic-roughness, normal/occlusion maps, samplers, skins, morph targets, sparse
+//! accessors, `KHR_mesh_quantization`, cameras, lights) is ignored or, where it would change the
+//! geometry, refused.
+//!
+//! This file drives the load: [`extensions`] and [`validate`] check the file before the `gltf`
+//! crate reads it,
 //! [`buffers`] (with [`uri`]) fetches the data, [`nodes`] walks the hierarchy, [`primitives`],
 //! [`materials`] and [`textures`] build each mesh; [`loader`] holds the state they share.
 //!

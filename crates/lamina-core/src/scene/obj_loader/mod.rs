@@ -4,19 +4,33 @@
 //! vertex. Material keys read from the MTL file:
 //! - `Kd r g b`: the base colour (linear RGB, default 0.8 grey);
 //! - `d a`: opacity; `Tr t`: transparency, opacity = 1 − t (`d` wins when both are given);
-//! - `illum 0`: unlit (colour shown as is).
+//! - **the MeshLab rule**: when every material the faces use has `Tr 1` and no `d` (as
+//!   transparency the whole model would be invisible), `Tr` is read as opacity instead (MeshLab
+//!   writes `Tr 1.000000` for opaque), with a warning per material;
+//! - `illum 0`: unlit (colour shown as is);
+//! - `map_Kd file`: the base colour texture (PNG or JPEG, relative to the MTL; decoded as glTF
+//!   images are), multiplied with `Kd`;
+//! - `map_d file`: opacity per texel (the image's alpha, else its luminance) put into the base
+//!   colour texture's alpha; a map that is only (nearly) 0 or 1 is a cut-out
+//!   ([`AlphaMode::Mask`](crate::scene::AlphaMode::Mask), cutoff 0.5), any other blends;
+//! - `illum 4`/`6`/`7`, or a `Tf` that is not white: filtering glass, drawn with
+//!   [`BlendMode::Multiply`](crate::scene::BlendMode::Multiply) of colour `Tf` (else `Kd`) and
+//!   strength the opacity.
 //!
 //! Opacity below 1 makes the mesh transparent
 //! ([`AlphaMode::Blend`](crate::scene::AlphaMode::Blend)). Missing normals are computed
 //! ([`smooth_normals`](crate::scene::mesh::smooth_normals)); missing texture coordinates are
 //! zeros. OBJ's `v` axis points up, so `v` is flipped to Lamina's top-row-first convention.
-//! Textures (`map_Kd`, ...) and vertex colours are ignored.
+//! Vertex colours are ignored. What a material asks for and Lamina does not draw (a texture that
+//! cannot be read, texture options, `map_Ks`, `bump`, `Ke`, reflective `illum`s, the reflection
+//! of glass) is a [warning](crate::scene::collect_warnings) naming it; the full table is in
+//! `docs/scene-format.md`.
 //!
 //! An OBJ that names no `mtllib` gets the default material. One that names an MTL file that is
 //! missing or malformed, or uses (`usemtl`) a material no MTL file defines, is an error.
 //!
 //! This file drives the load; [`check`] reads the OBJ text first, [`mtl`] handles the material
-//! libraries and [`mesh`] builds the meshes.
+//! libraries, [`textures`] their texture statements, and [`mesh`] builds the meshes.
 //!
 //! # Implementation details
 //!
