@@ -11,12 +11,23 @@
 //! unsigned byte/short; zeros when absent) and the indices (generated when absent). Read per
 //! material: `baseColorFactor` (already linear), `alphaMode` (`OPAQUE` forces alpha 1, `MASK` keeps
 //! `alphaCutoff`, default 0.5, `BLEND` is transparent), `KHR_materials_unlit`, and the base colour
-//! texture, converted to RGBA8 (sRGB colour, linear alpha). Everything else (metallic-roughness,
-//! normal/occlusion/emissive maps, samplers, `KHR_texture_transform`, vertex colours, skins,
-//! morph targets, sparse accessors, `KHR_mesh_quantization`, cameras, lights) is ignored or, where
-//! it would change the geometry, refused.
+//! texture, converted to RGBA8 (sRGB colour, linear alpha).
 //!
-//! This file drives the load: [`validate`] checks the file before the `gltf` crate reads it,
+//! Extensions ([`extensions::SUPPORTED`]): `KHR_materials_pbrSpecularGlossiness` (its diffuse
+//! factor and texture are the base colour), `KHR_materials_transmission` (a transmission factor
+//! `t` > 0 is drawn as a [`BlendMode::Multiply`](crate::scene::BlendMode::Multiply) filter of the
+//! base colour with strength `t` × alpha), `KHR_materials_volume` (the filter colour is multiplied
+//! by `attenuationColor^(thickness / attenuationDistance)`), and `KHR_texture_transform` on the
+//! base colour texture (baked into the texture coordinates at load). A required extension not in
+//! that list is an error naming it; an optional one is one [warning](crate::scene::collect_warnings).
+//! An image that cannot be used (not PNG or JPEG, e.g. KTX2; corrupt; a missing file) is a
+//! warning and the material keeps its factor; emission and `COLOR_0` are warned about. Everything
+//! else (metallic-roughness, normal/occlusion maps, samplers, skins, morph targets, sparse
+//! accessors, `KHR_mesh_quantization`, cameras, lights) is ignored or, where it would change the
+//! geometry, refused.
+//!
+//! This file drives the load: [`extensions`] and [`validate`] check the file before the `gltf`
+//! crate reads it,
 //! [`buffers`] (with [`uri`]) fetches the data, [`nodes`] walks the hierarchy, [`primitives`],
 //! [`materials`] and [`textures`] build each mesh; [`loader`] holds the state they share.
 //!
@@ -40,6 +51,7 @@
 
 mod buffers;
 mod error;
+mod extensions;
 mod loader;
 mod materials;
 mod nodes;
@@ -50,10 +62,12 @@ mod validate;
 
 use crate::scene::budget::Budget;
 use crate::scene::mesh::Mesh;
+use crate::scene::warnings::Once;
 use crate::Result;
 use buffers::{load_buffers, read_limited, MAX_FILE_BYTES};
 use error::Fail;
 use std::path::Path;
+pub(in crate::scene) use textures::{decode_texture, ImageProblem};
 use validate::{check_glb_header, check_position_indices, check_views};
 
 /// How errors name a glTF loaded from memory.
@@ -93,12 +107,19 @@ fn from_bytes(
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| fail.err(format!("glTF: {e}")))?;
     let json = gltf.document.into_json();
+    let mut warnings = Once::default();
+    // Before validation, which refuses an unsupported required extension with the crate's
+    // own message.
+    extensions::check(&json, &path.display().to_string(), &mut warnings)
+        .map_err(|r| fail.err(r))?;
     check_position_indices(&json).map_err(|r| fail.err(r))?;
     let document = gltf::Document::from_json(json).map_err(|e| fail.err(format!("glTF: {e}")))?;
     check_views(&document).map_err(|r| fail.err(r))?;
     let buffers = load_buffers(&document, base, gltf.blob).map_err(|r| fail.err(r))?;
-    nodes::walk(fail, base, &buffers, &document, budget)
+    nodes::walk(fail, base, &buffers, &document, budget, warnings)
 }
 
+#[cfg(test)]
+mod extension_tests;
 #[cfg(test)]
 mod tests;

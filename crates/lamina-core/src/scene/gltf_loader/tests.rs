@@ -10,7 +10,7 @@ fn load(path: &Path) -> Result<Vec<Mesh>> {
 }
 
 /// Standard base64 with padding (RFC 4648), written here for the tests' data URIs.
-fn base64(bytes: &[u8]) -> String {
+pub(super) fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
@@ -41,7 +41,7 @@ fn base64_matches_rfc_4648_vectors() {
 }
 
 /// A 2×1 RGB PNG: red, then (0, 128, 255).
-fn png_rgb() -> Vec<u8> {
+pub(super) fn png_rgb() -> Vec<u8> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, 2, 1);
@@ -54,7 +54,7 @@ fn png_rgb() -> Vec<u8> {
 }
 
 /// Geometry: one triangle (0,0,0), (1,0,0), (0,1,0); u16 indices; UVs. 68 bytes.
-fn geometry() -> Vec<u8> {
+pub(super) fn geometry() -> Vec<u8> {
     let mut b = Vec::new();
     for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
         b.extend_from_slice(&v.to_le_bytes());
@@ -304,8 +304,8 @@ fn malformed_gltf_is_an_error_not_a_panic() {
         (
             "imgview.gltf",
             r#""uri": "data:image/png"#,
-            r#""bufferView": 3, "mimeType": "image/png", "x": "data:image/png"#,
-            "image 0",
+            r#""bufferView": 9, "mimeType": "image/png", "x": "data:image/png"#,
+            "images[0].bufferView",
         ),
         (
             "postype.gltf",
@@ -718,7 +718,18 @@ fn an_image_with_no_source_is_an_error() {
     assert!(json.contains(with_mime));
     let without = json.replace(with_mime, r#"{"bufferView": 3}"#);
     check_loaded(&from_memory(&glb_bytes(&without, &bin)).unwrap());
+    // Bytes that are no image: the texture is dropped with a warning, not the model.
     let not_an_image = json.replace(with_mime, r#"{"bufferView": 0}"#);
-    let e = memory_err(&glb_bytes(&not_an_image, &bin));
-    assert!(e.contains("neither PNG nor JPEG"), "{e}");
+    let (meshes, warnings) =
+        crate::scene::collect_warnings(|| from_memory(&glb_bytes(&not_an_image, &bin)));
+    let meshes = meshes.unwrap();
+    assert!(meshes[0].material.base_color_texture.is_none());
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("material 'glass'")
+            && warnings[0].contains("image 0")
+            && warnings[0].contains("neither PNG nor JPEG")
+            && warnings[0].contains("drawn with the baseColorFactor only"),
+        "{warnings:?}"
+    );
 }
