@@ -7,10 +7,9 @@
 
 use crate::common;
 
-use common::{assert_close, context, encode, render, settings};
+use common::{assert_close, context, encode, lists, render, settings, Frames};
 use lamina::gpu::Context;
 use lamina::{Alloc, DepthTest, FrameOutput, MsaaNodes, Renderer, Settings};
-use lamina_core::reference::resolve_lists;
 use lamina_core::scene::procedural::{self, quad_stack, random_quad_layers};
 use lamina_core::scene::Scene;
 
@@ -151,9 +150,9 @@ fn stored_fragments_equal_an_occlusion_query_count_for_every_strategy() {
                 let frame = render_with(&ctx, &scene, alloc, &base);
                 assert!(frame.stats.fragments_stored > 0, "{name} {alloc}");
                 assert_eq!(frame.stats.fragments_dropped, 0, "{name} {alloc}");
-                assert_eq!(
-                    frame.stats.fragments_requested, frame.occluded_samples_passed,
-                    "{name} {alloc} {depth_test:?}: the fragment count and the occlusion query disagree"
+                lists::assert_requested_equals_occlusion_count(
+                    &frame,
+                    &format!("{name} {alloc} {depth_test:?}"),
                 );
             }
         }
@@ -189,14 +188,7 @@ fn captured_lists_of_every_strategy_resolve_on_the_cpu_to_the_gpu_image() {
                 stored as u64, frame.stats.fragments_stored,
                 "{name} {alloc}"
             );
-            let reference = resolve_lists(
-                &capture.heads,
-                &capture.nodes,
-                &capture.opaque,
-                64,
-                capture.samples,
-            )
-            .expect("well-formed lists");
+            let reference = lists::cpu_composite(&capture);
             assert_close(
                 &format!("alloc_{alloc}_capture_{name}"),
                 w,
@@ -243,16 +235,11 @@ fn an_overflowing_pool_reports_its_drops_for_every_strategy() {
             pool_growth: true,
             ..small
         };
-        let mut renderer = Renderer::new(&ctx, Settings { alloc, ..growing }).expect("renderer");
-        let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
-        let first = renderer
-            .render(&ctx, &gpu_scene, &scene.camera)
-            .expect("render");
+        let mut frames = Frames::new(&ctx, &scene, Settings { alloc, ..growing });
+        let first = frames.next("render");
         let grown = first.pool_grown_to.expect("the pool grows after dropping");
         assert!(grown >= needed, "{alloc}: grew only to {grown}");
-        let second = renderer
-            .render(&ctx, &gpu_scene, &scene.camera)
-            .expect("render");
+        let second = frames.next("render");
         assert_eq!(second.stats.fragments_dropped, 0, "{alloc} after growth");
         assert_eq!(
             second.stats.fragments_stored, needed,

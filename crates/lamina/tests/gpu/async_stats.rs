@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, settings, uniform_image};
+use common::{assert_close, context, lists, settings, uniform_image};
 use lamina::{FrameReport, Settings, STATS_FRAMES_IN_FLIGHT};
 use lamina_core::reference::quad_stack;
 use lamina_core::scene::procedural;
@@ -25,8 +25,7 @@ fn next_report(ctx: &lamina::gpu::Context, renderer: &mut lamina::Renderer) -> F
 #[test]
 fn submitted_frames_report_late_and_grow_the_pool_without_a_stall() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(10, 11);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(10, 11);
     let (w, h) = (64, 64);
     let needed = u64::from(w * h) * layers.len() as u64;
     let mut renderer = lamina::Renderer::new(

@@ -5,9 +5,9 @@
 
 use crate::common;
 
-use common::{assert_close, context, deep, encode, encode_one, render, settings, Rng};
+use common::{assert_close, context, deep, encode, encode_one, lists, render, settings, Rng};
 use lamina::{MsaaResolve, Settings, TechniqueKind};
-use lamina_core::reference::{composite_blended, resolve_lists};
+use lamina_core::reference::composite_blended;
 use lamina_core::scene::procedural::{self, QuadLayer};
 use lamina_core::scene::{BlendMode, Scene};
 
@@ -185,14 +185,7 @@ fn check_against_reference(ctx: &lamina::gpu::Context, name: &str, scene: &Scene
         assert!(n > 500, "{name}: only {n} {mode} fragments");
     }
     assert_eq!(frame.stats.fragments_dropped, 0);
-    let reference = resolve_lists(
-        &capture.heads,
-        &capture.nodes,
-        &capture.opaque,
-        64,
-        capture.samples,
-    )
-    .expect("well-formed lists");
+    let reference = lists::cpu_composite(&capture);
     let err = assert_close(
         &format!("blend_resolve_vs_cpu_{name}"),
         w,
@@ -249,13 +242,7 @@ fn shuffling_the_draw_order_leaves_mixed_modes_unchanged() {
     let mut rng = Rng(11);
     let (w, h) = (96, 64);
     let spheres = mixed(procedural::builtin("spheres").expect("spheres"));
-    let mut shuffled = spheres.clone();
-    let order = rng.permutation(shuffled.meshes.len());
-    shuffled.meshes = order.iter().map(|&i| spheres.meshes[i].clone()).collect();
-    for mesh in &mut shuffled.meshes {
-        let triangles = rng.permutation(mesh.indices.len() / 3);
-        mesh.reorder_triangles(&triangles);
-    }
+    let shuffled = lists::shuffle_triangles(&lists::shuffle_meshes(&spheres, &mut rng), &mut rng);
     let a = render(&ctx, &spheres, settings(w, h));
     let b = render(&ctx, &shuffled, settings(w, h));
     assert!(a.stats.max_list_length >= 3, "the spheres must overlap");
@@ -263,9 +250,7 @@ fn shuffling_the_draw_order_leaves_mixed_modes_unchanged() {
 
     let layers = layers_with(|i, _| BlendMode::ALL[i % 3], 9, 21);
     let quads = stack(&layers, BACKGROUND);
-    let mut reordered = quads.clone();
-    let order = rng.permutation(reordered.meshes.len());
-    reordered.meshes = order.iter().map(|&i| quads.meshes[i].clone()).collect();
+    let reordered = lists::shuffle_meshes(&quads, &mut rng);
     let a = render(&ctx, &quads, deep(w, h, 9));
     let b = render(&ctx, &reordered, deep(w, h, 9));
     assert_close("blend_shuffle_quads", w, h, &b.rgba8, &a.rgba8, 0);

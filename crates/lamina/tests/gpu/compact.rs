@@ -3,10 +3,9 @@
 
 use crate::common;
 
-use common::{assert_close, context, deep, encode, render, settings, Rng};
+use common::{assert_close, context, deep, lists, render, settings};
 use lamina::{MsaaResolve, NodeLayout, Settings};
 use lamina_core::layout::COMPACT_MAX_NODES;
-use lamina_core::reference::resolve_lists;
 use lamina_core::scene::procedural;
 use lamina_core::scene::{BlendMode, Scene};
 
@@ -22,8 +21,7 @@ fn scenes() -> Vec<(&'static str, Scene, u64)> {
         .into_iter()
         .map(|name| (name, procedural::builtin(name).expect("builtin"), 8))
         .collect();
-    let layers = procedural::random_quad_layers(16, 0x5eed);
-    out.push(("quads16", procedural::quad_stack(&layers), 16));
+    out.push(("quads16", lists::random_stack(16, 0x5eed).1, 16));
     out
 }
 
@@ -61,67 +59,12 @@ fn compact_nodes_stay_within_one_step_of_full_nodes() {
 
 #[test]
 fn gpu_resolve_equals_cpu_composite_of_the_read_back_compact_lists() {
-    let ctx = context();
-    for name in ["default", "spheres", "teapot"] {
-        let scene = procedural::builtin(name).expect("builtin");
-        let (w, h) = (128, 80);
-        let frame = render(
-            &ctx,
-            &scene,
-            compact(Settings {
-                capture_lists: true,
-                ..settings(w, h)
-            }),
-        );
-        let capture = frame.capture.expect("capture");
-        let reference = resolve_lists(
-            &capture.heads,
-            &capture.nodes,
-            &capture.opaque,
-            64,
-            capture.samples,
-        )
-        .expect("well-formed lists");
-        assert!(frame.stats.fragments_stored > 1000, "{name}");
-        let err = assert_close(
-            &format!("compact_resolve_vs_cpu_{name}"),
-            w,
-            h,
-            &frame.rgba8,
-            &encode(&reference),
-            1,
-        );
-        eprintln!(
-            "{name}: compact GPU vs CPU composite max {} rmse {:.4}",
-            err.max_abs, err.rmse
-        );
-    }
+    lists::assert_resolve_equals_cpu_composite(&context(), "compact_", compact);
 }
 
 #[test]
 fn shuffling_the_draw_order_leaves_the_compact_image_unchanged() {
-    let ctx = context();
-    let mut rng = Rng(11);
-    let (w, h) = (128, 96);
-    let teapot = procedural::builtin("teapot").expect("teapot");
-    let mut shuffled = teapot.clone();
-    for mesh in &mut shuffled.meshes {
-        let order = rng.permutation(mesh.indices.len() / 3);
-        mesh.reorder_triangles(&order);
-    }
-    let a = render(&ctx, &teapot, compact(settings(w, h)));
-    let b = render(&ctx, &shuffled, compact(settings(w, h)));
-    assert!(a.stats.max_list_length >= 2);
-    assert_close("compact_shuffle_teapot", w, h, &b.rgba8, &a.rgba8, 0);
-
-    let layers = procedural::random_quad_layers(16, 99);
-    let quads = procedural::quad_stack(&layers);
-    let mut reordered = quads.clone();
-    let order = rng.permutation(reordered.meshes.len());
-    reordered.meshes = order.iter().map(|&i| quads.meshes[i].clone()).collect();
-    let a = render(&ctx, &quads, compact(deep(w, h, 16)));
-    let b = render(&ctx, &reordered, compact(deep(w, h, 16)));
-    assert_close("compact_shuffle_quads", w, h, &b.rgba8, &a.rgba8, 0);
+    lists::assert_shuffles_leave_the_image_unchanged(&context(), "compact_", 11, compact);
 }
 
 #[test]

@@ -5,62 +5,22 @@
 use crate::common;
 
 use common::{
-    assert_close, context, deep, encode, encode_one, render, settings, uniform_image, Rng,
+    assert_close, context, deep, encode_one, lists, render, settings, uniform_image, Frames,
 };
 use lamina::{DepthTest, TechniqueKind};
-use lamina_core::reference::{composite, quad_stack, resolve_lists};
-use lamina_core::scene::procedural::{self, QuadLayer};
+use lamina_core::reference::{composite, quad_stack};
+use lamina_core::scene::procedural::{self};
 use lamina_core::scene::{Material, Scene};
 
 #[test]
 fn gpu_resolve_equals_cpu_composite_of_the_read_back_lists() {
-    let ctx = context();
-    for name in ["default", "spheres", "teapot"] {
-        let scene = procedural::builtin(name).expect("builtin");
-        let (w, h) = (128, 80);
-        let frame = render(
-            &ctx,
-            &scene,
-            lamina::Settings {
-                capture_lists: true,
-                ..settings(w, h)
-            },
-        );
-        let capture = frame.capture.expect("capture");
-        let reference = resolve_lists(
-            &capture.heads,
-            &capture.nodes,
-            &capture.opaque,
-            64,
-            capture.samples,
-        )
-        .expect("well-formed lists");
-        assert!(
-            frame.stats.fragments_stored > 1000,
-            "{name}: too few fragments ({}) to test anything",
-            frame.stats.fragments_stored
-        );
-        assert_eq!(frame.stats.fragments_dropped, 0);
-        let err = assert_close(
-            &format!("resolve_vs_cpu_{name}"),
-            w,
-            h,
-            &frame.rgba8,
-            &encode(&reference),
-            1,
-        );
-        eprintln!(
-            "{name}: {} fragments, GPU vs CPU composite max {} rmse {:.4}",
-            frame.stats.fragments_stored, err.max_abs, err.rmse
-        );
-    }
+    lists::assert_resolve_equals_cpu_composite(&context(), "", |s| s);
 }
 
 #[test]
 fn analytic_quads_match_the_quad_stack() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(32, 0x1a3f);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(32, 0x1a3f);
     let (w, h) = (64, 48);
     let frame = render(&ctx, &scene, deep(w, h, 32));
     let expected = uniform_image(quad_stack(&layers, scene.background, 64), (w * h) as usize);
@@ -73,32 +33,7 @@ fn analytic_quads_match_the_quad_stack() {
 
 #[test]
 fn shuffling_the_draw_order_leaves_the_image_unchanged() {
-    let ctx = context();
-    let mut rng = Rng(7);
-    let (w, h) = (128, 96);
-
-    let teapot = procedural::builtin("teapot").expect("teapot");
-    let mut shuffled = teapot.clone();
-    for mesh in &mut shuffled.meshes {
-        let order = rng.permutation(mesh.indices.len() / 3);
-        mesh.reorder_triangles(&order);
-    }
-    let a = render(&ctx, &teapot, settings(w, h));
-    let b = render(&ctx, &shuffled, settings(w, h));
-    assert!(
-        a.stats.max_list_length >= 2,
-        "the teapot view must overlap itself"
-    );
-    assert_close("shuffle_teapot", w, h, &b.rgba8, &a.rgba8, 0);
-
-    let layers = procedural::random_quad_layers(16, 99);
-    let quads = procedural::quad_stack(&layers);
-    let mut reordered = quads.clone();
-    let order = rng.permutation(reordered.meshes.len());
-    reordered.meshes = order.iter().map(|&i| quads.meshes[i].clone()).collect();
-    let a = render(&ctx, &quads, deep(w, h, 16));
-    let b = render(&ctx, &reordered, deep(w, h, 16));
-    assert_close("shuffle_quads", w, h, &b.rgba8, &a.rgba8, 0);
+    lists::assert_shuffles_leave_the_image_unchanged(&context(), "", 7, |s| s);
 }
 
 #[test]
@@ -147,10 +82,7 @@ fn stored_fragments_equal_an_occlusion_query_count() {
         let scene = procedural::builtin(name).expect("builtin");
         let frame = render(&ctx, &scene, settings(120, 90));
         assert!(frame.stats.fragments_stored > 0);
-        assert_eq!(
-            frame.stats.fragments_requested, frame.occluded_samples_passed,
-            "{name}: the list counter and the occlusion query disagree"
-        );
+        lists::assert_requested_equals_occlusion_count(&frame, name);
     }
 }
 
@@ -158,34 +90,8 @@ fn stored_fragments_equal_an_occlusion_query_count() {
 fn hidden_fragments_never_allocate_with_either_depth_test() {
     let ctx = context();
     // Three transparent quads behind an opaque one covering the left half of the view.
-    let layers = [
-        QuadLayer {
-            z: -3.0,
-            color: [1.0, 0.0, 0.0],
-            alpha: 0.5,
-        },
-        QuadLayer {
-            z: -4.0,
-            color: [0.0, 1.0, 0.0],
-            alpha: 0.5,
-        },
-        QuadLayer {
-            z: -5.0,
-            color: [0.0, 0.0, 1.0],
-            alpha: 0.5,
-        },
-    ];
-    let mut scene = procedural::quad_stack(&layers);
-    let mut wall = procedural::quad(
-        [-50.0, 0.0, -2.0],
-        50.0,
-        Material {
-            unlit: true,
-            ..Material::with_alpha([1.0, 1.0, 1.0], 1.0)
-        },
-    );
-    wall.name = "wall".into();
-    scene.meshes.push(wall);
+    let layers = lists::PRIMARY_LAYERS;
+    let scene = lists::behind_left_half_wall(&layers);
     let (w, h) = (64, 32);
     let early = render(
         &ctx,
@@ -230,8 +136,7 @@ fn hidden_fragments_never_allocate_with_either_depth_test() {
 #[test]
 fn a_full_pool_drops_and_reports_without_crashing() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(8, 3);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(8, 3);
     let (w, h) = (32, 32);
     let frame = render(
         &ctx,
@@ -266,8 +171,7 @@ fn a_full_pool_drops_and_reports_without_crashing() {
 #[test]
 fn deep_pixels_keep_their_nearest_64_exactly() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(80, 11);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(80, 11);
     let (w, h) = (16, 16);
     let frame = render(&ctx, &scene, deep(w, h, 80));
     assert_eq!(frame.stats.max_list_length, 80);
@@ -286,21 +190,9 @@ fn a_toml_scene_of_unlit_quads_renders_its_closed_form_colours() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("quads.toml");
     let layers = [
-        QuadLayer {
-            z: -2.0,
-            color: [0.9, 0.1, 0.1],
-            alpha: 0.4,
-        },
-        QuadLayer {
-            z: -6.0,
-            color: [0.1, 0.2, 0.9],
-            alpha: 0.7,
-        },
-        QuadLayer {
-            z: -4.0,
-            color: [0.1, 0.8, 0.2],
-            alpha: 0.5,
-        },
+        lists::layer(-2.0, [0.9, 0.1, 0.1], 0.4),
+        lists::layer(-6.0, [0.1, 0.2, 0.9], 0.7),
+        lists::layer(-4.0, [0.1, 0.8, 0.2], 0.5),
     ];
     let mut toml = String::from(
         "[camera]\neye = [0.0, 0.0, 0.0]\ntarget = [0.0, 0.0, -1.0]\nfov_y_degrees = 45.0\nbackground = [0.2, 0.2, 0.2]\n",
@@ -419,22 +311,18 @@ fn texture_alpha_and_alpha_masks_follow_gltf_rules() {
 #[test]
 fn a_pool_at_one_percent_degrades_then_grows_and_the_next_frame_is_exact() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(10, 8);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(10, 8);
     let (w, h) = (40, 30);
     let needed = u64::from(w * h) * 10;
-    let mut renderer = lamina::Renderer::new(
+    let mut frames = Frames::new(
         &ctx,
+        &scene,
         lamina::Settings {
             pool_fragments: Some(needed / 100),
             ..settings(w, h)
         },
-    )
-    .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
-    let first = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("frame 1");
+    );
+    let first = frames.next("frame 1");
     assert_eq!(first.stats.fragments_dropped, needed - needed / 100);
     assert_eq!(first.stats.fragments_overflowed, needed - needed / 100);
     assert_eq!(
@@ -449,9 +337,7 @@ fn a_pool_at_one_percent_degrades_then_grows_and_the_next_frame_is_exact() {
         grown >= needed && grown < 2 * needed + needed / 100,
         "geometric growth to {grown}"
     );
-    let second = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("frame 2");
+    let second = frames.next("frame 2");
     assert_eq!(second.stats.fragments_dropped, 0);
     assert_eq!(second.stats.capacity, grown);
     assert_eq!(second.pool_grown_to, None);
@@ -467,27 +353,22 @@ fn pool_growth_stops_at_the_adapters_limit() {
     let (w, h) = (256, 128);
     let count = (max / u64::from(w * h) + 2) as usize;
     let scene = procedural::quad_stack(&procedural::random_quad_layers(count, 5));
-    let mut renderer = lamina::Renderer::new(
+    let mut frames = Frames::new(
         &ctx,
+        &scene,
         lamina::Settings {
             pool_fragments: Some(max / 2),
             ..settings(w, h)
         },
-    )
-    .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
-    let first = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("frame 1");
+    );
+    let first = frames.next("frame 1");
     assert!(first.stats.fragments_requested > max);
     assert_eq!(
         first.pool_grown_to,
         Some(max),
         "growth is clamped to the binding limit"
     );
-    let second = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("frame 2");
+    let second = frames.next("frame 2");
     assert_eq!(second.stats.capacity, max);
     assert!(second.stats.fragments_dropped > 0);
     assert_eq!(
@@ -501,8 +382,7 @@ fn pool_growth_stops_at_the_adapters_limit() {
 #[test]
 fn tiles_split_the_work_and_give_the_same_image() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(8, 12);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(8, 12);
     let (w, h) = (48, 40);
     let needed = u64::from(w * h) * 8;
     let whole = render(
@@ -569,28 +449,24 @@ fn tiles_split_the_work_and_give_the_same_image() {
 #[test]
 fn past_the_pool_limit_the_renderer_tiles_and_the_frame_becomes_exact() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(8, 13);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(8, 13);
     let (w, h) = (64, 64);
     let needed = u64::from(w * h) * 8;
     // A pool that may never hold more than a fifth of the frame.
     let limit = needed / 5;
-    let mut renderer = lamina::Renderer::new(
+    let mut frames = Frames::new(
         &ctx,
+        &scene,
         lamina::Settings {
             pool_fragments: Some(limit),
             pool_limit: Some(limit),
             ..settings(w, h)
         },
-    )
-    .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    );
     let mut tiles = 1;
     let mut exact_after = None;
     for frame in 0..6 {
-        let out = renderer
-            .render(&ctx, &gpu_scene, &scene.camera)
-            .expect("frame");
+        let out = frames.next("frame");
         assert_eq!(out.stats.fragments_requested, needed, "frame {frame}");
         assert_eq!(
             out.stats.fragments_lost(),

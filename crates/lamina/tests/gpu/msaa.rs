@@ -4,10 +4,10 @@
 
 use crate::common;
 
-use common::{assert_close, context, render, settings};
+use common::{assert_close, context, lists, render, settings};
 use lamina::{MsaaResolve, Settings, TechniqueKind};
 use lamina_core::reference::resolve_lists;
-use lamina_core::scene::procedural::{self, QuadLayer};
+use lamina_core::scene::procedural::{self};
 use lamina_core::scene::{Material, Mesh};
 
 fn msaa(samples: u32, resolve: MsaaResolve, base: Settings) -> Settings {
@@ -106,28 +106,8 @@ fn per_pixel_resolve_stays_within_a_step_of_per_sample() {
 #[test]
 fn a_fragment_hidden_at_every_sample_is_never_stored() {
     let ctx = context();
-    let layers = [
-        QuadLayer {
-            z: -3.0,
-            color: [1.0, 0.0, 0.0],
-            alpha: 0.5,
-        },
-        QuadLayer {
-            z: -4.0,
-            color: [0.0, 1.0, 0.0],
-            alpha: 0.5,
-        },
-    ];
-    let mut scene = procedural::quad_stack(&layers);
-    // An opaque wall over the left half; its edge lies on a pixel boundary, so no pixel is split.
-    scene.meshes.push(procedural::quad(
-        [-50.0, 0.0, -2.0],
-        50.0,
-        Material {
-            unlit: true,
-            ..Material::with_alpha([1.0; 3], 1.0)
-        },
-    ));
+    // The red and green quads behind an opaque wall over the left half, whose edge splits no pixel.
+    let scene = lists::behind_left_half_wall(&lists::PRIMARY_LAYERS[..2]);
     let (w, h) = (64, 32);
     let frame = render(
         &ctx,
@@ -164,15 +144,11 @@ fn quad_stacks_match_the_closed_form_under_msaa() {
     // Each quad is two triangles: pixels on their shared diagonal get one fragment per triangle,
     // with complementary coverage, so wrong masks would show the diagonal.
     let ctx = context();
-    let layers = procedural::random_quad_layers(12, 77);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(12, 77);
     let (w, h) = (48, 32);
     let mut sorted = layers.clone();
     sorted.sort_by(|a, b| b.z.total_cmp(&a.z));
-    let colors: Vec<[f32; 4]> = sorted
-        .iter()
-        .map(|l| [l.color[0], l.color[1], l.color[2], l.alpha])
-        .collect();
+    let colors: Vec<[f32; 4]> = sorted.iter().map(lists::rgba).collect();
     let expected = common::uniform_image(
         lamina_core::reference::composite(&colors, scene.background),
         (w * h) as usize,

@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, encode, render, settings, uniform_image};
+use common::{assert_close, context, encode, lists, render, settings, uniform_image, Frames};
 use lamina::{Alloc, DepthTest, MsaaResolve, Settings};
 use lamina_core::metrics::compare_rgba8;
 use lamina_core::reference::{composite, merge, quad_stack, resolve_lists, walk_list};
@@ -29,7 +29,7 @@ fn documented_image(capture: &lamina::ListCapture, layers: &[QuadLayer]) -> Vec<
             let overflowed: Vec<[f32; 4]> = layers
                 .iter()
                 .filter(|l| !stored.iter().any(|n| is_layer(n.color(), l)))
-                .map(|l| [l.color[0], l.color[1], l.color[2], l.alpha])
+                .map(lists::rgba)
                 .collect();
             assert_eq!(
                 stored.len() + overflowed.len(),
@@ -47,8 +47,7 @@ fn documented_image(capture: &lamina::ListCapture, layers: &[QuadLayer]) -> Vec<
 #[test]
 fn every_strategy_and_depth_test_blends_its_overflow_as_documented() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(8, 3);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(8, 3);
     let (w, h) = (48, 32);
     let needed = u64::from(w * h) * 8;
     for &alloc in Alloc::ALL {
@@ -87,24 +86,20 @@ fn every_strategy_and_depth_test_blends_its_overflow_as_documented() {
 #[test]
 fn a_pool_at_one_percent_blends_its_overflow_behind_the_stored_fragments() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(10, 8);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(10, 8);
     let (w, h) = (40, 30);
     let pixels = (w * h) as usize;
     let needed = u64::from(w * h) * 10;
-    let mut renderer = lamina::Renderer::new(
+    let mut frames = Frames::new(
         &ctx,
+        &scene,
         Settings {
             pool_fragments: Some(needed / 100),
             capture_lists: true,
             ..settings(w, h)
         },
-    )
-    .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
-    let first = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("frame 1");
+    );
+    let first = frames.next("frame 1");
     let s = first.stats;
     assert_eq!(s.fragments_requested, needed);
     assert_eq!(s.fragments_stored, needed / 100);
@@ -157,9 +152,7 @@ fn a_pool_at_one_percent_blends_its_overflow_behind_the_stored_fragments() {
         .pool_grown_to
         .expect("the pool grows after an overflow");
     assert!(grown >= needed);
-    let second = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("frame 2");
+    let second = frames.next("frame 2");
     assert_eq!(second.stats.fragments_dropped, 0);
     assert_eq!(second.stats.fragments_overflowed, 0);
     assert_close("overflow_grown_exact", w, h, &second.rgba8, &exact, 2);
@@ -168,8 +161,7 @@ fn a_pool_at_one_percent_blends_its_overflow_behind_the_stored_fragments() {
 #[test]
 fn overflow_is_blended_under_msaa_with_either_resolve() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(8, 21);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(8, 21);
     let (w, h) = (32, 24);
     let pixels = (w * h) as usize;
     let exact = uniform_image(quad_stack(&layers, scene.background, 64), pixels);
@@ -189,14 +181,7 @@ fn overflow_is_blended_under_msaa_with_either_resolve() {
         assert!(frame.stats.fragments_overflowed > 0);
         assert_eq!(frame.stats.fragments_lost(), 0);
         let capture = frame.capture.as_ref().expect("capture");
-        let dropped = resolve_lists(
-            &capture.heads,
-            &capture.nodes,
-            &capture.opaque,
-            64,
-            capture.samples,
-        )
-        .expect("well-formed lists");
+        let dropped = lists::cpu_composite(capture);
         let blended_err = compare_rgba8(&frame.rgba8, &exact).expect("same size");
         let dropped_err = compare_rgba8(&encode(&dropped), &exact).expect("same size");
         eprintln!(
@@ -241,10 +226,7 @@ fn a_200_layer_pixel_keeps_its_nearest_64_and_merges_the_rest() {
     let mut nearest = layers.clone();
     nearest.sort_by(|a, b| b.z.total_cmp(&a.z));
     nearest.truncate(kept);
-    let colors: Vec<[f32; 4]> = nearest
-        .iter()
-        .map(|l| [l.color[0], l.color[1], l.color[2], l.alpha])
-        .collect();
+    let colors: Vec<[f32; 4]> = nearest.iter().map(lists::rgba).collect();
     let truncated = uniform_image(composite(&colors, scene.background), pixels);
     let merged_err = compare_rgba8(&frame.rgba8, &exact).expect("same size");
     let truncated_err = compare_rgba8(&truncated, &exact).expect("same size");

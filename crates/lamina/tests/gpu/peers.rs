@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, render, settings, uniform_image};
+use common::{assert_close, context, lists, render, settings, uniform_image};
 use lamina::{Settings, TechniqueKind};
 use lamina_core::metrics::compare_rgba8;
 use lamina_core::reference::composite;
@@ -64,10 +64,7 @@ fn weighted_blended_is_exact_where_its_approximation_is() {
         let colors: Vec<[f32; 4]> = {
             let mut sorted = layers.to_vec();
             sorted.sort_by(|a, b| b.z.total_cmp(&a.z));
-            sorted
-                .iter()
-                .map(|l| [l.color[0], l.color[1], l.color[2], l.alpha])
-                .collect()
+            sorted.iter().map(lists::rgba).collect()
         };
         let expected = uniform_image(composite(&colors, scene.background), (w * h) as usize);
         assert_close(&format!("wboit_{name}"), w, h, &frame.rgba8, &expected, 2);
@@ -131,8 +128,7 @@ fn depth_peeling_with_enough_layers_equals_linked_list() {
 fn depth_peeling_stops_at_max_layers_and_when_nothing_is_left() {
     let ctx = context();
     let (w, h) = (32, 24);
-    let layers = procedural::random_quad_layers(6, 4);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(6, 4);
     let full = render(
         &ctx,
         &scene,
@@ -151,10 +147,7 @@ fn depth_peeling_stops_at_max_layers_and_when_nothing_is_left() {
     assert_eq!(capped.stats.max_list_length, 2);
     let mut nearest = layers.clone();
     nearest.sort_by(|a, b| b.z.total_cmp(&a.z));
-    let colors: Vec<[f32; 4]> = nearest[..2]
-        .iter()
-        .map(|l| [l.color[0], l.color[1], l.color[2], l.alpha])
-        .collect();
+    let colors: Vec<[f32; 4]> = nearest[..2].iter().map(lists::rgba).collect();
     let expected = uniform_image(composite(&colors, scene.background), (w * h) as usize);
     assert_close(
         "depth_peeling_two_layers",
@@ -182,13 +175,9 @@ fn precalc_counts_match_an_occlusion_query_and_overflow_is_reported() {
             with(TechniqueKind::Precalc, settings(120, 90)),
         );
         assert!(frame.stats.fragments_stored > 0);
-        assert_eq!(
-            frame.stats.fragments_requested, frame.occluded_samples_passed,
-            "{name}"
-        );
+        lists::assert_requested_equals_occlusion_count(&frame, name);
     }
-    let layers = procedural::random_quad_layers(8, 3);
-    let scene = procedural::quad_stack(&layers);
+    let (_, scene) = lists::random_stack(8, 3);
     let (w, h) = (32, 32);
     let frame = render(
         &ctx,

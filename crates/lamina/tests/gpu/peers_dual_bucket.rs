@@ -4,7 +4,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, render, settings};
+use common::{assert_close, context, lists, render, settings};
 use lamina::{Settings, TechniqueKind};
 use lamina_core::metrics::compare_rgba8;
 use lamina_core::scene::procedural::{self, QuadLayer};
@@ -109,8 +109,7 @@ fn dual_depth_peeling_peels_every_quad_layer() {
 #[test]
 fn dual_depth_peeling_stops_at_max_layers() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(12, 0x51);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(12, 0x51);
     let reference = render(&ctx, &scene, exact(12));
     for max_layers in [4, 5] {
         let dual = render(

@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, render, settings, uniform_image};
+use common::{assert_close, context, lists, render, settings, uniform_image};
 use lamina::{MsaaNodes, MsaaResolve, Settings, SortMethod, TechniqueKind};
 use lamina_core::reference::quad_stack;
 use lamina_core::scene::procedural::{self, QuadLayer};
@@ -96,8 +96,7 @@ fn block_merge_equals_insertion_on_quad_stacks_of_16_80_and_200() {
     let ctx = context();
     // 67 ends on a partial block; 16, 80 and 200 are whole blocks of 8.
     for (count, seed) in [(16usize, 1u64), (67, 2), (80, 3), (200, 4)] {
-        let layers = procedural::random_quad_layers(count, seed);
-        let scene = procedural::quad_stack(&layers);
+        let (_, scene) = lists::random_stack(count, seed);
         let (w, h) = (16, 16);
         let frame = assert_sorts_agree(
             &ctx,
@@ -135,8 +134,7 @@ fn block_merge_orders_ties_as_insertion_does() {
 #[test]
 fn the_200_layer_pixel_keeps_its_nearest_64_with_every_sort() {
     let ctx = context();
-    let layers = procedural::random_quad_layers(200, 11);
-    let scene = procedural::quad_stack(&layers);
+    let (layers, scene) = lists::random_stack(200, 11);
     let (w, h) = (16, 16);
     let kept = lamina::oit::linked_list::MAX_SORTED as usize;
     let expected = uniform_image(

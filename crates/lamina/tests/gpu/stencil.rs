@@ -7,7 +7,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, encode_one, render, settings};
+use common::{assert_close, context, encode_one, lists, render, settings};
 use lamina::{DepthTest, Error, Renderer, Settings, TechniqueKind};
 use lamina_core::reference::quad_stack;
 use lamina_core::scene::procedural::{self, QuadLayer};
@@ -19,21 +19,9 @@ const WINDOW: std::ops::Range<u32> = SIZE / 3..2 * SIZE / 3;
 
 fn layers() -> Vec<QuadLayer> {
     vec![
-        QuadLayer {
-            z: -3.0,
-            color: [0.9, 0.2, 0.1],
-            alpha: 0.5,
-        },
-        QuadLayer {
-            z: -5.0,
-            color: [0.1, 0.8, 0.3],
-            alpha: 0.4,
-        },
-        QuadLayer {
-            z: -4.0,
-            color: [0.2, 0.3, 0.9],
-            alpha: 0.6,
-        },
+        lists::layer(-3.0, [0.9, 0.2, 0.1], 0.5),
+        lists::layer(-5.0, [0.1, 0.8, 0.3], 0.4),
+        lists::layer(-4.0, [0.2, 0.3, 0.9], 0.6),
     ]
 }
 

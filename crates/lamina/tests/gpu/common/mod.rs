@@ -3,11 +3,13 @@
 #![allow(dead_code)]
 
 use lamina::gpu::Context;
-use lamina::{FrameOutput, Renderer, Settings};
+use lamina::{FrameOutput, GpuScene, Renderer, Settings};
 use lamina_core::color::linear_to_srgb8;
 use lamina_core::metrics::{compare_rgba8, difference_heat_map, ImageError};
 use lamina_core::scene::Scene;
 use std::path::PathBuf;
+
+pub mod lists;
 
 /// A context on the adapter `lamina` would choose. A machine without one fails here, loudly.
 pub fn context() -> Context {
@@ -33,6 +35,36 @@ pub fn render(ctx: &Context, scene: &Scene, settings: Settings) -> FrameOutput {
     renderer
         .render(ctx, &gpu_scene, &scene.camera)
         .expect("render")
+}
+
+/// One renderer with one scene uploaded, for tests that watch a run of frames (pool growth,
+/// tiling) from the scene's own camera.
+pub struct Frames<'a> {
+    ctx: &'a Context,
+    scene: &'a Scene,
+    renderer: Renderer,
+    gpu_scene: GpuScene,
+}
+
+impl<'a> Frames<'a> {
+    /// A renderer with `settings`, and `scene` uploaded to it.
+    pub fn new(ctx: &'a Context, scene: &'a Scene, settings: Settings) -> Self {
+        let renderer = Renderer::new(ctx, settings).expect("renderer");
+        let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+        Self {
+            ctx,
+            scene,
+            renderer,
+            gpu_scene,
+        }
+    }
+
+    /// Renders the next frame; `what` names it if rendering fails.
+    pub fn next(&mut self, what: &str) -> FrameOutput {
+        self.renderer
+            .render(self.ctx, &self.gpu_scene, &self.scene.camera)
+            .expect(what)
+    }
 }
 
 /// Settings for a small test frame whose pool holds `layers` fragments in every pixel (the
