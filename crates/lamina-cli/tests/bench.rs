@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 mod common;
 
-use common::{assert_fails_with, lamina, stderr, stdout};
+use common::{assert_fails_with, lamina, read_json, stderr, stdout, tiny_bench};
 
 const TECHNIQUES: [&str; 7] = [
     "linked-list",
@@ -74,8 +74,7 @@ fn run() -> &'static Run {
 }
 
 fn json() -> serde_json::Value {
-    let text = std::fs::read_to_string(&run().json).expect("the JSON file exists");
-    serde_json::from_str(&text).expect("the JSON parses")
+    read_json(&run().json)
 }
 
 fn result<'a>(json: &'a serde_json::Value, scene: &str, technique: &str) -> &'a serde_json::Value {
@@ -226,30 +225,20 @@ fn the_chart_and_heat_maps_are_pngs_of_the_promised_size() {
 #[test]
 fn a_sweep_measures_each_layer_count() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let json_path = dir.path().join("sweep.json");
     let chart = dir.path().join("sweep.png");
-    let o = lamina(&[
-        "bench",
-        "--sweep",
-        "layers",
-        "--sweep-max",
-        "16",
-        "--techniques",
-        "linked-list,unsorted",
-        "--width",
-        "32",
-        "--height",
-        "24",
-        "--frames",
-        "1",
-        "--warmup",
-        "0",
-        "--json",
-        json_path.to_str().expect("utf-8"),
-        "--chart",
-        chart.to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let (o, json) = tiny_bench(
+        dir.path(),
+        &[
+            "--sweep",
+            "layers",
+            "--sweep-max",
+            "16",
+            "--techniques",
+            "linked-list,unsorted",
+            "--chart",
+            chart.to_str().expect("utf-8"),
+        ],
+    );
     let text = stdout(&o);
     assert!(
         text.contains("| technique | N=1 | N=2 | N=4 | N=8 | N=16 |"),
@@ -259,8 +248,6 @@ fn a_sweep_measures_each_layer_count() {
         text.contains("| linked-list |") && text.contains("| unsorted |"),
         "{text}"
     );
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json_path).expect("json")).expect("parses");
     assert_eq!(json["sweep"], "layers");
     let results = json["results"].as_array().expect("array");
     assert_eq!(results.len(), 5 * 2);
@@ -293,28 +280,16 @@ fn a_bare_obj_is_benchmarked_as_transparent() {
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
     )
     .expect("write");
-    let json_path = dir.path().join("o.json");
-    let o = lamina(&[
-        "bench",
-        "--scene",
-        obj.to_str().expect("utf-8"),
-        "--techniques",
-        "linked-list",
-        "--width",
-        "32",
-        "--height",
-        "24",
-        "--frames",
-        "1",
-        "--warmup",
-        "0",
-        "--json",
-        json_path.to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let (o, json) = tiny_bench(
+        dir.path(),
+        &[
+            "--scene",
+            obj.to_str().expect("utf-8"),
+            "--techniques",
+            "linked-list",
+        ],
+    );
     assert!(stderr(&o).contains("no transparent mesh"), "{}", stderr(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json_path).expect("json")).expect("parses");
     assert_eq!(json["scenes"][0]["made_transparent"], true);
     let ll = &json["results"][0];
     assert!(ll["fragments"].as_u64().is_some_and(|f| f > 0), "{ll}");
@@ -389,30 +364,18 @@ fn a_chart_without_a_usable_font_fails_before_measuring() {
 #[test]
 fn msaa_runs_the_techniques_that_have_it_and_reports_the_others_unsupported() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let json_path = dir.path().join("msaa.json");
-    let o = lamina(&[
-        "bench",
-        "--scene",
-        "quads",
-        "--techniques",
-        "linked-list,depth-peeling,unsorted",
-        "--msaa",
-        "4",
-        "--width",
-        "32",
-        "--height",
-        "24",
-        "--frames",
-        "1",
-        "--warmup",
-        "0",
-        "--json",
-        json_path.to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let (o, json) = tiny_bench(
+        dir.path(),
+        &[
+            "--scene",
+            "quads",
+            "--techniques",
+            "linked-list,depth-peeling,unsorted",
+            "--msaa",
+            "4",
+        ],
+    );
     assert!(stdout(&o).contains("4× MSAA"), "{}", stdout(&o));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json_path).expect("json")).expect("parses");
     assert_eq!(json["msaa"], 4);
     let ll = result(&json, "quads", "linked-list");
     assert_eq!(ll["supported"], true, "{ll}");
@@ -449,9 +412,7 @@ fn a_soak_reports_memory_at_each_cycle() {
     let table = stdout(&o);
     assert!(table.contains("| frame | host RSS MiB |"), "{table}");
     assert!(table.contains("450 frames in 5 renderers"), "{table}");
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json_path).expect("json"))
-            .expect("valid JSON");
+    let json = read_json(&json_path);
     // Sizes 3 × techniques 2 × MSAA 2: a cycle of 6 segments, longer than this run.
     assert_eq!(json["cycle_segments"], 6);
     assert_eq!(

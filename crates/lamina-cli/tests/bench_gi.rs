@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_fails_with, lamina, stderr, stdout};
+use common::{assert_fails_with, lamina, read_json, stderr, stdout};
 
 #[test]
 fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
@@ -55,8 +55,7 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         out.contains("| rays=1 |") && out.contains("| rays=4 |"),
         "{out}"
     );
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("valid JSON");
+    let doc = read_json(&json);
     assert_eq!(doc["kind"], "gi");
     let rows = doc["scenes"][0]["rows"].as_array().expect("rows");
     assert_eq!(rows.len(), 2);
