@@ -10,6 +10,8 @@ use super::measure::DepthComplexity;
 use super::report::{AdapterJson, SceneRun};
 use anyhow::{anyhow, bail, Context as _, Result};
 use lamina::TechniqueKind;
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
@@ -93,6 +95,22 @@ pub fn technique_color(t: TechniqueKind) -> RGBColor {
 
 pub(super) fn draw_error(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!("drawing the chart: {e}")
+}
+
+/// Gives a mesh whose y axis is the median frame time its description, millisecond labels and
+/// the chart's fonts, and draws it.
+fn draw_frame_time_mesh<X>(
+    mesh: &mut MeshStyle<'_, '_, X, LogCoord<f64>, BitMapBackend<'_>>,
+) -> Result<()>
+where
+    X: Ranged + ValueFormatter<X::ValueType>,
+{
+    mesh.y_desc("median frame time (ms, log scale)")
+        .y_label_formatter(&|v| crate::bench::report::ms(*v))
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 14))
+        .draw()
+        .map_err(draw_error)
 }
 
 /// Writes an RGB8 buffer as a PNG.
@@ -220,17 +238,11 @@ pub fn bar_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> Res
                 String::new()
             }
         };
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_x_mesh()
             .x_labels(2 * scenes.len() + 2)
-            .x_label_formatter(&formatter)
-            .y_desc("median frame time (ms, log scale)")
-            .y_label_formatter(&|v| crate::bench::report::ms(*v))
-            .label_style((FAMILY, 14))
-            .axis_desc_style((FAMILY, 14))
-            .draw()
-            .map_err(draw_error)?;
+            .x_label_formatter(&formatter);
+        draw_frame_time_mesh(&mut mesh)?;
         let group = 0.8;
         let bar = group / n_tech as f64;
         for (k, (color, label, points)) in series.iter().enumerate() {
@@ -291,16 +303,10 @@ pub fn sweep_chart(path: &Path, adapter: &AdapterJson, scenes: &[SceneRun]) -> R
                 (y_lo..y_hi).log_scale(),
             )
             .map_err(draw_error)?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .x_desc("screen-covering transparent layers")
-            .y_desc("median frame time (ms, log scale)")
-            .y_label_formatter(&|v| crate::bench::report::ms(*v))
-            .label_style((FAMILY, 14))
-            .axis_desc_style((FAMILY, 14))
-            .draw()
-            .map_err(draw_error)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.x_label_formatter(&|v| format!("{v:.0}"))
+            .x_desc("screen-covering transparent layers");
+        draw_frame_time_mesh(&mut mesh)?;
         for (color, label, points) in &series {
             let color = *color;
             let xy: Vec<(f64, f64)> = points.iter().map(|&(i, ms)| (layers[i], ms)).collect();
