@@ -11,6 +11,8 @@
 
 pub mod indirect;
 pub mod one_bounce;
+#[cfg(test)]
+mod test_support;
 
 use crate::layout::{Node, END_OF_LIST};
 use crate::scene::BlendMode;

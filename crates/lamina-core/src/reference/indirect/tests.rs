@@ -1,17 +1,8 @@
 use super::*;
+use crate::reference::test_support::{form_factor_corner, scene_of};
 use crate::scene::procedural::quad;
-use crate::scene::{Material, DEFAULT_BACKGROUND};
+use crate::scene::Material;
 use glam::{Mat4, Vec4};
-
-fn scene_of(meshes: Vec<Mesh>, lights: Vec<Light>) -> Scene {
-    Scene {
-        camera: Camera::default(),
-        meshes,
-        lights,
-        background: DEFAULT_BACKGROUND,
-        gi: None,
-    }
-}
 
 /// A square of side `2·half` centred at `center`, facing `+Y` (`up = true`) or `−Y`.
 fn horizontal(center: Vec3, half: f32, up: bool, material: Material) -> Mesh {
@@ -23,15 +14,6 @@ fn horizontal(center: Vec3, half: f32, up: bool, material: Material) -> Mesh {
 
 fn coloured(c: [f32; 3]) -> Material {
     Material::with_alpha(c, 1.0)
-}
-
-/// The form factor from a differential area to a parallel rectangle `a × b` at height `h`
-/// whose corner lies on the area's normal (Howell's catalogue, C-11):
-/// `1/(2π) [A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))]`, `A = a/h`, `B = b/h`.
-fn form_factor_corner(a: f64, b: f64, h: f64) -> f64 {
-    let (a, b) = (a / h, b / h);
-    let (sa, sb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
-    (a / sa * (b / sa).atan() + b / sb * (a / sb).atan()) / (2.0 * std::f64::consts::PI)
 }
 
 /// The form factor to a centred square of side `2·half` at height `h`.

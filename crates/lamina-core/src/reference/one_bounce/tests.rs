@@ -1,18 +1,9 @@
 use super::*;
 use crate::gi::{direction_to_light, light_radiance_at, GiSettings, LightProjection};
 use crate::reference::indirect::{blocker_bvh, cpu_rsm, indirect, Visibility};
-use crate::scene::{Material, Mesh, DEFAULT_BACKGROUND};
+use crate::reference::test_support::{form_factor_corner, scene_of};
+use crate::scene::{Material, Mesh};
 use std::f64::consts::PI as PI64;
-
-fn scene_of(meshes: Vec<Mesh>, lights: Vec<Light>) -> Scene {
-    Scene {
-        camera: Camera::default(),
-        meshes,
-        lights,
-        background: DEFAULT_BACKGROUND,
-        gi: None,
-    }
-}
 
 /// The parallelogram with corner `origin` and edges `u`, `v`, facing `u × v`, of grey albedo.
 fn rect(origin: Vec3, u: Vec3, v: Vec3, albedo: f32) -> Mesh {
@@ -44,15 +35,6 @@ fn settings(samples: u32, estimator: Estimator) -> OneBounceSettings {
         estimator,
         ..OneBounceSettings::default()
     }
-}
-
-/// The form factor from a differential area to a parallel rectangle `a × b` at distance `d`
-/// whose corner lies on the area's normal (Howell's catalogue, C-11):
-/// `1/(2π) [A/√(1+A²) atan(B/√(1+A²)) + B/√(1+B²) atan(A/√(1+B²))]`, `A = a/d`, `B = b/d`.
-fn form_factor_corner(a: f64, b: f64, d: f64) -> f64 {
-    let (a, b) = (a / d, b / d);
-    let (sa, sb) = ((1.0 + a * a).sqrt(), (1.0 + b * b).sqrt());
-    (a / sa * (b / sa).atan() + b / sb * (a / sb).atan()) / (2.0 * PI64)
 }
 
 /// Lambert's contour form of the form factor from a differential area at `x` with unit normal
