@@ -39,6 +39,11 @@ pub struct GiArgs {
     /// Blocker grid cells per axis (G of G³) [default: 32, or the scene's].
     #[arg(long, value_name = "G")]
     pub grid: Option<u32>,
+    /// Blocker triangles the grid bins, at most: each opaque mesh is replaced by a simplified
+    /// copy (meshoptimizer), its share of N in proportion to its triangles, at least 12 each; a
+    /// scene under N is binned exactly. 1 to 50000000 [default: 8192, or the scene's].
+    #[arg(long, value_name = "N")]
+    pub blocker_budget: Option<u32>,
 }
 
 impl GiArgs {
@@ -51,6 +56,7 @@ impl GiArgs {
             dither: self.dither.unwrap_or(base.dither),
             rays: self.rays.unwrap_or(base.rays),
             grid: self.grid.unwrap_or(base.grid),
+            blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
             ..base
         };
         settings.validate()?;
@@ -79,5 +85,10 @@ mod tests {
             ..GiArgs::default()
         };
         assert!(bad.apply(base, None).unwrap_err().contains("grid"));
+        let budget = GiArgs {
+            blocker_budget: Some(500),
+            ..GiArgs::default()
+        };
+        assert_eq!(budget.apply(base, None).expect("valid").blocker_budget, 500);
     }
 }

@@ -34,6 +34,7 @@ pub use projection::{
     direction_to_light, light_radiance_at, LightProjection, ProjectionKind, MAX_HALF_FOV_DEGREES,
 };
 
+use crate::scene::proxy::{DEFAULT_BLOCKER_BUDGET, MAX_BLOCKER_BUDGET};
 use std::fmt;
 
 /// Which indirect light a frame computes.
@@ -153,6 +154,13 @@ pub struct GiSettings {
     pub shadow_divisor: u32,
     /// Smallest VPL–receiver distance in the `1/d²` term, in world units (`r_min`).
     pub distance_guard: f32,
+    /// Blocker triangles the grid bins, at most (plus [`MIN_PROXY_TRIANGLES`] per mesh): each
+    /// opaque mesh is replaced by a simplified copy, its share of this budget in proportion to
+    /// its triangles ([`crate::scene::proxy`]; the talk traced about 6,000). A scene under the
+    /// budget is binned exactly.
+    ///
+    /// [`MIN_PROXY_TRIANGLES`]: crate::scene::proxy::MIN_PROXY_TRIANGLES
+    pub blocker_budget: u32,
 }
 
 impl Default for GiSettings {
@@ -167,6 +175,7 @@ impl Default for GiSettings {
             gather_divisor: 2,
             shadow_divisor: 2,
             distance_guard: 0.1,
+            blocker_budget: DEFAULT_BLOCKER_BUDGET,
         }
     }
 }
@@ -197,6 +206,13 @@ impl GiSettings {
         check("grid", self.grid, 1, MAX_GRID)?;
         check("gather-divisor", self.gather_divisor, 1, 16)?;
         check("shadow-divisor", self.shadow_divisor, 1, 16)?;
+        if self.blocker_budget == 0 || self.blocker_budget > MAX_BLOCKER_BUDGET {
+            return Err(format!(
+                "GI setting blocker-budget = {} is out of range 1..={MAX_BLOCKER_BUDGET} \
+                 (blocker triangles the grid bins; default {DEFAULT_BLOCKER_BUDGET})",
+                self.blocker_budget
+            ));
+        }
         if !(self.distance_guard.is_finite() && self.distance_guard > 0.0) {
             return Err(format!(
                 "GI setting distance-guard = {} must be a positive number",
@@ -231,6 +247,19 @@ mod tests {
             ..GiSettings::default()
         };
         assert!(bad.validate().unwrap_err().contains("distance-guard"));
+        for budget in [0, MAX_BLOCKER_BUDGET + 1, u32::MAX] {
+            let bad = GiSettings {
+                blocker_budget: budget,
+                ..GiSettings::default()
+            };
+            let message = bad.validate().unwrap_err();
+            assert!(message.contains("blocker-budget"), "{message}");
+        }
+        let most = GiSettings {
+            blocker_budget: MAX_BLOCKER_BUDGET,
+            ..GiSettings::default()
+        };
+        assert_eq!(most.validate(), Ok(()));
     }
 
     #[test]

@@ -13,6 +13,7 @@ mod light;
 mod mesh;
 mod obj_loader;
 pub mod procedural;
+pub mod proxy;
 mod toml_loader;
 mod world;
 

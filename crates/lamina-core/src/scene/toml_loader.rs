@@ -49,6 +49,8 @@ struct GiEntry {
     shadow_divisor: Option<u32>,
     #[serde(alias = "distance-guard")]
     distance_guard: Option<f32>,
+    #[serde(alias = "blocker-budget")]
+    blocker_budget: Option<u32>,
 }
 
 /// `[camera]`.
@@ -306,6 +308,7 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         gather_divisor: entry.gather_divisor.unwrap_or(d.gather_divisor),
         shadow_divisor: entry.shadow_divisor.unwrap_or(d.shadow_divisor),
         distance_guard: entry.distance_guard.unwrap_or(d.distance_guard),
+        blocker_budget: entry.blocker_budget.unwrap_or(d.blocker_budget),
     };
     settings.validate()?;
     Ok(settings)

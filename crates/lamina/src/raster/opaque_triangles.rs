@@ -10,10 +10,21 @@
 //!
 //! The buffer is built at upload; a scene that moves calls [`BlockerTriangles::update`] each
 //! frame, which rewrites the buffer in place (and reallocates only when it must grow).
+//!
+//! # Blocker proxies
+//!
+//! The renderer does not upload the full meshes: [`BlockerTriangles::from_proxies`] uploads a
+//! simplified copy of each blocker mesh under the scene's triangle budget
+//! ([`GiSettings::blocker_budget`](lamina_core::gi::GiSettings::blocker_budget);
+//! [`lamina_core::scene::proxy`]), built by [`blocker_proxies`] through a
+//! [`ProxyCache`] so that a scene uploaded again every frame is simplified again only where a
+//! mesh's triangles change. A scene under its budget is uploaded exactly as
+//! [`blocker_triangles`] gives it.
 
 use crate::gpu::Context;
 use crate::{Error, Result};
 use lamina_core::geometry::{grid_bounds, Triangle};
+use lamina_core::scene::proxy::{Proxies, ProxyCache};
 use lamina_core::scene::{Mesh, Scene};
 
 /// One blocker triangle as the shaders read it (`BlockerTriangle` in `grid_common.wgsl`): three
@@ -62,12 +73,26 @@ pub fn blocker_triangles(scene: &Scene) -> Vec<Triangle> {
         .collect()
 }
 
+/// The blocker meshes of `scene` ([`is_blocker`]), in scene order.
+pub fn blocker_meshes(scene: &Scene) -> Vec<&Mesh> {
+    scene.meshes.iter().filter(|m| is_blocker(m)).collect()
+}
+
+/// The blocker proxies of `scene` under `budget` triangles, through `cache`: a simplified copy
+/// of each blocker mesh over its share, the others exact, mesh after mesh in scene order.
+pub fn blocker_proxies(scene: &Scene, budget: u32, cache: &mut ProxyCache) -> Proxies {
+    cache.build(&blocker_meshes(scene), budget)
+}
+
 /// The blocker triangles of a scene on the GPU.
 pub struct BlockerTriangles {
     /// `array<BlockerTriangle>` (storage, read-only in the shaders); at least one triangle long.
     pub buffer: wgpu::Buffer,
     /// Triangles in use (the first `count` of `buffer`).
     pub count: u32,
+    /// Triangles of the full blocker meshes these stand for: `count` when they are exact, more
+    /// when they are proxies ([`Self::from_proxies`]).
+    pub source_count: u64,
     /// The blocker grid's bounds for these triangles ([`grid_bounds`]: their bounds padded by
     /// 1e-3 of the diagonal); `None` when there are none.
     pub grid_bounds: Option<([f32; 3], [f32; 3])>,
@@ -85,9 +110,18 @@ impl BlockerTriangles {
         let mut out = Self {
             buffer,
             count,
+            source_count: u64::from(count),
             grid_bounds: None,
         };
         out.write(ctx, triangles);
+        Ok(out)
+    }
+
+    /// Uploads blocker proxies ([`blocker_proxies`]), remembering how many triangles they
+    /// stand for.
+    pub fn from_proxies(ctx: &Context, proxies: &Proxies) -> Result<Self> {
+        let mut out = Self::from_triangles(ctx, &proxies.triangles)?;
+        out.source_count = proxies.source_triangles();
         Ok(out)
     }
 
@@ -98,6 +132,7 @@ impl BlockerTriangles {
             self.buffer = Self::allocate(ctx, triangles.len())?.0;
         }
         self.write(ctx, triangles);
+        self.source_count = triangles.len() as u64;
         Ok(())
     }
 

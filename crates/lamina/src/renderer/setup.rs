@@ -42,6 +42,9 @@ pub struct Renderer {
     pub(super) technique_generation: u64,
     /// The GI passes, when [`Settings::gi`] has a mode other than off.
     pub(super) gi: Option<crate::gi::GiFrame>,
+    /// The blocker proxies of the meshes uploaded so far, so that uploading the same meshes
+    /// again (an animated scene, each frame) does not simplify them again.
+    pub(super) proxy_cache: std::sync::Mutex<lamina_core::scene::proxy::ProxyCache>,
 }
 
 impl Renderer {
@@ -178,6 +181,7 @@ impl Renderer {
                     frames_submitted: 0,
                     technique_generation: 0,
                     gi,
+                    proxy_cache: Default::default(),
                 })
             },
         )
@@ -191,7 +195,8 @@ impl Renderer {
     /// Changes the GI settings and the output view, rebuilding only the GI passes (the targets,
     /// the transparency technique and its pools stay). Returns true when scenes uploaded before
     /// must be uploaded again with [`Self::upload`]: the new settings trace blocker triangles
-    /// (mode shadowed or the grid view) and the old ones did not. On error nothing changes.
+    /// (mode shadowed or the grid view) and the old ones did not, or they have another blocker
+    /// budget. On error nothing changes.
     pub fn set_gi(&mut self, ctx: &Context, gi: GiSettings, output: OutputView) -> Result<bool> {
         let settings = Settings {
             gi,
@@ -201,7 +206,8 @@ impl Renderer {
         let frame = gi_frame(ctx, &self.layouts, &settings)?;
         let needed =
             |f: &Option<crate::gi::GiFrame>| f.as_ref().is_some_and(|g| g.needs_blockers());
-        let reupload = needed(&frame) && !needed(&self.gi);
+        let reupload = needed(&frame)
+            && (!needed(&self.gi) || gi.blocker_budget != self.settings.gi.blocker_budget);
         self.gi = frame;
         self.settings = settings;
         Ok(reupload)
@@ -213,15 +219,33 @@ impl Renderer {
     }
 
     /// Uploads `scene` for this renderer, with its blocker triangles when this renderer's GI
-    /// traces them (mode shadowed or the grid view). A scene that moves is uploaded anew for
-    /// each frame.
+    /// traces them (mode shadowed or the grid view): the blocker proxies under
+    /// [`GiSettings::blocker_budget`] (`raster::opaque_triangles::blocker_proxies`), simplified
+    /// only where a mesh's triangles changed since an earlier upload. A scene that moves is
+    /// uploaded anew for each frame.
     pub fn upload(&self, ctx: &Context, scene: &lamina_core::scene::Scene) -> Result<GpuScene> {
+        use crate::raster::opaque_triangles::{blocker_proxies, BlockerTriangles};
         let mut gpu_scene = GpuScene::upload(ctx, &self.layouts, scene)?;
         if self.gi.as_ref().is_some_and(|gi| gi.needs_blockers()) {
-            gpu_scene.blockers =
-                Some(crate::raster::opaque_triangles::BlockerTriangles::from_scene(ctx, scene)?);
+            let proxies = {
+                let mut cache = self
+                    .proxy_cache
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+                blocker_proxies(scene, self.settings.gi.blocker_budget, &mut cache)
+            };
+            gpu_scene.blockers = Some(BlockerTriangles::from_proxies(ctx, &proxies)?);
         }
         Ok(gpu_scene)
+    }
+
+    /// Blocker meshes simplified by [`Self::upload`] since this renderer was made (a scene
+    /// uploaded again with the same meshes adds none).
+    pub fn proxy_simplifications(&self) -> u64 {
+        self.proxy_cache
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .simplifications()
     }
 
     /// The sRGB output image of the last frame ([`OUTPUT_FORMAT`](crate::raster::formats::OUTPUT_FORMAT), usable as a texture and a

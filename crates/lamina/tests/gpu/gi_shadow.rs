@@ -307,6 +307,7 @@ fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
         gather_divisor: 3,
         shadow_divisor: 1,
         distance_guard: 0.5,
+        blocker_budget: 100,
     };
     let other = common::render(
         &ctx,

@@ -432,7 +432,8 @@ fn a_gi_table_sets_the_scene_settings() {
     // Every key, in both spellings.
     let text = format!(
         "{mesh}[gi]\nmode = \"indirect\"\nrsm_size = 64\nkernel = 32\ndither = 2\nrays = 4\n\
-         grid = 16\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n"
+         grid = 16\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n\
+         blocker-budget = 4000\n"
     );
     let gi = parse(&text, base, None).unwrap().gi.unwrap();
     assert_eq!(
@@ -447,6 +448,7 @@ fn a_gi_table_sets_the_scene_settings() {
             gather_divisor: 1,
             shadow_divisor: 4,
             distance_guard: 0.25,
+            blocker_budget: 4000,
         }
     );
 }
@@ -461,6 +463,14 @@ fn bad_gi_tables_are_clear_errors() {
         ("rsm_size = 0", &["[gi]", "rsm-size = 0"]),
         ("distance_guard = -1.0", &["[gi]", "distance-guard"]),
         ("rays = -3", &["rays"]),
+        (
+            "blocker_budget = 0",
+            &["[gi]", "blocker-budget = 0", "out of range"],
+        ),
+        (
+            "blocker-budget = 60000000",
+            &["[gi]", "blocker-budget = 60000000"],
+        ),
         ("bounces = 2", &["unknown field `bounces`"]),
     ];
     for (line, needles) in cases {
