@@ -48,6 +48,7 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         "shadow",
         "upsample",
         "RMSE vs R1",
+        "blockers (proxies / full)",
     ] {
         assert!(out.contains(column), "no {column} column:\n{out}");
     }
@@ -64,6 +65,9 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         let rmse = row["rmse_vs_r1"].as_f64().expect("rmse");
         assert!(rmse.is_finite() && rmse >= 0.0, "{row}");
         assert!(row["wall_ms"].as_f64().expect("wall") > 0.0, "{row}");
+        // Cornell's 32 triangles are under the default budget: binned exactly.
+        assert_eq!(row["blockers"], row["blocker_source"], "{row}");
+        assert!(row["blockers"].as_u64().expect("blockers") > 0, "{row}");
     }
     let png = std::fs::read(&chart).expect("chart");
     assert_eq!(&png[1..4], b"PNG");

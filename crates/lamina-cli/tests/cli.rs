@@ -205,3 +205,46 @@ fn running_out_of_memory_is_a_clear_error() {
     assert!(err.contains("out of GPU memory"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `--blocker-budget` is documented in `--help`, and 0 or an absurd budget is refused by name
+/// before any device is opened, by `render` and `bench` alike.
+#[test]
+fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
+    let help = common::stdout(&lamina(&["render", "--help"]));
+    assert!(help.contains("--blocker-budget <N>"), "{help}");
+    assert!(help.contains("simplified"), "{help}");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("x.png");
+    let out = out.to_str().expect("utf-8 path");
+    for budget in ["0", "60000000"] {
+        let needle = format!("blocker-budget = {budget} is out of range 1..=50000000");
+        assert_fails_with(
+            &[
+                "render",
+                "--scene",
+                "cornell",
+                "--blocker-budget",
+                budget,
+                "-o",
+                out,
+            ],
+            &needle,
+        );
+        assert_fails_with(
+            &[
+                "bench",
+                "--gi",
+                "shadowed",
+                "--scene",
+                "cornell",
+                "--blocker-budget",
+                budget,
+            ],
+            &needle,
+        );
+    }
+    assert_fails_with(
+        &["render", "--blocker-budget", "-5", "-o", out],
+        "--blocker-budget",
+    );
+}

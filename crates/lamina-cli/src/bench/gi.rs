@@ -38,7 +38,7 @@ pub const GI_PASSES: [&str; 6] = [
 /// What `--gi-sweep` varies, and its values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
-    /// The flag name: rsm-size, kernel, dither, rays or grid.
+    /// The flag name: rsm-size, kernel, dither, rays, grid or blocker-budget.
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -50,9 +50,19 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         .split_once('=')
         .ok_or_else(|| format!("`{spec}`: expected NAME=V1,V2,... (e.g. kernel=16,32,80)"))?;
     let name = name.trim();
-    if !["rsm-size", "kernel", "dither", "rays", "grid"].contains(&name) {
+    if ![
+        "rsm-size",
+        "kernel",
+        "dither",
+        "rays",
+        "grid",
+        "blocker-budget",
+    ]
+    .contains(&name)
+    {
         return Err(format!(
-            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays or grid)"
+            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid or \
+             blocker-budget)"
         ));
     }
     let values = values
@@ -96,6 +106,7 @@ impl GiSweep {
             "kernel" => s.kernel = value,
             "dither" => s.dither = value,
             "rays" => s.rays = value,
+            "blocker-budget" => s.blocker_budget = value,
             _ => s.grid = value,
         }
         s
@@ -135,6 +146,12 @@ pub struct GiRow {
     pub rays: u32,
     /// Grid cells per axis.
     pub grid: u32,
+    /// The blocker triangle budget.
+    pub blocker_budget: u32,
+    /// Blocker triangles the grid binned (the proxies; 0 where nothing was binned).
+    pub blockers: u32,
+    /// Triangles of the full blocker meshes they stand for.
+    pub blocker_source: u64,
     /// Median ms per GI pass, in [`GI_PASSES`] order (NaN where the pass did not run).
     pub pass_ms: Vec<(String, f64)>,
     /// Sum of the GI passes' medians.
@@ -187,6 +204,8 @@ struct Timed {
     passes: Vec<(String, f64)>,
     /// Median wall-clock ms of `render()`.
     wall_ms: f64,
+    /// Blocker triangles uploaded (the proxies) and those of the full meshes; zeros without.
+    blockers: (u32, u64),
 }
 
 /// The median of `v` (not empty).
@@ -208,6 +227,10 @@ fn median_passes(
 ) -> Result<Timed> {
     let mut renderer = Renderer::new(ctx, settings)?;
     let gpu_scene = renderer.upload(ctx, scene)?;
+    let blockers = gpu_scene
+        .blockers
+        .as_ref()
+        .map_or((0, 0), |b| (b.count, b.source_count));
     for _ in 0..warmup {
         renderer.render(ctx, &gpu_scene, &scene.camera)?;
     }
@@ -233,6 +256,7 @@ fn median_passes(
             .map(|(label, v)| (label, median(v)))
             .collect(),
         wall_ms: median(walls),
+        blockers,
     })
 }
 
@@ -334,6 +358,9 @@ pub fn measure_scene(
             dither: gi.dither,
             rays: gi.rays,
             grid: gi.grid,
+            blocker_budget: gi.blocker_budget,
+            blockers: timed.blockers.0,
+            blocker_source: timed.blockers.1,
             pass_ms,
             gi_ms,
             rest_ms,
@@ -364,19 +391,19 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
         ms(run.off_ms),
         ms(run.off_wall_ms)
     );
-    out.push_str("| setting | RSM | K | N | rays | G |");
+    out.push_str("| setting | RSM | K | N | rays | G | blockers (proxies / full) |");
     for p in GI_PASSES {
         out.push_str(&format!(" {} |", p.trim_start_matches("gi.")));
     }
     out.push_str(
         " GI total | rest of frame | GI / rest | frame wall-clock | GI / GI off (wall) | RMSE vs R1 | max vs R1 |\n",
     );
-    out.push_str(&"|---".repeat(6 + GI_PASSES.len() + 7));
+    out.push_str(&"|---".repeat(7 + GI_PASSES.len() + 7));
     out.push_str("|\n");
     for r in &run.rows {
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} |",
-            r.label, r.rsm_size, r.kernel, r.dither, r.rays, r.grid
+            "| {} | {} | {} | {} | {} | {} | {} / {} |",
+            r.label, r.rsm_size, r.kernel, r.dither, r.rays, r.grid, r.blockers, r.blocker_source
         ));
         for (_, t) in &r.pass_ms {
             out.push_str(&format!(" {} |", ms(*t)));

@@ -13,6 +13,7 @@ mod gi_direct;
 mod gi_grid;
 mod gi_grid_trace;
 mod gi_indirect;
+mod gi_proxies;
 mod gi_settings;
 mod gi_shadow;
 mod linked_list;

@@ -1,0 +1,224 @@
+//! Blocker proxies (`lamina_core::scene::proxy`) in the frame: the grid bins a simplified copy
+//! of a dense blocker, and its indirect shadow stays close to the one the full mesh casts; both
+//! are measured against R2 (`lamina_core::reference::one_bounce`: exact visibility on both legs,
+//! full-detail geometry). Bounds are set just above what lavapipe measured (in the doc comments).
+
+use crate::common;
+
+use common::{assert_close, context, encode, settings};
+use lamina::gpu::Context;
+use lamina::Renderer;
+use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::reference::one_bounce::{one_bounce_image, Estimator, OneBounceSettings};
+use lamina_core::scene::procedural::{quad, teapot};
+use lamina_core::scene::proxy::{budget_bound, MAX_BLOCKER_BUDGET};
+use lamina_core::scene::{Camera, Light, Material, Scene};
+
+const SIZE: u32 = 64;
+/// The proxy budget of the dense teapot: about 4 % of its triangles.
+const BUDGET: u32 = 600;
+
+/// A lit orange wall at x = −2 facing +X, a white floor, and a black teapot of 16 subdivisions
+/// (16,256 triangles) standing on the floor in front of the wall, so that it hides part of the
+/// wall from the floor behind it. The teapot is black: it blocks and reflects nothing, so what
+/// the proxy changes is the indirect shadow alone.
+fn teapot_scene() -> Scene {
+    let mut floor = quad([0.0; 3], 2.0, Material::with_alpha([0.8; 3], 1.0));
+    floor.transform_by(&glam::Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2));
+    let mut wall = quad([0.0; 3], 0.5, Material::with_alpha([1.0, 0.55, 0.1], 1.0));
+    wall.transform_by(
+        &(glam::Mat4::from_translation([-2.0, 0.6, 0.0].into())
+            * glam::Mat4::from_rotation_y(std::f32::consts::FRAC_PI_2)
+            * glam::Mat4::from_scale([4.0, 1.2, 1.0].into())),
+    );
+    let mut pot = teapot(16, Material::with_alpha([0.0; 3], 1.0));
+    pot.transform([-1.0, 0.0, 0.0], [0.45; 3], 90.0);
+    Scene {
+        camera: Camera {
+            eye: [0.8, 5.5, 5.0],
+            target: [-0.4, 0.2, 0.0],
+            up: [0.0, 1.0, 0.0],
+            fov_y_degrees: 45.0,
+            near: 0.5,
+            far: 30.0,
+        },
+        meshes: vec![floor, wall, pot],
+        lights: vec![Light::Directional {
+            direction: [-0.3, -1.0, 0.0],
+            color: [1.0, 1.0, 1.0],
+            intensity: 3.0,
+        }],
+        background: lamina_core::scene::DEFAULT_BACKGROUND,
+        gi: None,
+    }
+}
+
+/// Mode shadowed with a kernel over the whole map (so that R2, which has no kernel, is the
+/// same light) and the given blocker budget.
+fn gi(budget: u32) -> GiSettings {
+    GiSettings {
+        mode: GiMode::Shadowed,
+        rsm_size: 64,
+        kernel: 64,
+        dither: 4,
+        rays: 9,
+        grid: 16,
+        blocker_budget: budget,
+        ..GiSettings::default()
+    }
+}
+
+/// The `view` of `scene` with `gi`, and the blocker triangles the renderer uploaded.
+fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> (Vec<u8>, Option<u32>) {
+    let s = lamina::Settings {
+        gi,
+        output: view,
+        ..settings(SIZE, SIZE)
+    };
+    let mut renderer = Renderer::new(ctx, s).expect("renderer");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    let blockers = gpu_scene.blockers.as_ref().map(|b| b.count);
+    let out = renderer
+        .render(ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    (out.rgba8, blockers)
+}
+
+/// Measured on lavapipe (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8 steps), the shadowed
+/// `indirect` view against R2 (area sampling, 1024 samples per pixel): full detail (16,260
+/// blocker triangles) RMSE 8.060, proxies (600 triangles, 3.7 %) RMSE 8.066; unshadowed (mode
+/// indirect) 9.618, so the teapot's shadow is what brings the frame 1.55 closer to R2. Proxies
+/// against full detail: RMSE 0.672 (max 19, 0.88 % of pixels differ), and in the `blocked` view
+/// 0.574 (max 14). Bounds: each against R2 within 8.5, the proxies at most 0.25 worse than full
+/// detail and at least 1.0 better than no shadow; proxies against full detail within 1.0 RMSE
+/// in both views.
+#[test]
+fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
+    let ctx = context();
+    let scene = teapot_scene();
+    let (full, full_count) = frame(&ctx, &scene, gi(MAX_BLOCKER_BUDGET), OutputView::Indirect);
+    let (proxy, proxy_count) = frame(&ctx, &scene, gi(BUDGET), OutputView::Indirect);
+    let (unshadowed, _) = frame(
+        &ctx,
+        &scene,
+        GiSettings {
+            mode: GiMode::Indirect,
+            ..gi(BUDGET)
+        },
+        OutputView::Indirect,
+    );
+    let (full_count, proxy_count) = (
+        full_count.expect("blockers"),
+        proxy_count.expect("blockers"),
+    );
+    let source = scene.triangle_count() as u32;
+    assert_eq!(full_count, source, "the full budget bins every triangle");
+    assert!(
+        u64::from(proxy_count) <= budget_bound(BUDGET, 3),
+        "{proxy_count} proxy triangles over the bound {}",
+        budget_bound(BUDGET, 3)
+    );
+    let r2 = one_bounce_image(
+        &scene,
+        &scene.camera,
+        SIZE,
+        SIZE,
+        &OneBounceSettings {
+            samples: 1024,
+            estimator: Estimator::Area,
+            ..OneBounceSettings::default()
+        },
+    );
+    let r2 = encode(&r2.iter().map(|e| e.radiance).collect::<Vec<_>>());
+    let e_full = assert_close("gi_proxies_full_vs_r2", SIZE, SIZE, &full, &r2, 255);
+    let e_proxy = assert_close("gi_proxies_proxy_vs_r2", SIZE, SIZE, &proxy, &r2, 255);
+    let e_pvf = assert_close("gi_proxies_proxy_vs_full", SIZE, SIZE, &proxy, &full, 255);
+    let (blocked_full, _) = frame(&ctx, &scene, gi(MAX_BLOCKER_BUDGET), OutputView::Blocked);
+    let (blocked_proxy, _) = frame(&ctx, &scene, gi(BUDGET), OutputView::Blocked);
+    let e_blocked = assert_close(
+        "gi_proxies_blocked_proxy_vs_full",
+        SIZE,
+        SIZE,
+        &blocked_proxy,
+        &blocked_full,
+        255,
+    );
+    let e_unsh = assert_close(
+        "gi_proxies_unshadowed_vs_r2",
+        SIZE,
+        SIZE,
+        &unshadowed,
+        &r2,
+        255,
+    );
+    eprintln!(
+        "blockers: full {full_count}, proxies {proxy_count}\n\
+         vs R2: full {e_full:?}\n       proxy {e_proxy:?}\n       unshadowed {e_unsh:?}\n\
+         proxy vs full: {e_pvf:?}\n\
+         blocked view, proxy vs full: {e_blocked:?}"
+    );
+    assert!(e_full.rmse <= 8.5, "full detail vs R2: {e_full:?}");
+    assert!(e_proxy.rmse <= 8.5, "proxies vs R2: {e_proxy:?}");
+    assert!(
+        e_proxy.rmse <= e_full.rmse + 0.25,
+        "proxies ({}) much worse than full detail ({})",
+        e_proxy.rmse,
+        e_full.rmse
+    );
+    assert!(
+        e_proxy.rmse + 1.0 <= e_unsh.rmse,
+        "the proxies' shadow does not bring the frame closer to R2: {} vs unshadowed {}",
+        e_proxy.rmse,
+        e_unsh.rmse
+    );
+    assert!(e_pvf.rmse <= 1.0, "proxies vs full detail: {e_pvf:?}");
+    assert!(
+        e_blocked.rmse <= 1.0,
+        "blocked view, proxies vs full: {e_blocked:?}"
+    );
+}
+
+/// The same scene uploaded again (each frame of an animated scene) simplifies nothing again;
+/// a mesh that moves keeps its proxy (same triangles, new positions); a scene under the budget
+/// is binned exactly. Measured: 1 simplification for the first upload, 0 after.
+#[test]
+fn uploading_again_does_not_simplify_again() {
+    let ctx = context();
+    let scene = teapot_scene();
+    let s = lamina::Settings {
+        gi: gi(BUDGET),
+        output: OutputView::Final,
+        ..settings(SIZE, SIZE)
+    };
+    let renderer = Renderer::new(&ctx, s).expect("renderer");
+    let first = renderer.upload(&ctx, &scene).expect("upload");
+    assert_eq!(renderer.proxy_simplifications(), 1, "the teapot only");
+    let count = first.blockers.as_ref().expect("blockers").count;
+    for _ in 0..3 {
+        let again = renderer.upload(&ctx, &scene).expect("upload");
+        assert_eq!(again.blockers.as_ref().expect("blockers").count, count);
+    }
+    let mut moved = scene.clone();
+    moved.meshes[2].transform([0.0, 0.0, 0.5], [1.0; 3], 0.0);
+    let after = renderer.upload(&ctx, &moved).expect("upload");
+    assert_eq!(after.blockers.as_ref().expect("blockers").count, count);
+    assert_eq!(
+        renderer.proxy_simplifications(),
+        1,
+        "nothing simplified again"
+    );
+    // Under the budget: the exact blocker triangles.
+    let exact = Renderer::new(
+        &ctx,
+        lamina::Settings {
+            gi: gi(20_000),
+            ..settings(SIZE, SIZE)
+        },
+    )
+    .expect("renderer");
+    let up = exact.upload(&ctx, &scene).expect("upload");
+    assert_eq!(exact.proxy_simplifications(), 0);
+    let b = up.blockers.as_ref().expect("blockers");
+    let all = scene.triangle_count() as u64;
+    assert_eq!((u64::from(b.count), b.source_count), (all, all));
+}
