@@ -244,7 +244,7 @@ fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
         );
     }
     assert_fails_with(
-        &["render", "--blocker-budget", "-5", "-o", out],
-        "--blocker-budget",
+        &["render", "--blocker-budget=-5", "-o", out],
+        "invalid value '-5' for '--blocker-budget <N>'",
     );
 }
