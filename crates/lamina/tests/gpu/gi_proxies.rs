@@ -84,14 +84,15 @@ fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> (Vec
     (out.rgba8, blockers)
 }
 
-/// Measured on lavapipe (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8 steps), the shadowed
-/// `indirect` view against R2 (area sampling, 1024 samples per pixel): full detail (16,260
-/// blocker triangles) RMSE 8.060, proxies (600 triangles, 3.7 %) RMSE 8.066; unshadowed (mode
-/// indirect) 9.618, so the teapot's shadow is what brings the frame 1.55 closer to R2. Proxies
-/// against full detail: RMSE 0.672 (max 19, 0.88 % of pixels differ), and in the `blocked` view
-/// 0.574 (max 14). Bounds: each against R2 within 8.5, the proxies at most 0.25 worse than full
-/// detail and at least 1.0 better than no shadow; proxies against full detail within 1.0 RMSE
-/// in both views.
+/// Measured on lavapipe with the pyramid gather (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8
+/// steps), the shadowed `indirect` view against R2 (area sampling, 1024 samples per pixel):
+/// full detail (16,260 blocker triangles) RMSE 7.227, proxies (600 triangles, 3.7 %) RMSE 7.276;
+/// unshadowed (mode indirect) 12.736, so the teapot's shadow is what brings the frame 5.5 closer
+/// to R2. Proxies against full detail: RMSE 0.642 (max 12), and in the `blocked` view 0.945
+/// (max 15). (With the local kernel, before the pyramid gather: 8.060, 8.066, 9.618, 0.672,
+/// 0.574.) Bounds: each against R2 within 8.5, the proxies at most 0.25 worse than full detail
+/// and at least 1.0 better than no shadow; proxies against full detail within 1.0 RMSE in both
+/// views.
 #[test]
 fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
     let ctx = context();
