@@ -4,6 +4,7 @@
 use crate::gi::resources::LIGHT_FORMAT;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::Context;
+use crate::Result;
 
 /// Bind group layout entries of the GI compute passes.
 pub mod compute_layout_entry {
@@ -90,31 +91,35 @@ pub fn params_buffer(device: &wgpu::Device, label: &str, size: usize) -> wgpu::B
     })
 }
 
-/// A compute pipeline of one bind group, from `ctx`'s cache when built before under `label`.
+/// The compute pipeline of `entry` in `program` over `layouts` (by group index; `None` for
+/// groups it does not use), from `ctx`'s cache when built before. The cache key is the
+/// program's label, unique per program variant, so two variants never share a pipeline.
 pub fn compute_pipeline(
     ctx: &Context,
-    module: &wgpu::ShaderModule,
+    program: &crate::shaders::Program,
     entry: &str,
-    layout: &wgpu::BindGroupLayout,
-    label: &str,
-) -> wgpu::ComputePipeline {
-    ctx.compute_pipeline(format!("{label}|{entry}"), || {
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(label),
-                bind_group_layouts: &[Some(layout)],
-                immediate_size: 0,
-            });
-        ctx.device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
+    layouts: &[Option<&wgpu::BindGroupLayout>],
+) -> Result<wgpu::ComputePipeline> {
+    let module = program.module(ctx)?;
+    ctx.scoped(&format!("creating the {} pipeline", program.label), || {
+        ctx.compute_pipeline(format!("{}|{entry}", program.label), || {
+            let layout = ctx
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(program.label),
+                    bind_group_layouts: layouts,
+                    immediate_size: 0,
+                });
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(program.label),
+                    layout: Some(&layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        })
     })
 }
 

@@ -27,8 +27,7 @@ pub struct Gather {
 impl Gather {
     /// The pass for a `width × height` frame.
     pub fn new(ctx: &Context, settings: &GiSettings, width: u32, height: u32) -> Result<Self> {
-        let module = crate::shaders::program("gi.gather", &[("GATHER", settings.gather.name())])?
-            .module(ctx)?;
+        let program = crate::shaders::program("gi.gather", &[("GATHER", settings.gather.name())])?;
         let s = settings;
         let pass = KernelPass::new(
             ctx,
@@ -37,15 +36,7 @@ impl Gather {
             (width, height),
             [s.gather_divisor, s.kernel, s.dither, s.rsm_size],
             [s.distance_guard, 0.0],
-            |layout| {
-                Ok(compute_pipeline(
-                    ctx,
-                    &module,
-                    "cs_gather",
-                    layout,
-                    "gi.gather.pipeline",
-                ))
-            },
+            |layout| compute_pipeline(ctx, program, "cs_gather", &[Some(layout)]),
         )?;
         Ok(Self { pass })
     }

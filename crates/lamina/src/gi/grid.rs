@@ -185,7 +185,7 @@ impl BlockerGrid {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let pipeline = grid_pipeline(
+        let pipeline = crate::gi::compute::compute_pipeline(
             ctx,
             crate::shaders::program("gi.grid.build", &[])?,
             "build",
@@ -429,7 +429,7 @@ impl BlockerGrid {
                 ),
             ],
         );
-        let pipeline = grid_pipeline(
+        let pipeline = crate::gi::compute::compute_pipeline(
             ctx,
             crate::shaders::program("gi.grid.probe", &[])?,
             "probe",
@@ -485,35 +485,4 @@ impl BlockerGrid {
             })
             .collect())
     }
-}
-
-/// The compute pipeline of `entry` in `program` over `layouts` (by group index; `None` for
-/// groups it does not use), from `ctx`'s cache when built before.
-pub(crate) fn grid_pipeline(
-    ctx: &Context,
-    program: &crate::shaders::Program,
-    entry: &str,
-    layouts: &[Option<&wgpu::BindGroupLayout>],
-) -> Result<wgpu::ComputePipeline> {
-    let module = program.module(ctx)?;
-    ctx.scoped(&format!("creating the {} pipeline", program.label), || {
-        ctx.compute_pipeline(format!("{}|{entry}", program.label), || {
-            let layout = ctx
-                .device
-                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some(program.label),
-                    bind_group_layouts: layouts,
-                    immediate_size: 0,
-                });
-            ctx.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(program.label),
-                    layout: Some(&layout),
-                    module: &module,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-        })
-    })
 }

@@ -13,8 +13,9 @@
 //! blended linearly between these six equal steps of `s`. The alpha channel holds `n` itself
 //! (exact up to 2048 in `Rgba16Float`).
 
+use crate::gi::compute::compute_pipeline;
 use crate::gi::compute::{compute_layout_entry, dispatch_pixels, light_texture};
-use crate::gi::grid::{grid_pipeline, BlockerGrid};
+use crate::gi::grid::BlockerGrid;
 use crate::gi::resources::LIGHT_FORMAT;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
@@ -55,7 +56,7 @@ impl GridView {
                 compute_layout_entry::storage_texture(2, LIGHT_FORMAT),
             ],
         );
-        let pipeline = grid_pipeline(
+        let pipeline = compute_pipeline(
             ctx,
             crate::shaders::program("gi.grid.view", &[])?,
             "cs_grid_view",

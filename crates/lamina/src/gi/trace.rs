@@ -35,7 +35,8 @@
 //!   negative. A receiver with nothing traced (the background, no blocker triangles) has 0 in
 //!   both.
 
-use crate::gi::grid::{grid_pipeline, BlockerGrid};
+use crate::gi::compute::compute_pipeline;
+use crate::gi::grid::BlockerGrid;
 use crate::gi::kernel::KernelPass;
 use crate::gi::resources::GiResources;
 use crate::gpu::Context;
@@ -204,7 +205,7 @@ impl IndirectShadow {
             [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
             [s.distance_guard, NORMAL_OFFSET],
             |layout| {
-                grid_pipeline(
+                compute_pipeline(
                     ctx,
                     crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name())])?,
                     "cs_trace",

@@ -60,7 +60,7 @@ impl Upsample {
         divisor: u32,
         dither: u32,
     ) -> Result<Self> {
-        let module = crate::shaders::program("gi.upsample", &[])?.module(ctx)?;
+        let program = crate::shaders::program("gi.upsample", &[])?;
         let device = &ctx.device;
         use wgpu::TextureViewDimension as D;
         let layout = binding::layout(
@@ -74,8 +74,7 @@ impl Upsample {
                 compute_layout_entry::storage_texture(4, LIGHT_FORMAT),
             ],
         );
-        let pipeline =
-            compute_pipeline(ctx, &module, "cs_upsample", &layout, "gi.upsample.pipeline");
+        let pipeline = compute_pipeline(ctx, program, "cs_upsample", &[Some(&layout)])?;
         let params = crate::gi::compute::params_buffer(
             device,
             "gi.upsample.params",

@@ -45,7 +45,7 @@ impl VplMap {
             cell: rsm_size.div_ceil(cells),
             layers,
         };
-        let module = crate::shaders::program("gi.vpl_map", &[])?.module(ctx)?;
+        let program = crate::shaders::program("gi.vpl_map", &[])?;
         use wgpu::TextureViewDimension as D;
         let formats = [RSM_POSITION_FORMAT, RSM_NORMAL_FORMAT, RSM_FLUX_FORMAT];
         let layout = binding::layout(
@@ -61,9 +61,7 @@ impl VplMap {
                 compute_layout_entry::storage_texture_of(6, formats[2], D::D2Array),
             ],
         );
-        let pipeline = ctx.scoped("creating the VPL map", || {
-            compute_pipeline(ctx, &module, "cs_reduce", &layout, "gi.vpl_map.pipeline")
-        })?;
+        let pipeline = compute_pipeline(ctx, program, "cs_reduce", &[Some(&layout)])?;
         let buffer = params_buffer(
             device,
             "gi.vpl_map.params",

@@ -321,3 +321,34 @@ fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
         "kept fraction: GPU {gpu_kept:.3} against R2 {r2_kept:.3}"
     );
 }
+
+/// Both gathers on one device: each renderer gets its own variant's pipelines (the cache keys
+/// them by program variant), so the pyramid frame after a local one equals a pyramid frame on
+/// a fresh device bit for bit. Before the cache was keyed by variant, the second renderer
+/// reused the first one's gather pipeline.
+#[test]
+fn the_two_gathers_share_no_pipeline_on_one_device() {
+    let scene = wall_and_floor();
+    let ctx = context();
+    let view = |ctx: &lamina::gpu::Context, gather| {
+        let s = lamina::Settings {
+            gi: gi(gather),
+            output: OutputView::Indirect,
+            ..settings(WIDTH, HEIGHT)
+        };
+        let mut renderer = Renderer::new(ctx, s).expect("renderer");
+        let gpu_scene = renderer.upload(ctx, &scene).expect("upload");
+        renderer
+            .render(ctx, &gpu_scene, &scene.camera)
+            .expect("render")
+            .rgba8
+    };
+    let local = view(&ctx, GatherMode::Local);
+    let pyramid_after_local = view(&ctx, GatherMode::Pyramid);
+    let pyramid_fresh = view(&context(), GatherMode::Pyramid);
+    assert_ne!(
+        local, pyramid_after_local,
+        "the second renderer drew the local gather"
+    );
+    assert_eq!(pyramid_after_local, pyramid_fresh);
+}
