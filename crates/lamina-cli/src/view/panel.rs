@@ -3,7 +3,7 @@
 
 use super::camera::Mode;
 use lamina::{Alloc, SortMethod, TechniqueKind, TransparencyStats};
-use lamina_core::gi::{GiMode, GiSettings, OutputView};
+use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 
 /// What the image shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -202,6 +202,12 @@ fn gi(ui: &mut egui::Ui, gi: &mut GiSettings) {
     ui.horizontal(|ui| {
         for m in GiMode::ALL {
             ui.radio_value(&mut gi.mode, m, m.name());
+        }
+    });
+    ui.horizontal(|ui| {
+        ui.label("gather");
+        for g in GatherMode::ALL {
+            ui.radio_value(&mut gi.gather, g, g.name());
         }
     });
     let mut rsm_log2 = gi.rsm_size.max(1).ilog2();
