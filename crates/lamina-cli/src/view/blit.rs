@@ -67,22 +67,14 @@ impl Blit {
                 resource: wgpu::BindingResource::TextureView(&view),
             }],
         });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("view.blit"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            ..Default::default()
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        lamina::raster::fullscreen::fullscreen_draw(
+            encoder,
+            "view.blit",
+            None,
+            target,
+            &self.pipeline,
+            &bind_group,
+        );
     }
 }
 

@@ -35,24 +35,39 @@ pub fn buffer(
 /// A 2D texture read with `textureLoad` in fragment shaders: `Float { filterable: false }` for
 /// colour, `Depth` for depth.
 pub fn texture(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
+    texture_of(binding, sample_type, false)
+}
+
+/// [`texture`], multisampled when `multisampled`.
+pub fn texture_of(
+    binding: u32,
+    sample_type: wgpu::TextureSampleType,
+    multisampled: bool,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::FRAGMENT,
         ty: wgpu::BindingType::Texture {
             sample_type,
             view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
+            multisampled,
         },
         count: None,
     }
 }
 
-/// An unfilterable float colour texture entry.
-pub fn color_texture(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    texture(
+/// An unfilterable float colour texture entry, multisampled when `multisampled`.
+pub fn color_texture_samples(binding: u32, multisampled: bool) -> wgpu::BindGroupLayoutEntry {
+    texture_of(
         binding,
         wgpu::TextureSampleType::Float { filterable: false },
+        multisampled,
     )
+}
+
+/// An unfilterable float colour texture entry.
+pub fn color_texture(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    color_texture_samples(binding, false)
 }
 
 /// A depth texture entry.

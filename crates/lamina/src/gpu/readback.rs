@@ -108,3 +108,22 @@ impl TextureCopy {
         Ok(out)
     }
 }
+
+/// Submits everything `encoder` holds, puts a fresh encoder (labelled `label`) in its place
+/// and waits for `staging` to be readable: a mid-frame read, for the techniques that must see
+/// a result before recording on (the depth peelers' occlusion queries; see
+/// [`crate::oit::TechniqueKind::waits_mid_frame`]).
+pub fn submit_so_far_and_read(
+    ctx: &Context,
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    staging: &wgpu::Buffer,
+) -> Result<Vec<u8>> {
+    let done = std::mem::replace(
+        encoder,
+        ctx.device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(label) }),
+    );
+    ctx.queue.submit([done.finish()]);
+    read_buffer(ctx, staging)
+}

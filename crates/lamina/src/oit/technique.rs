@@ -154,6 +154,13 @@ pub struct BuildInputs<'a> {
     pub config: &'a Config,
 }
 
+impl<'a> BuildInputs<'a> {
+    /// The device, the scene layouts, the targets and the configuration, in that order.
+    pub fn parts(&self) -> (&'a Context, &'a SceneLayouts, &'a Targets, &'a Config) {
+        (self.ctx, self.layouts, self.targets, self.config)
+    }
+}
+
 /// One transparency technique: draws the scene's transparent meshes over the opaque HDR image.
 pub trait Transparency {
     /// Records the technique's passes. On entry the HDR target holds the opaque image and the

@@ -38,6 +38,30 @@ pub fn fullscreen_pass_into(
     }
 }
 
+/// Records a full-screen pass that clears `view` to black and draws `pipeline` with
+/// `bind_group` at group 0 over all of it (the renderer's encode pass, an app's blit).
+pub fn fullscreen_draw(
+    encoder: &mut wgpu::CommandEncoder,
+    label: &str,
+    timestamp_writes: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    view: &wgpu::TextureView,
+    pipeline: &wgpu::RenderPipeline,
+    bind_group: &wgpu::BindGroup,
+) {
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        timestamp_writes,
+        color_attachments: &[Some(crate::gpu::binding::color_attachment(
+            view,
+            wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+        ))],
+        ..Default::default()
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.draw(0..3, 0..1);
+}
+
 /// A full-screen pipeline for a target of `samples` samples: `vs_fullscreen` plus
 /// `fragment_entry`, with the given layout, from `ctx`'s pipeline cache when built before under
 /// the same label.

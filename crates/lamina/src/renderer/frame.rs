@@ -333,22 +333,13 @@ impl Renderer {
     }
 
     fn encode_output(&self, encoder: &mut wgpu::CommandEncoder) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("frame.encode"),
-            timestamp_writes: self.timer.render_pass("frame.encode"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &self.targets.output_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            ..Default::default()
-        });
-        pass.set_pipeline(&self.encode_pipeline);
-        pass.set_bind_group(0, &self.encode_bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        crate::raster::fullscreen::fullscreen_draw(
+            encoder,
+            "frame.encode",
+            self.timer.render_pass("frame.encode"),
+            &self.targets.output_view,
+            &self.encode_pipeline,
+            &self.encode_bind_group,
+        );
     }
 }

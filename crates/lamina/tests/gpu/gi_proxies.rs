@@ -70,18 +70,8 @@ fn gi(budget: u32) -> GiSettings {
 
 /// The `view` of `scene` with `gi`, and the blocker triangles the renderer uploaded.
 fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> (Vec<u8>, Option<u32>) {
-    let s = lamina::Settings {
-        gi,
-        output: view,
-        ..settings(SIZE, SIZE)
-    };
-    let mut renderer = Renderer::new(ctx, s).expect("renderer");
-    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
-    let blockers = gpu_scene.blockers.as_ref().map(|b| b.count);
-    let out = renderer
-        .render(ctx, &gpu_scene, &scene.camera)
-        .expect("render");
-    (out.rgba8, blockers)
+    let (frame, gpu_scene) = common::gi_view(ctx, scene, gi, view, (SIZE, SIZE));
+    (frame.rgba8, gpu_scene.blockers.as_ref().map(|b| b.count))
 }
 
 /// Measured on lavapipe with the pyramid gather (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8

@@ -5,8 +5,7 @@
 
 use crate::common;
 
-use common::{assert_close, context, encode, settings};
-use lamina::Renderer;
+use common::{assert_close, context, encode};
 use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::reference::one_bounce::{one_bounce_image, Estimator, OneBounceSettings};
 use lamina_core::scene::procedural::quad;
@@ -65,20 +64,21 @@ fn gi(gather: GatherMode) -> GiSettings {
     }
 }
 
-/// The GPU's `indirect` view (sRGB8) with `gather`.
-fn gpu_indirect(scene: &Scene, gather: GatherMode) -> Vec<u8> {
-    let ctx = context();
-    let s = lamina::Settings {
-        gi: gi(gather),
-        output: OutputView::Indirect,
-        ..settings(WIDTH, HEIGHT)
-    };
-    let mut renderer = Renderer::new(&ctx, s).expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
-    renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("render")
+/// The GPU's `indirect` view (sRGB8) of `scene` at `size` with `gi`, on `ctx`.
+fn indirect_view(
+    ctx: &lamina::gpu::Context,
+    scene: &Scene,
+    gi: GiSettings,
+    size: (u32, u32),
+) -> Vec<u8> {
+    common::gi_view(ctx, scene, gi, OutputView::Indirect, size)
+        .0
         .rgba8
+}
+
+/// The GPU's `indirect` view (sRGB8) with `gather`, on a device of its own.
+fn gpu_indirect(scene: &Scene, gather: GatherMode) -> Vec<u8> {
+    indirect_view(&context(), scene, gi(gather), (WIDTH, HEIGHT))
 }
 
 /// R2's `indirect` view (sRGB8).
@@ -194,25 +194,15 @@ fn the_pyramid_gather_lights_the_cornell_ceiling() {
         "the ceiling is out of view"
     );
     let render = |gather| {
-        let ctx = context();
-        let s = lamina::Settings {
-            gi: GiSettings {
-                mode: GiMode::Indirect,
-                gather,
-                rsm_size: 128,
-                kernel: 16,
-                dither: 2,
-                ..GiSettings::default()
-            },
-            output: OutputView::Indirect,
-            ..settings(size.0, size.1)
+        let gi = GiSettings {
+            mode: GiMode::Indirect,
+            gather,
+            rsm_size: 128,
+            kernel: 16,
+            dither: 2,
+            ..GiSettings::default()
         };
-        let mut renderer = Renderer::new(&ctx, s).expect("renderer");
-        let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
-        let frame = renderer
-            .render(&ctx, &gpu_scene, &scene.camera)
-            .expect("render");
-        mean_where(&frame.rgba8, &ceiling)
+        mean_where(&indirect_view(&context(), &scene, gi, size), &ceiling)
     };
     let estimates = one_bounce_image(
         &scene,
@@ -294,23 +284,13 @@ fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
     let r2_kept =
         linear_red(&r2_indirect(&with), &behind) / linear_red(&r2_indirect(&without), &behind);
     let render = |scene: &Scene, mode| {
-        let ctx = context();
-        let s = lamina::Settings {
-            gi: GiSettings {
-                mode,
-                rays: 16,
-                grid: 16,
-                ..gi(GatherMode::Pyramid)
-            },
-            output: OutputView::Indirect,
-            ..settings(WIDTH, HEIGHT)
+        let gi = GiSettings {
+            mode,
+            rays: 16,
+            grid: 16,
+            ..gi(GatherMode::Pyramid)
         };
-        let mut renderer = Renderer::new(&ctx, s).expect("renderer");
-        let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
-        renderer
-            .render(&ctx, &gpu_scene, &scene.camera)
-            .expect("render")
-            .rgba8
+        indirect_view(&context(), scene, gi, (WIDTH, HEIGHT))
     };
     let gpu_kept = linear_red(&render(&with, GiMode::Shadowed), &behind)
         / linear_red(&render(&without, GiMode::Indirect), &behind);
@@ -331,17 +311,7 @@ fn the_two_gathers_share_no_pipeline_on_one_device() {
     let scene = wall_and_floor();
     let ctx = context();
     let view = |ctx: &lamina::gpu::Context, gather| {
-        let s = lamina::Settings {
-            gi: gi(gather),
-            output: OutputView::Indirect,
-            ..settings(WIDTH, HEIGHT)
-        };
-        let mut renderer = Renderer::new(ctx, s).expect("renderer");
-        let gpu_scene = renderer.upload(ctx, &scene).expect("upload");
-        renderer
-            .render(ctx, &gpu_scene, &scene.camera)
-            .expect("render")
-            .rgba8
+        indirect_view(ctx, &scene, gi(gather), (WIDTH, HEIGHT))
     };
     let local = view(&ctx, GatherMode::Local);
     let pyramid_after_local = view(&ctx, GatherMode::Pyramid);

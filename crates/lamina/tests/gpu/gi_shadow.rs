@@ -49,16 +49,7 @@ fn gi(mode: GiMode) -> GiSettings {
 
 /// One frame of `scene` from its camera in `view`.
 fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> FrameOutput {
-    let s = lamina::Settings {
-        gi,
-        output: view,
-        ..settings(SIZE, SIZE)
-    };
-    let mut renderer = Renderer::new(ctx, s).expect("renderer");
-    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
-    renderer
-        .render(ctx, &gpu_scene, &scene.camera)
-        .expect("render")
+    common::gi_view(ctx, scene, gi, view, (SIZE, SIZE)).0
 }
 
 /// R1's `indirect` view of `scene` with exact visibility (linear RGB per pixel).

@@ -116,12 +116,7 @@ pub struct BucketDepthPeeling {
 impl BucketDepthPeeling {
     /// Allocates the buckets for `targets`' size and builds the pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            config: settings,
-        } = *inputs;
+        let (ctx, layouts, targets, settings) = inputs.parts();
         let buckets = bucket_limit(&ctx.limits()).min(settings.max_layers.max(1));
         let size = targets.size();
         let minmax_module =

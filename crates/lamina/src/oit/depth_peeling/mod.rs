@@ -56,12 +56,7 @@ pub struct DepthPeeling {
 impl DepthPeeling {
     /// Creates the peel buffers, targets and pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            config: settings,
-        } = *inputs;
+        let (ctx, layouts, targets, settings) = inputs.parts();
         if settings.max_layers == 0 {
             return Err(crate::Error::invalid(
                 crate::error::Setting::MaxLayers,
@@ -269,15 +264,7 @@ impl DepthPeeling {
         encoder.resolve_query_set(query_set, query..query + 1, &self.query_resolve, 0);
         let staging = readback::staging_buffer(&ctx.device, "oit.depth_peeling.layers.readback", 8);
         encoder.copy_buffer_to_buffer(&self.query_resolve, 0, &staging, 0, 8);
-        let done = std::mem::replace(
-            encoder,
-            ctx.device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("frame"),
-                }),
-        );
-        ctx.queue.submit([done.finish()]);
-        let bytes = readback::read_buffer(ctx, &staging)?;
+        let bytes = readback::submit_so_far_and_read(ctx, encoder, "frame", &staging)?;
         Ok(bytemuck::pod_read_unaligned::<u64>(&bytes[..8]))
     }
 }

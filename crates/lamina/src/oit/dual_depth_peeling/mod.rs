@@ -116,12 +116,7 @@ pub struct DualDepthPeeling {
 impl DualDepthPeeling {
     /// Allocates the targets for `targets`' size and builds the pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            config: settings,
-        } = *inputs;
+        let (ctx, layouts, targets, settings) = inputs.parts();
         let size = targets.size();
         let peel_module = shaders::program("oit.dual_depth_peeling.peel", &[])?.module(ctx)?;
         let check_module = shaders::program("oit.dual_depth_peeling.check", &[])?.module(ctx)?;
@@ -325,15 +320,12 @@ impl DualDepthPeeling {
         }
         encoder.resolve_query_set(&self.queries, 0..2, &self.query_resolve, 0);
         encoder.copy_buffer_to_buffer(&self.query_resolve, 0, &self.query_readback, 0, 16);
-        let done = std::mem::replace(
+        let bytes = readback::submit_so_far_and_read(
+            ctx,
             encoder,
-            ctx.device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("frame (after a dual depth peeling pass)"),
-                }),
-        );
-        ctx.queue.submit([done.finish()]);
-        let bytes = readback::read_buffer(ctx, &self.query_readback)?;
+            "frame (after a dual depth peeling pass)",
+            &self.query_readback,
+        )?;
         let count =
             |i: usize| u64::from_le_bytes(bytes[8 * i..8 * i + 8].try_into().unwrap_or([0; 8]));
         Ok(LayersLeft {

@@ -131,12 +131,7 @@ const PAGE_COUNTER_BYTES: u64 = 16;
 impl LinkedList {
     /// Allocates the lists for `targets` and builds the store and resolve pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            config: settings,
-        } = *inputs;
+        let (ctx, layouts, targets, settings) = inputs.parts();
         let (width, height) = targets.size();
         if settings.tiles == 0 || settings.tiles > crate::oit::config::MAX_TILES.min(height) {
             return Err(crate::Error::invalid(
@@ -308,30 +303,15 @@ impl LinkedList {
             ];
             // The opaque colour: `opaque_samples` (binding 4) under MSAA, `opaque` (5) without.
             let opaque_binding = if targets.samples > 1 { 4 } else { 5 };
-            resolve_entries.push(wgpu::BindGroupLayoutEntry {
-                binding: opaque_binding,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: targets.samples > 1,
-                },
-                count: None,
-            });
+            resolve_entries.push(binding::color_texture_samples(
+                opaque_binding,
+                targets.samples > 1,
+            ));
             // The overflow targets: `overflow_accum` and `overflow_revealage` (6, 7) without
             // MSAA, their multisampled twins (8, 9) under it.
             let overflow_bindings = if targets.samples > 1 { [8, 9] } else { [6, 7] };
             for binding in overflow_bindings {
-                resolve_entries.push(wgpu::BindGroupLayoutEntry {
-                    binding,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: targets.samples > 1,
-                    },
-                    count: None,
-                });
+                resolve_entries.push(binding::color_texture_samples(binding, targets.samples > 1));
             }
             let opaque_copy = (!per_pixel_msaa)
                 .then(|| OpaqueCopy::new(device, targets, "oit.linked_list.resolve.opaque"));

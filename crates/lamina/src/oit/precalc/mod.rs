@@ -59,12 +59,7 @@ pub struct Precalc {
 impl Precalc {
     /// Allocates counts, offsets and the fragment array, and builds the passes.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            config: settings,
-        } = *inputs;
+        let (ctx, layouts, targets, settings) = inputs.parts();
         let (width, height) = targets.size();
         let pixels = u64::from(width) * u64::from(height);
         let capacity = ppll::pool_capacity(settings.pool_fragments, pixels, &ctx.limits())?;

@@ -19,12 +19,7 @@ pub struct Unsorted {
 impl Unsorted {
     /// Builds the blending pipeline.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            ..
-        } = *inputs;
+        let (ctx, layouts, targets, _) = inputs.parts();
         let module = shaders::program("oit.unsorted", &[])?.module(ctx)?;
         ctx.scoped("creating unsorted blending", || {
             let target = wgpu::ColorTargetState {

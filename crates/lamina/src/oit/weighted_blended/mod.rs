@@ -45,12 +45,7 @@ pub struct WeightedBlended {
 impl WeightedBlended {
     /// Creates the two accumulation targets and the pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
-        let BuildInputs {
-            ctx,
-            layouts,
-            targets,
-            config: _settings,
-        } = *inputs;
+        let (ctx, layouts, targets, _settings) = inputs.parts();
         let accumulate_module =
             shaders::program("oit.weighted_blended.accumulate", &[])?.module(ctx)?;
         let composite_module =

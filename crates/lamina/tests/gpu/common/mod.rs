@@ -172,3 +172,25 @@ impl Rng {
         v
     }
 }
+
+/// One frame of `scene` from its camera at `size` with `gi`, showing `view`, and the scene as
+/// the renderer uploaded it (its blocker triangles, for instance).
+pub fn gi_view(
+    ctx: &Context,
+    scene: &Scene,
+    gi: lamina_core::gi::GiSettings,
+    view: lamina_core::gi::OutputView,
+    (width, height): (u32, u32),
+) -> (FrameOutput, GpuScene) {
+    let s = Settings {
+        gi,
+        output: view,
+        ..settings(width, height)
+    };
+    let mut renderer = Renderer::new(ctx, s).expect("renderer");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    let frame = renderer
+        .render(ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    (frame, gpu_scene)
+}
