@@ -503,6 +503,8 @@ pub fn chart(path: &Path, adapter: &AdapterJson, scenes: &[GiSceneRun]) -> Resul
         RGBColor(44, 160, 44),
         RGBColor(148, 103, 189),
         RGBColor(255, 127, 14),
+        RGBColor(140, 86, 75),
+        RGBColor(23, 190, 207),
     ];
     let mut buf = vec![0u8; (w * h * 3) as usize];
     {
