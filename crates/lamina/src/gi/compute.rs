@@ -142,7 +142,8 @@ pub fn light_texture(
 }
 
 /// Records a compute pass `label` (timestamp scope `label`) running `pipeline` with `groups`
-/// bound at their indices over `size` pixels, one invocation each in 8 × 8 workgroups.
+/// bound at their indices over `size` pixels, one invocation each in `workgroup × workgroup`
+/// workgroups (the program's `WORKGROUP`).
 pub fn dispatch_pixels(
     encoder: &mut wgpu::CommandEncoder,
     timer: &PassTimer,
@@ -150,6 +151,7 @@ pub fn dispatch_pixels(
     pipeline: &wgpu::ComputePipeline,
     groups: &[(u32, &wgpu::BindGroup)],
     size: (u32, u32),
+    workgroup: u32,
 ) {
     let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
         label: Some(label),
@@ -159,5 +161,5 @@ pub fn dispatch_pixels(
     for &(index, group) in groups {
         pass.set_bind_group(index, group, &[]);
     }
-    pass.dispatch_workgroups(size.0.div_ceil(8), size.1.div_ceil(8), 1);
+    pass.dispatch_workgroups(size.0.div_ceil(workgroup), size.1.div_ceil(workgroup), 1);
 }

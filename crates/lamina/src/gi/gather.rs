@@ -31,7 +31,7 @@ impl Gather {
         let s = settings;
         let pass = KernelPass::new(
             ctx,
-            "gi.gather",
+            program,
             "gi.gather.light",
             (width, height),
             [s.gather_divisor, s.kernel, s.dither, s.rsm_size],

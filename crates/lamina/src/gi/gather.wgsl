@@ -102,7 +102,10 @@ fn gather_light_pyramid(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32
 }
 #endif
 
-@compute @workgroup_size(8, 8)
+// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 8u;
+
+@compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_gather(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.size.x || id.y >= params.size.y {
         return;

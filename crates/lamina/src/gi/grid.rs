@@ -158,6 +158,8 @@ pub struct BlockerGrid {
     write_group: wgpu::BindGroup,
     read_group: wgpu::BindGroup,
     pipeline: wgpu::ComputePipeline,
+    /// Triangles per workgroup of the build (`WORKGROUP` in `grid_build.wgsl`).
+    workgroup: u32,
     bound: RefCell<Option<Bound>>,
 }
 
@@ -185,9 +187,11 @@ impl BlockerGrid {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let program = crate::shaders::program("gi.grid.build", &[])?;
+        let workgroup = program.constant("WORKGROUP")?;
         let pipeline = crate::gi::compute::compute_pipeline(
             ctx,
-            crate::shaders::program("gi.grid.build", &[])?,
+            program,
             "build",
             &[None, None, Some(&grid_layout), Some(&write_layout)],
         )?;
@@ -203,6 +207,7 @@ impl BlockerGrid {
             write_group,
             read_group,
             pipeline,
+            workgroup,
             bound: RefCell::new(None),
         })
     }
@@ -254,7 +259,7 @@ impl BlockerGrid {
             timestamp_writes: timer.compute_pass("gi.grid"),
         });
         if blockers.count > 0 {
-            let groups = blockers.count.div_ceil(64);
+            let groups = blockers.count.div_ceil(self.workgroup);
             let x = groups.min(ctx.limits().max_compute_workgroups_per_dimension.max(1));
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(2, &bound.group, &[]);
@@ -429,9 +434,11 @@ impl BlockerGrid {
                 ),
             ],
         );
+        let program = crate::shaders::program("gi.grid.probe", &[])?;
+        let workgroup = program.constant("WORKGROUP")?;
         let pipeline = crate::gi::compute::compute_pipeline(
             ctx,
-            crate::shaders::program("gi.grid.probe", &[])?,
+            program,
             "probe",
             &[
                 Some(&io_layout),
@@ -468,7 +475,7 @@ impl BlockerGrid {
                 pass.set_bind_group(0, &io, &[]);
                 pass.set_bind_group(2, &grid_group, &[]);
                 pass.set_bind_group(3, &lists_group, &[]);
-                pass.dispatch_workgroups((segments.len() as u32).div_ceil(64), 1, 1);
+                pass.dispatch_workgroups((segments.len() as u32).div_ceil(workgroup), 1, 1);
             }
             ctx.queue.submit([encoder.finish()]);
             out

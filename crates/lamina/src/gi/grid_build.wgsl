@@ -46,7 +46,10 @@ fn triangle_overlaps_box(center: vec3<f32>, half: vec3<f32>, a: vec3<f32>, b: ve
     return true;
 }
 
-@compute @workgroup_size(64)
+// Invocations per workgroup, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 64u;
+
+@compute @workgroup_size(WORKGROUP)
 fn build(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) groups: vec3<u32>) {
     let index = id.x + id.y * groups.x * 64u;
     if index >= grid.triangles {

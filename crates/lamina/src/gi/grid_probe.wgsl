@@ -19,7 +19,10 @@ struct ProbeOut {
 @group(0) @binding(0) var<storage, read> segments: array<vec4<f32>>;
 @group(0) @binding(1) var<storage, read_write> probes: array<ProbeOut>;
 
-@compute @workgroup_size(64)
+// Invocations per workgroup, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 64u;
+
+@compute @workgroup_size(WORKGROUP)
 fn probe(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
     if i >= arrayLength(&probes) {

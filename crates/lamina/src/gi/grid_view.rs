@@ -36,6 +36,8 @@ pub struct GridView {
     params: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    /// Invocations per workgroup side (`WORKGROUP` in the WGSL).
+    workgroup: u32,
     /// The heat map (`Rgba16Float`: rgb the colour scale, a the count).
     pub texture: wgpu::Texture,
     /// View of `texture`.
@@ -56,9 +58,11 @@ impl GridView {
                 compute_layout_entry::storage_texture(2, LIGHT_FORMAT),
             ],
         );
+        let program = crate::shaders::program("gi.grid.view", &[])?;
+        let workgroup = program.constant("WORKGROUP")?;
         let pipeline = compute_pipeline(
             ctx,
-            crate::shaders::program("gi.grid.view", &[])?,
+            program,
             "cs_grid_view",
             &[
                 Some(&layout),
@@ -78,6 +82,7 @@ impl GridView {
             params,
             layout,
             pipeline,
+            workgroup,
             texture,
             view,
         })
@@ -125,6 +130,7 @@ impl GridView {
             &self.pipeline,
             &[(0, &group), (2, &grid_group), (3, &lists_group)],
             self.size,
+            self.workgroup,
         );
         Ok(())
     }

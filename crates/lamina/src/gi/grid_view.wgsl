@@ -64,7 +64,10 @@ fn triangles_along(p0: vec3<f32>, p1: vec3<f32>) -> u32 {
     return count;
 }
 
-@compute @workgroup_size(8, 8)
+// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 8u;
+
+@compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_grid_view(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.size.x || id.y >= params.size.y {
         return;

@@ -31,19 +31,22 @@ pub struct KernelPass {
     buffer: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    /// Invocations per workgroup side (`WORKGROUP` in the pass's WGSL).
+    workgroup: u32,
     /// The pass's output ([`LIGHT_FORMAT`], the pass's size).
     texture: wgpu::Texture,
     view: wgpu::TextureView,
 }
 
 impl KernelPass {
-    /// The pass `label` over a `frame_size` frame at `frame / kernel[0]`, writing its output
-    /// texture `output_label` ([`light_texture`]), with `kernel` and
+    /// The pass of `program` (its name is the pass's label; its `WORKGROUP` the workgroup side)
+    /// over a `frame_size` frame at `frame / kernel[0]`, writing its output texture
+    /// `output_label` ([`light_texture`]), with `kernel` and
     /// `guard` its `KernelParams::kernel` and the first two of `KernelParams::guard`; `pipeline`
     /// builds the pipeline from group 0's layout.
     pub fn new(
         ctx: &Context,
-        label: &'static str,
+        program: &crate::shaders::Program,
         output_label: &str,
         frame_size: (u32, u32),
         kernel: [u32; 4],
@@ -51,6 +54,8 @@ impl KernelPass {
         pipeline: impl FnOnce(&wgpu::BindGroupLayout) -> Result<wgpu::ComputePipeline>,
     ) -> Result<Self> {
         let device = &ctx.device;
+        let label = program.name;
+        let workgroup = program.constant("WORKGROUP")?;
         let size = lowres_size(frame_size.0, frame_size.1, kernel[0]);
         use wgpu::TextureViewDimension as D;
         let layout = crate::gpu::binding::layout(
@@ -90,6 +95,7 @@ impl KernelPass {
             buffer,
             layout,
             pipeline,
+            workgroup,
             texture,
             view,
         })
@@ -161,6 +167,7 @@ impl KernelPass {
             &self.pipeline,
             &groups,
             self.size,
+            self.workgroup,
         );
     }
 }

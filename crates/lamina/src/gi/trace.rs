@@ -197,9 +197,10 @@ impl IndirectShadow {
             .map_err(|reason| Error::invalid(crate::error::Setting::Gi, reason))?;
         ctx.check_size(width, height)?;
         let s = settings;
+        let program = crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name())])?;
         let pass = KernelPass::new(
             ctx,
-            "gi.shadow",
+            program,
             "gi.shadow.blocked",
             (width, height),
             [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
@@ -207,7 +208,7 @@ impl IndirectShadow {
             |layout| {
                 compute_pipeline(
                     ctx,
-                    crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name())])?,
+                    program,
                     "cs_trace",
                     &[
                         Some(layout),

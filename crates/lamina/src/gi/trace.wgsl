@@ -141,7 +141,10 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     return sum;
 }
 
-@compute @workgroup_size(8, 8)
+// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 8u;
+
+@compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.size.x || id.y >= params.size.y {
         return;

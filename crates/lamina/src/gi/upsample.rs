@@ -43,6 +43,8 @@ pub struct Upsample {
     params: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    /// Invocations per workgroup side (`WORKGROUP` in the WGSL).
+    workgroup: u32,
     /// The upsampled light (`Rgba16Float`, full frame size).
     pub texture: wgpu::Texture,
     /// View of `texture`.
@@ -75,6 +77,7 @@ impl Upsample {
             ],
         );
         let pipeline = compute_pipeline(ctx, program, "cs_upsample", &[Some(&layout)])?;
+        let workgroup = program.constant("WORKGROUP")?;
         let params = crate::gi::compute::params_buffer(
             device,
             "gi.upsample.params",
@@ -90,6 +93,7 @@ impl Upsample {
             params,
             layout,
             pipeline,
+            workgroup,
             texture,
             view,
         })
@@ -135,6 +139,7 @@ impl Upsample {
             &self.pipeline,
             &[(0, &group)],
             self.frame_size,
+            self.workgroup,
         );
     }
 }

@@ -20,7 +20,10 @@ struct UpsampleParams {
 @group(0) @binding(3) var low: texture_2d<f32>;
 @group(0) @binding(4) var upsampled: texture_storage_2d<rgba16float, write>;
 
-@compute @workgroup_size(8, 8)
+// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 8u;
+
+@compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     let frame_size = params.shape.zw;
     if id.x >= frame_size.x || id.y >= frame_size.y {

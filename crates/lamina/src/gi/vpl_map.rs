@@ -28,6 +28,8 @@ pub struct VplMap {
     buffer: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
+    /// Invocations per workgroup side (`WORKGROUP` in `vpl_map.wgsl`).
+    workgroup: u32,
     textures: [wgpu::Texture; 3],
     /// `D2Array` views of position, normal and flux, for the gather and the shadow to read.
     pub views: [wgpu::TextureView; 3],
@@ -62,6 +64,7 @@ impl VplMap {
             ],
         );
         let pipeline = compute_pipeline(ctx, program, "cs_reduce", &[Some(&layout)])?;
+        let workgroup = program.constant("WORKGROUP")?;
         let buffer = params_buffer(
             device,
             "gi.vpl_map.params",
@@ -103,6 +106,7 @@ impl VplMap {
             buffer,
             layout,
             pipeline,
+            workgroup,
             textures,
             views,
         })
@@ -169,7 +173,7 @@ impl VplMap {
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &group, &[]);
-        let groups = self.params.cells.div_ceil(8);
+        let groups = self.params.cells.div_ceil(self.workgroup);
         pass.dispatch_workgroups(groups, groups, self.params.layers);
     }
 }

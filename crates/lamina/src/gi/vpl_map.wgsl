@@ -21,7 +21,10 @@ struct VplMapParams {
 @group(0) @binding(5) var out_normal: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(6) var out_flux: texture_storage_2d_array<rgba16float, write>;
 
-@compute @workgroup_size(8, 8)
+// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
+const WORKGROUP: u32 = 8u;
+
+@compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= params.cells || id.y >= params.cells || id.z >= params.layers {
         return;

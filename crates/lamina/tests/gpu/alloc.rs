@@ -136,7 +136,12 @@ fn strategies_draw_identical_images_with_per_sample_nodes() {
 fn stored_fragments_equal_an_occlusion_query_count_for_every_strategy() {
     let ctx = context();
     let mut depth_tests = vec![DepthTest::Explicit];
-    if ctx.has(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
+    if common::has_or_says_why(
+        &ctx,
+        "occlusion count per strategy",
+        wgpu::Features::SHADER_EARLY_DEPTH_TEST,
+        "the early depth test",
+    ) {
         depth_tests.push(DepthTest::Early);
     }
     for name in ["teapot", "spheres", "default"] {

@@ -231,7 +231,7 @@ fn techniques_without_a_stencil_test_reject_stencil_tested_transparency() {
         TechniqueKind::DualDepthPeeling,
         TechniqueKind::BucketDepthPeeling,
     ] {
-        if technique.check_support(&ctx.adapter).is_err() {
+        if !common::runs_or_says_why(&ctx, "stencil rejection", technique) {
             continue;
         }
         let mut renderer = Renderer::new(&ctx, with(technique)).expect("renderer");

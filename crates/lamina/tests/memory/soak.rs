@@ -39,11 +39,15 @@ fn a_short_soak_keeps_memory_flat() {
         host < 8 << 20,
         "host memory grew by {host} bytes over one cycle"
     );
-    if let Some(gpu) = report.gpu_growth_bytes() {
-        assert!(
+    match report.gpu_growth_bytes() {
+        Some(gpu) => assert!(
             gpu <= 0,
             "GPU allocations grew by {gpu} bytes over one cycle"
-        );
+        ),
+        None => eprintln!(
+            "soak: skipping the GPU-memory check on '{}': its backend gives no allocator report",
+            ctx.info.name
+        ),
     }
 }
 

@@ -8,15 +8,7 @@
 // so floor(a) is the number of fragments that fell into the bucket (exact up to 15) and, for a
 // bucket with one fragment, 16 · (a − 1) is its alpha.
 
-const MAX_BUCKETS: u32 = 8u;
-const ALPHA_SCALE: f32 = 0.0625;
-
-struct BucketParams {
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
+#import oit/bucket_depth_peeling/params.wgsl
 
 @group(2) @binding(0) var depth_range: texture_2d<f32>;
 @group(2) @binding(1) var opaque_depth: texture_depth_2d;

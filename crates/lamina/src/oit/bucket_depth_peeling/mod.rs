@@ -113,6 +113,14 @@ pub struct BucketDepthPeeling {
     memory_bytes: u64,
 }
 
+/// `BucketParams` in `params.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct BucketParams {
+    count: u32,
+    pad: [u32; 3],
+}
+
 impl BucketDepthPeeling {
     /// Allocates the buckets for `targets`' size and builds the pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
@@ -168,7 +176,10 @@ impl BucketDepthPeeling {
             });
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("oit.bucket_depth_peeling.params"),
-                contents: bytemuck::cast_slice(&[buckets, 0, 0, 0]),
+                contents: bytemuck::bytes_of(&BucketParams {
+                    count: buckets,
+                    pad: [0; 3],
+                }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
             let stats = device.create_buffer(&wgpu::BufferDescriptor {

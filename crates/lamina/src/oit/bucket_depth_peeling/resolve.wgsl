@@ -6,15 +6,7 @@
 // max colour and the sum of their alphas; it is composited as n layers of that colour with their
 // mean alpha, and counted in the statistics.
 
-const MAX_BUCKETS: u32 = 8u;
-const ALPHA_SCALE: f32 = 0.0625;
-
-struct BucketParams {
-    count: u32,
-    pad0: u32,
-    pad1: u32,
-    pad2: u32,
-}
+#import oit/bucket_depth_peeling/params.wgsl
 
 // Mirrors the host's BucketStats.
 struct BucketStats {

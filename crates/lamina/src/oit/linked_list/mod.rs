@@ -128,6 +128,16 @@ pub struct LinkedList {
 /// Bytes of the paged store's counters (store_paged.wgsl, `PageCounters`).
 const PAGE_COUNTER_BYTES: u64 = 16;
 
+/// `ResolveUniforms` in `resolve.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ResolveUniforms {
+    width: u32,
+    samples: u32,
+    paged: u32,
+    pad: u32,
+}
+
 impl LinkedList {
     /// Allocates the lists for `targets` and builds the store and resolve pipelines.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
@@ -319,12 +329,12 @@ impl LinkedList {
                 binding::layout(device, "oit.linked_list.resolve.layout", &resolve_entries);
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("oit.linked_list.resolve.params"),
-                contents: bytemuck::cast_slice(&[
+                contents: bytemuck::bytes_of(&ResolveUniforms {
                     width,
-                    targets.samples,
-                    u32::from(settings.alloc == ppll::Alloc::Paged),
-                    0,
-                ]),
+                    samples: targets.samples,
+                    paged: u32::from(settings.alloc == ppll::Alloc::Paged),
+                    pad: 0,
+                }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
             let mut resources = vec![

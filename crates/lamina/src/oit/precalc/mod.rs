@@ -56,6 +56,23 @@ pub struct Precalc {
     memory_bytes: u64,
 }
 
+/// `ScanParams` in `scan.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ScanParams {
+    pixels: u32,
+    blocks: u32,
+    pad: [u32; 2],
+}
+
+/// `ResolveUniforms` in `resolve.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ResolveUniforms {
+    width: u32,
+    pad: [u32; 3],
+}
+
 impl Precalc {
     /// Allocates counts, offsets and the fragment array, and builds the passes.
     pub fn new(inputs: &BuildInputs<'_>) -> Result<Self> {
@@ -102,12 +119,16 @@ impl Precalc {
             let stats = buffer("oit.precalc.stats", std::mem::size_of::<ListStats>() as u64);
             let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("oit.precalc.params"),
-                contents: bytemuck::cast_slice(&[pixels as u32, blocks as u32, width, 0]),
+                contents: bytemuck::bytes_of(&ScanParams {
+                    pixels: pixels as u32,
+                    blocks: blocks as u32,
+                    pad: [0; 2],
+                }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
             let resolve_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("oit.precalc.resolve.params"),
-                contents: bytemuck::cast_slice(&[width, 0, 0, 0]),
+                contents: bytemuck::bytes_of(&ResolveUniforms { width, pad: [0; 3] }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
 

@@ -194,3 +194,32 @@ pub fn gi_view(
         .expect("render");
     (frame, gpu_scene)
 }
+
+/// True when `ctx`'s adapter can run `technique`; otherwise says on stderr that `test` skips it
+/// and names every missing capability, and returns false.
+pub fn runs_or_says_why(ctx: &Context, test: &str, technique: lamina::TechniqueKind) -> bool {
+    let missing = technique.missing_on(&ctx.adapter);
+    if missing.is_empty() {
+        return true;
+    }
+    let why: Vec<String> = missing.iter().map(ToString::to_string).collect();
+    eprintln!(
+        "{test}: skipping {technique} on '{}': {}",
+        ctx.info.name,
+        why.join("; ")
+    );
+    false
+}
+
+/// True when `ctx`'s device has `feature`; otherwise says on stderr what `test` skips and
+/// names the feature, and returns false.
+pub fn has_or_says_why(ctx: &Context, test: &str, feature: wgpu::Features, skipped: &str) -> bool {
+    if ctx.has(feature) {
+        return true;
+    }
+    eprintln!(
+        "{test}: skipping {skipped} on '{}': feature {feature:?} missing",
+        ctx.info.name
+    );
+    false
+}
