@@ -134,6 +134,17 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
         "far floor red: R2 {r2_far:.1}, pyramid {pyramid_far:.1}, local {local_far:.1}\n\
          vs R2: pyramid {err_pyramid:?}\n       local   {err_local:?}"
     );
+    // No pixel that R2 lights (red ≥ 10 sRGB8 steps) is left without indirect light.
+    let dark_where_lit = |img: &[u8]| {
+        img.chunks_exact(4)
+            .zip(expected.chunks_exact(4))
+            .filter(|(g, r)| r[0] >= 10 && g[0] == 0)
+            .count()
+    };
+    let (pyramid_dark, local_dark) = (dark_where_lit(&pyramid), dark_where_lit(&local));
+    eprintln!("pixels R2 lights but left black: pyramid {pyramid_dark}, local {local_dark}");
+    assert_eq!(pyramid_dark, 0, "the pyramid gather left lit pixels black");
+    assert!(local_dark > 100, "the local kernel was expected to leave the far floor black");
     assert!(r2_far > 20.0, "R2 sees no light on the far floor");
     assert!(
         local_far < 1.0,
