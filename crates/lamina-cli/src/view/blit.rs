@@ -82,7 +82,8 @@ impl Blit {
 mod tests {
     #[test]
     fn blit_shader_parses_and_validates() {
-        let module = naga::front::wgsl::parse_str(&super::program()).expect("blit.wgsl parses");
+        let module =
+            naga::front::wgsl::parse_str(&crate::view::blit::program()).expect("blit.wgsl parses");
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
             naga::valid::Capabilities::all(),

@@ -26,7 +26,7 @@
 //!   without being simplified again. A mesh whose index list changes is simplified again.
 
 use crate::geometry::Triangle;
-use crate::scene::Mesh;
+use crate::scene::mesh::Mesh;
 use glam::Vec3;
 use std::collections::HashMap;
 

@@ -121,13 +121,16 @@ pub fn missing(adapter: &wgpu::Adapter, requirements: &[Requirement]) -> Vec<Mis
         .collect()
 }
 
-/// The features of `requirements` that `ctx`'s device was not opened with (an adapter may have
-/// a feature that the device did not enable).
-pub fn missing_on_device(ctx: &super::Context, requirements: &[Requirement]) -> Vec<Missing> {
+/// The features of `requirements` missing from `device_features`, the features a device was
+/// opened with (an adapter may have a feature that the device did not enable).
+pub fn missing_on_device(
+    device_features: wgpu::Features,
+    requirements: &[Requirement],
+) -> Vec<Missing> {
     requirements
         .iter()
         .filter_map(|r| match r.capability {
-            Capability::Feature(f) if !ctx.has(f) => Some(Missing {
+            Capability::Feature(f) if !device_features.contains(f) => Some(Missing {
                 capability: format!("feature {f:?} on the device"),
                 why: format!("{}; the device was opened without it", r.why),
             }),

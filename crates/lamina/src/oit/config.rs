@@ -1,4 +1,9 @@
-//! What shapes a transparency technique: pool, tiles, depth test, MSAA, sort, nodes.
+//! What shapes a transparency technique: pool, tiles, depth test, MSAA, sort, nodes; and what
+//! it is built from ([`BuildInputs`]).
+
+use crate::gpu::Context;
+use crate::raster::scene::SceneLayouts;
+use crate::raster::targets::Targets;
 
 /// The most screen tiles linked-list's work is split into (see [`Config::tiles`]).
 pub const MAX_TILES: u32 = 64;
@@ -43,7 +48,7 @@ pub enum MsaaResolve {
 #[derive(Clone, Debug)]
 pub struct Config {
     /// The technique.
-    pub technique: super::technique::TechniqueKind,
+    pub technique: crate::oit::technique::TechniqueKind,
     /// Node pool size in fragments; `None` picks the default (see [`crate::ppll`]).
     pub pool_fragments: Option<u64>,
     /// Horizontal screen strips that linked-list's store and resolve run in, one after the
@@ -58,9 +63,30 @@ pub struct Config {
     /// What one linked-list node covers under MSAA.
     pub msaa_nodes: MsaaNodes,
     /// How the linked-list and precalc resolves sort each pixel's fragments.
-    pub sort: super::sort::SortMethod,
+    pub sort: crate::oit::sort::SortMethod,
     /// How linked-list OIT's store pass takes nodes from the pool.
     pub alloc: crate::ppll::Alloc,
     /// How linked-list OIT lays out its nodes.
     pub node_layout: crate::ppll::NodeLayout,
+}
+
+/// What a technique is built from: the device, the layouts scenes are uploaded with, the
+/// targets it draws into and its configuration.
+#[derive(Clone, Copy)]
+pub struct BuildInputs<'a> {
+    /// The device.
+    pub ctx: &'a Context,
+    /// The bind group layouts of uploaded scenes.
+    pub layouts: &'a SceneLayouts,
+    /// The frame's targets (their size and sample count fix the technique's buffers).
+    pub targets: &'a Targets,
+    /// The technique's configuration.
+    pub config: &'a Config,
+}
+
+impl<'a> BuildInputs<'a> {
+    /// The device, the scene layouts, the targets and the configuration, in that order.
+    pub fn parts(&self) -> (&'a Context, &'a SceneLayouts, &'a Targets, &'a Config) {
+        (self.ctx, self.layouts, self.targets, self.config)
+    }
 }

@@ -17,8 +17,9 @@ pub mod technique;
 pub mod unsorted;
 pub mod weighted_blended;
 
+pub use config::BuildInputs;
 pub use config::{Config, DepthTest, MsaaNodes, MsaaResolve, MAX_TILES};
-pub use technique::{BuildInputs, TechniqueKind, Transparency, TransparencyStats};
+pub use technique::{TechniqueKind, Transparency, TransparencyStats};
 
 use crate::gpu::requirements::{self, Missing, Requirement};
 use crate::gpu::Context;
@@ -60,7 +61,7 @@ impl TechniqueKind {
     /// device.
     pub fn check_device(self, ctx: &Context) -> Result<()> {
         self.check_support(&ctx.adapter)?;
-        let missing = requirements::missing_on_device(ctx, &self.requirements());
+        let missing = requirements::missing_on_device(ctx.device.features(), &self.requirements());
         self.refuse_unless_empty(ctx.info.name.clone(), missing)
     }
 

@@ -2,10 +2,7 @@
 //! ([`TransparencyStats`]) and the trait the renderer drives ([`Transparency`]).
 
 use crate::gpu::Context;
-use crate::oit::config::Config;
 use crate::raster::pass::PassInputs;
-use crate::raster::scene::SceneLayouts;
-use crate::raster::targets::Targets;
 use crate::Result;
 use lamina_core::layout::Node;
 
@@ -137,27 +134,6 @@ impl TransparencyStats {
     pub fn fragments_lost(&self) -> u64 {
         self.fragments_dropped
             .saturating_sub(self.fragments_overflowed)
-    }
-}
-
-/// What a technique is built from: the device, the layouts scenes are uploaded with, the
-/// targets it draws into and its configuration.
-#[derive(Clone, Copy)]
-pub struct BuildInputs<'a> {
-    /// The device.
-    pub ctx: &'a Context,
-    /// The bind group layouts of uploaded scenes.
-    pub layouts: &'a SceneLayouts,
-    /// The frame's targets (their size and sample count fix the technique's buffers).
-    pub targets: &'a Targets,
-    /// The technique's configuration.
-    pub config: &'a Config,
-}
-
-impl<'a> BuildInputs<'a> {
-    /// The device, the scene layouts, the targets and the configuration, in that order.
-    pub fn parts(&self) -> (&'a Context, &'a SceneLayouts, &'a Targets, &'a Config) {
-        (self.ctx, self.layouts, self.targets, self.config)
     }
 }
 

@@ -146,7 +146,7 @@ pub struct GpuScene {
     /// Linear background colour.
     pub background: [f32; 3],
     /// The opaque blocker triangles of the indirect shadow and the blocker grid
-    /// ([`crate::gi::blockers`](crate::raster::opaque_triangles)): uploaded by [`crate::Renderer::upload`] when the renderer's
+    /// ([`crate::raster::opaque_triangles`]): uploaded by [`crate::Renderer::upload`] when the renderer's
     /// GI needs them (mode shadowed or the grid view), `None` otherwise. They belong to this
     /// upload, so a scene that moves (uploaded anew each frame) never leaves stale blockers.
     pub blockers: Option<crate::raster::opaque_triangles::BlockerTriangles>,
@@ -451,7 +451,7 @@ pub fn gpu_light(light: &Light) -> GpuLight {
 
 #[cfg(test)]
 mod tests {
-    use super::screen_rect;
+    use crate::raster::scene::screen_rect;
     use lamina_core::scene::Camera;
 
     fn camera() -> glam::Mat4 {

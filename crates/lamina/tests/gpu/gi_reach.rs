@@ -144,7 +144,10 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
     let (pyramid_dark, local_dark) = (dark_where_lit(&pyramid), dark_where_lit(&local));
     eprintln!("pixels R2 lights but left black: pyramid {pyramid_dark}, local {local_dark}");
     assert_eq!(pyramid_dark, 0, "the pyramid gather left lit pixels black");
-    assert!(local_dark > 100, "the local kernel was expected to leave the far floor black");
+    assert!(
+        local_dark > 100,
+        "the local kernel was expected to leave the far floor black"
+    );
     assert!(r2_far > 20.0, "R2 sees no light on the far floor");
     assert!(
         local_far < 1.0,

@@ -5,7 +5,8 @@
 
 use super::tests::{base64, geometry, png_rgb};
 use super::*;
-use crate::scene::{collect_warnings, AlphaMode, BlendMode, Texture};
+use crate::scene::mesh::{AlphaMode, BlendMode, Texture};
+use crate::scene::warnings::collect_warnings;
 
 /// A document: one mesh whose primitives (`POSITION` 0, `TEXCOORD_0` 2, indices 1) use the
 /// materials `0..materials.len()` in turn; `images` are image JSON objects, each its own

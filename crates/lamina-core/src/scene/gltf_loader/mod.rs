@@ -67,7 +67,7 @@ use crate::Result;
 use buffers::{load_buffers, read_limited, MAX_FILE_BYTES};
 use error::Fail;
 use std::path::Path;
-pub(in crate::scene) use textures::{decode_texture, ImageProblem};
+pub(super) use textures::{decode_texture, ImageProblem};
 use validate::{check_glb_header, check_position_indices, check_views};
 
 /// How errors name a glTF loaded from memory.

@@ -1,7 +1,7 @@
 use super::*;
 use crate::scene::gltf_loader::textures::{check_image_size, to_rgba8};
 use crate::scene::gltf_loader::uri::{base64_capacity, base64_decode};
-use crate::scene::AlphaMode;
+use crate::scene::mesh::AlphaMode;
 use std::fs;
 use std::path::PathBuf;
 
@@ -599,14 +599,14 @@ fn instancing_is_held_to_the_load_budget() {
     // Nearly full: the first primitive's 3 vertices no longer fit.
     let mut budget = Budget::default();
     budget
-        .charge_geometry(crate::scene::MAX_VERTICES - 2, 0)
+        .charge_geometry(crate::scene::budget::MAX_VERTICES - 2, 0)
         .unwrap();
     let e = load_bytes(&glb, &mut budget).unwrap_err().to_string();
     assert!(e.contains("more than 16777216 vertices"), "{e}");
     // Texture copies count too: each mesh holds one.
     let mut budget = Budget::default();
     budget
-        .charge_texture(crate::scene::MAX_TEXTURE_BYTES - 4)
+        .charge_texture(crate::scene::budget::MAX_TEXTURE_BYTES - 4)
         .unwrap();
     let e = load_bytes(&glb, &mut budget).unwrap_err().to_string();
     assert!(
@@ -721,7 +721,7 @@ fn an_image_with_no_source_is_an_error() {
     // Bytes that are no image: the texture is dropped with a warning, not the model.
     let not_an_image = json.replace(with_mime, r#"{"bufferView": 0}"#);
     let (meshes, warnings) =
-        crate::scene::collect_warnings(|| from_memory(&glb_bytes(&not_an_image, &bin)));
+        crate::scene::warnings::collect_warnings(|| from_memory(&glb_bytes(&not_an_image, &bin)));
     let meshes = meshes.unwrap();
     assert!(meshes[0].material.base_color_texture.is_none());
     assert_eq!(warnings.len(), 1, "{warnings:?}");

@@ -1,6 +1,6 @@
 use super::*;
+use crate::scene::mesh::Material;
 use crate::scene::procedural::{sphere, teapot};
-use crate::scene::Material;
 
 fn counts(p: &Proxies) -> (u64, u64) {
     (p.source_triangles(), p.triangle_count())

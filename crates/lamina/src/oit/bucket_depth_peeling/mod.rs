@@ -45,7 +45,7 @@
 
 use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::{binding, Context};
-use crate::oit::technique::BuildInputs;
+use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::ppll::storage_entry;
 use crate::raster::blend;

@@ -17,7 +17,7 @@
 
 use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, readback, Context};
-use crate::oit::technique::BuildInputs;
+use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::blend;
 use crate::raster::formats::{DEPTH_FORMAT, HDR_FORMAT};

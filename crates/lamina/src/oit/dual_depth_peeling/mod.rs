@@ -49,7 +49,7 @@
 
 use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::{binding, readback, Context};
-use crate::oit::technique::BuildInputs;
+use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;

@@ -54,8 +54,8 @@ mod programs;
 
 use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::{binding, readback, Context};
+use crate::oit::config::BuildInputs;
 use crate::oit::config::{DepthTest, MsaaNodes, MsaaResolve};
-use crate::oit::technique::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::ppll::{self, storage_entry, ListBuffers};
 use crate::raster::formats::HDR_FORMAT;

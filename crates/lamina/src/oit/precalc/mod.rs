@@ -19,7 +19,7 @@
 
 use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, Context};
-use crate::oit::technique::BuildInputs;
+use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::ppll::{self, NODE_BYTES};
 use crate::raster::formats::HDR_FORMAT;

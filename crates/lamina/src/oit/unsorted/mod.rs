@@ -3,7 +3,7 @@
 //! front out of order; the tests use it to show what exact OIT fixes.
 
 use crate::gpu::Context;
-use crate::oit::technique::BuildInputs;
+use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::pass::{PassInputs, TransparentPass};

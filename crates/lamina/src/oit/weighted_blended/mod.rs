@@ -17,7 +17,7 @@
 use crate::gpu::binding;
 use crate::gpu::requirements::{self, Requirement};
 use crate::gpu::Context;
-use crate::oit::technique::BuildInputs;
+use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::fullscreen_pipeline;
