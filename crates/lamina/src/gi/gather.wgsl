@@ -102,8 +102,7 @@ fn gather_light_pyramid(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32
 }
 #endif
 
-// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
-const WORKGROUP: u32 = 8u;
+#import gi/workgroup.wgsl
 
 @compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_gather(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -64,8 +64,7 @@ fn triangles_along(p0: vec3<f32>, p1: vec3<f32>) -> u32 {
     return count;
 }
 
-// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
-const WORKGROUP: u32 = 8u;
+#import gi/workgroup.wgsl
 
 @compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_grid_view(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -141,8 +141,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     return sum;
 }
 
-// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
-const WORKGROUP: u32 = 8u;
+#import gi/workgroup.wgsl
 
 @compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -20,8 +20,7 @@ struct UpsampleParams {
 @group(0) @binding(3) var low: texture_2d<f32>;
 @group(0) @binding(4) var upsampled: texture_storage_2d<rgba16float, write>;
 
-// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
-const WORKGROUP: u32 = 8u;
+#import gi/workgroup.wgsl
 
 @compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {

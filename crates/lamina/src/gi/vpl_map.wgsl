@@ -21,8 +21,7 @@ struct VplMapParams {
 @group(0) @binding(5) var out_normal: texture_storage_2d_array<rgba16float, write>;
 @group(0) @binding(6) var out_flux: texture_storage_2d_array<rgba16float, write>;
 
-// Invocations per workgroup side, read by the Rust side (`Program::constant`) to dispatch.
-const WORKGROUP: u32 = 8u;
+#import gi/workgroup.wgsl
 
 @compute @workgroup_size(WORKGROUP, WORKGROUP)
 fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
