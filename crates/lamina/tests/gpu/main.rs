@@ -25,3 +25,4 @@ mod peers_dual_bucket;
 mod ppll_lists;
 mod sort;
 mod stencil;
+mod weighted_blended;

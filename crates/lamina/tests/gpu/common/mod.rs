@@ -223,3 +223,15 @@ pub fn has_or_says_why(ctx: &Context, test: &str, feature: wgpu::Features, skipp
     );
     false
 }
+
+/// The direction from the eye through the centre of pixel `(px, py)` of a `width × height` frame,
+/// for a camera at the origin looking down −Z with +Y up (the quad-stack camera) and a vertical
+/// field of view of `fov_y_degrees`, scaled so that its z is −1: the point it reaches on the
+/// plane `z` is `ray · |z|`. Written out from the pinhole model, not from the renderer's matrices.
+pub fn view_ray(fov_y_degrees: f32, width: u32, height: u32, px: u32, py: u32) -> [f32; 3] {
+    let t = (fov_y_degrees.to_radians() * 0.5).tan();
+    let aspect = width as f32 / height as f32;
+    let x_ndc = 2.0 * (px as f32 + 0.5) / width as f32 - 1.0;
+    let y_ndc = 1.0 - 2.0 * (py as f32 + 0.5) / height as f32;
+    [x_ndc * t * aspect, y_ndc * t, -1.0]
+}
