@@ -8,6 +8,7 @@ mod blending;
 mod common;
 mod compact;
 mod errors;
+mod faint_deep_stacks;
 mod faults;
 mod gi_direct;
 mod gi_grid;
