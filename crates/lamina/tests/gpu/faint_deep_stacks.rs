@@ -47,8 +47,8 @@ fn documented(layers: &[QuadLayer], background: [f32; 3], kept: usize, tail: boo
         let mut alpha_sum = 0.0f64;
         let mut transmittance = 1.0f64;
         for l in rest {
-            for k in 0..3 {
-                premultiplied[k] += f64::from(l.alpha) * f64::from(l.color[k]);
+            for (p, &c) in premultiplied.iter_mut().zip(&l.color) {
+                *p += f64::from(l.alpha) * f64::from(c);
             }
             alpha_sum += f64::from(l.alpha);
             transmittance *= 1.0 - f64::from(l.alpha);

@@ -32,8 +32,8 @@ fn wboit(
     for &(c, alpha, distance) in layers {
         let w = f64::from(weight(distance, alpha));
         let a = f64::from(alpha);
-        for k in 0..3 {
-            accum[k] += w * a * f64::from(c[k]);
+        for (s, &ck) in accum.iter_mut().zip(&c) {
+            *s += w * a * f64::from(ck);
         }
         accum_alpha += w * a;
         revealage *= 1.0 - a;
