@@ -208,11 +208,13 @@ impl Renderer {
         camera.validate()?;
         let technique = self.settings.technique;
         if scene.has_transparent_stencil_test() && !technique.honours_stencil() {
-            return Err(Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: format!("{technique} with stencil-tested transparent meshes"),
-                missing: vec![crate::gpu::requirements::Missing { capability: "stencil test in the transparent passes".into(), why: "linked-list, precalc, weighted-blended and unsorted test the stencil there; see docs/peers.md".into() }],
-            });
+            return Err(Error::unsupported(
+                &ctx.info.name,
+                format!("{technique} with stencil-tested transparent meshes"),
+                "stencil test in the transparent passes",
+                "linked-list, precalc, weighted-blended and unsorted test the stencil there; \
+                 see docs/peers.md",
+            ));
         }
         if self.settings.node_layout == crate::ppll::NodeLayout::Compact12
             && technique == TechniqueKind::LinkedList

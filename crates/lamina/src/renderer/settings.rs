@@ -106,14 +106,12 @@ pub(super) fn check_msaa(ctx: &Context, settings: &Settings) -> Result<()> {
         )));
     }
     if n > 1 && !settings.technique.supports_msaa() {
-        return Err(Error::Unsupported {
-            adapter: ctx.info.name.clone(),
-            technique: format!("{} with {n}× MSAA", settings.technique),
-            missing: vec![crate::gpu::requirements::Missing {
-                capability: "MSAA in this technique".into(),
-                why: "only linked-list and unsorted run under MSAA".into(),
-            }],
-        });
+        return Err(Error::unsupported(
+            &ctx.info.name,
+            format!("{} with {n}× MSAA", settings.technique),
+            "MSAA in this technique",
+            "only linked-list and unsorted run under MSAA",
+        ));
     }
     let sample_rate = settings.msaa_resolve == MsaaResolve::PerSample
         || settings.msaa_nodes == MsaaNodes::PerSample;
@@ -123,14 +121,12 @@ pub(super) fn check_msaa(ctx: &Context, settings: &Settings) -> Result<()> {
         .flags
         .contains(wgpu::DownlevelFlags::MULTISAMPLED_SHADING);
     if n > 1 && settings.technique == TechniqueKind::LinkedList && sample_rate && !has_sample_rate {
-        return Err(Error::Unsupported {
-            adapter: ctx.info.name.clone(),
-            technique: "linked-list with a per-sample MSAA resolve or per-sample nodes".into(),
-            missing: vec![crate::gpu::requirements::Missing {
-                capability: "downlevel MULTISAMPLED_SHADING".into(),
-                why: "sample-rate shading; the per-pixel resolve does without it".into(),
-            }],
-        });
+        return Err(Error::unsupported(
+            &ctx.info.name,
+            "linked-list with a per-sample MSAA resolve or per-sample nodes",
+            "downlevel MULTISAMPLED_SHADING",
+            "sample-rate shading; the per-pixel resolve does without it",
+        ));
     }
     if n > 1
         && settings.technique == TechniqueKind::LinkedList

@@ -172,27 +172,23 @@ impl LinkedList {
         let uses_early_depth_test = match settings.depth_test {
             DepthTest::Auto => has_early,
             DepthTest::Early if !has_early => {
-                return Err(crate::Error::Unsupported {
-                    adapter: ctx.info.name.clone(),
-                    technique: "linked-list with the early depth test".into(),
-                    missing: vec![crate::gpu::requirements::Missing {
-                        capability: "feature SHADER_EARLY_DEPTH_TEST".into(),
-                        why: "the forced early depth test needs it".into(),
-                    }],
-                })
+                return Err(crate::Error::unsupported(
+                    &ctx.info.name,
+                    "linked-list with the early depth test",
+                    "feature SHADER_EARLY_DEPTH_TEST",
+                    "the forced early depth test needs it",
+                ))
             }
             DepthTest::Early => true,
             DepthTest::Explicit => false,
         };
         if settings.alloc == ppll::Alloc::Subgroup && !ctx.has(wgpu::Features::SUBGROUP) {
-            return Err(crate::Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: "linked-list with subgroup allocation".into(),
-                missing: vec![crate::gpu::requirements::Missing {
-                    capability: "feature SUBGROUP".into(),
-                    why: "subgroup allocation runs subgroup operations in fragment shaders".into(),
-                }],
-            });
+            return Err(crate::Error::unsupported(
+                &ctx.info.name,
+                "linked-list with subgroup allocation",
+                "feature SUBGROUP",
+                "subgroup allocation runs subgroup operations in fragment shaders",
+            ));
         }
         let store_program = store_program(
             settings.alloc,
@@ -379,11 +375,7 @@ impl LinkedList {
                 &resolve_module,
                 entry,
                 &[Some(&resolve_layout)],
-                wgpu::ColorTargetState {
-                    format: HDR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                },
+                HDR_FORMAT.into(),
                 &resolve_pipeline_label,
                 samples,
             );

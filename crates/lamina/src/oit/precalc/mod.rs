@@ -257,11 +257,7 @@ impl Precalc {
                 &resolve_module,
                 "fs_resolve",
                 &[Some(&resolve_layout)],
-                wgpu::ColorTargetState {
-                    format: HDR_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                },
+                HDR_FORMAT.into(),
                 &resolve_pipeline_label,
                 1,
             );
