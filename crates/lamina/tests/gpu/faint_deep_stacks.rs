@@ -7,7 +7,7 @@
 use crate::common;
 
 use common::{assert_close, context, render, settings, uniform_image};
-use lamina::{Settings, SortMethod, TechniqueKind};
+use lamina::Settings;
 use lamina_core::metrics::compare_rgba8;
 use lamina_core::scene::procedural::{self, QuadLayer};
 
@@ -98,35 +98,33 @@ fn faint_80_and_200_layer_stacks_keep_their_nearest_64_and_merge_a_visible_tail(
             "{count} layers: the tail must show (dropping it is off by {})",
             dropped_err.max_abs
         );
-        for technique in [TechniqueKind::LinkedList, TechniqueKind::Precalc] {
-            for &sort in SortMethod::ALL {
-                let frame = render(
-                    &ctx,
-                    &scene,
-                    Settings {
-                        technique,
-                        sort,
-                        pool_fragments: Some((pixels * count) as u64),
-                        ..settings(w, h)
-                    },
-                );
-                assert_eq!(frame.stats.fragments_dropped, 0);
-                assert_eq!(frame.stats.max_list_length as usize, count);
-                assert_eq!(frame.stats.pixels_over_limit, w * h);
-                // Documented bound 2/255; measured 0 for every technique and sort.
-                let err = assert_close(
-                    &format!("faint_{count}_{technique}_{sort}"),
-                    w,
-                    h,
-                    &frame.rgba8,
-                    &expected,
-                    2,
-                );
-                eprintln!(
-                    "{count} faint layers, {technique} {sort}: max {} rmse {:.3}",
-                    err.max_abs, err.rmse
-                );
-            }
+        for (technique, sort) in common::sorted_resolves() {
+            let frame = render(
+                &ctx,
+                &scene,
+                Settings {
+                    technique,
+                    sort,
+                    pool_fragments: Some((pixels * count) as u64),
+                    ..settings(w, h)
+                },
+            );
+            assert_eq!(frame.stats.fragments_dropped, 0);
+            assert_eq!(frame.stats.max_list_length as usize, count);
+            assert_eq!(frame.stats.pixels_over_limit, w * h);
+            // Documented bound 2/255; measured 0 for every technique and sort.
+            let err = assert_close(
+                &format!("faint_{count}_{technique}_{sort}"),
+                w,
+                h,
+                &frame.rgba8,
+                &expected,
+                2,
+            );
+            eprintln!(
+                "{count} faint layers, {technique} {sort}: max {} rmse {:.3}",
+                err.max_abs, err.rmse
+            );
         }
     }
 }

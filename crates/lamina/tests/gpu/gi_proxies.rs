@@ -12,7 +12,7 @@ use lamina_core::gi::{GiMode, GiSettings, OutputView};
 use lamina_core::reference::one_bounce::{one_bounce_image, Estimator, OneBounceSettings};
 use lamina_core::scene::procedural::{quad, teapot};
 use lamina_core::scene::proxy::{budget_bound, MAX_BLOCKER_BUDGET};
-use lamina_core::scene::{Camera, Light, Material, Scene};
+use lamina_core::scene::{Material, Scene};
 
 const SIZE: u32 = 64;
 /// The proxy budget of the dense teapot: about 4 % of its triangles.
@@ -33,21 +33,12 @@ fn teapot_scene() -> Scene {
     );
     let mut pot = teapot(16, Material::with_alpha([0.0; 3], 1.0));
     pot.transform([-1.0, 0.0, 0.0], [0.45; 3], 90.0);
+    // thin-wall's camera and light, with the teapot where its plate stands.
+    let reference = lamina_core::scene::procedural::thin_wall();
     Scene {
-        camera: Camera {
-            eye: [0.8, 5.5, 5.0],
-            target: [-0.4, 0.2, 0.0],
-            up: [0.0, 1.0, 0.0],
-            fov_y_degrees: 45.0,
-            near: 0.5,
-            far: 30.0,
-        },
+        camera: reference.camera,
         meshes: vec![floor, wall, pot],
-        lights: vec![Light::Directional {
-            direction: [-0.3, -1.0, 0.0],
-            color: [1.0, 1.0, 1.0],
-            intensity: 3.0,
-        }],
+        lights: reference.lights,
         background: lamina_core::scene::DEFAULT_BACKGROUND,
         gi: None,
     }

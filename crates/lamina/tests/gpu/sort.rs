@@ -141,32 +141,30 @@ fn the_200_layer_pixel_keeps_its_nearest_64_with_every_sort() {
         quad_stack(&layers, scene.background, kept),
         (w * h) as usize,
     );
-    for technique in [TechniqueKind::LinkedList, TechniqueKind::Precalc] {
-        for &sort in SortMethod::ALL {
-            let frame = render(
-                &ctx,
-                &scene,
-                Settings {
-                    technique,
-                    ..with_sort(w, h, 200, sort)
-                },
-            );
-            assert_eq!(frame.stats.fragments_dropped, 0);
-            assert_eq!(frame.stats.max_list_length, 200);
-            assert_eq!(
-                frame.stats.pixels_over_limit,
-                w * h,
-                "{technique} {sort}: every pixel is over the limit"
-            );
-            assert_close(
-                &format!("nearest_64_of_200_{technique}_{sort}"),
-                w,
-                h,
-                &frame.rgba8,
-                &expected,
-                2,
-            );
-        }
+    for (technique, sort) in common::sorted_resolves() {
+        let frame = render(
+            &ctx,
+            &scene,
+            Settings {
+                technique,
+                ..with_sort(w, h, 200, sort)
+            },
+        );
+        assert_eq!(frame.stats.fragments_dropped, 0);
+        assert_eq!(frame.stats.max_list_length, 200);
+        assert_eq!(
+            frame.stats.pixels_over_limit,
+            w * h,
+            "{technique} {sort}: every pixel is over the limit"
+        );
+        assert_close(
+            &format!("nearest_64_of_200_{technique}_{sort}"),
+            w,
+            h,
+            &frame.rgba8,
+            &expected,
+            2,
+        );
     }
 }
 

@@ -235,3 +235,14 @@ pub fn view_ray(fov_y_degrees: f32, width: u32, height: u32, px: u32, py: u32) -
     let y_ndc = 1.0 - 2.0 * (py as f32 + 0.5) / height as f32;
     [x_ndc * t * aspect, y_ndc * t, -1.0]
 }
+
+/// The exact list resolves with each sort: linked-list and precalc × insertion and block-merge.
+pub fn sorted_resolves() -> Vec<(lamina::TechniqueKind, lamina::SortMethod)> {
+    [
+        lamina::TechniqueKind::LinkedList,
+        lamina::TechniqueKind::Precalc,
+    ]
+    .into_iter()
+    .flat_map(|t| lamina::SortMethod::ALL.iter().map(move |&s| (t, s)))
+    .collect()
+}
