@@ -119,6 +119,10 @@ pub struct Material {
     pub blend: BlendMode,
     /// How the mesh uses the stencil buffer: `None` ignores it (see [`Stencil`]).
     pub stencil: Option<Stencil>,
+    /// Both faces are drawn (the default, and glTF's `doubleSided: true`); false culls the back
+    /// faces (glTF's `doubleSided: false`: counter-clockwise triangles face the viewer), for
+    /// opaque and transparent meshes alike, in every technique.
+    pub double_sided: bool,
 }
 
 impl Default for Material {
@@ -130,6 +134,7 @@ impl Default for Material {
             base_color_texture: None,
             blend: BlendMode::Over,
             stencil: None,
+            double_sided: true,
         }
     }
 }

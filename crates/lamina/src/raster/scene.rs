@@ -123,6 +123,8 @@ pub struct GpuMesh {
     pub stencil: Option<Stencil>,
     /// The material's blend mode.
     pub blend: lamina_core::scene::BlendMode,
+    /// Both faces drawn; false: back faces culled ([`lamina_core::scene::Material::double_sided`]).
+    pub double_sided: bool,
 }
 
 impl GpuMesh {
@@ -354,6 +356,7 @@ fn upload_mesh(
         bind_group,
         transparent: mesh.is_transparent(),
         stencil: mesh.material.stencil,
+        double_sided: mesh.material.double_sided,
         blend: mesh.material.blend,
         bounds: lamina_core::scene::bounds(mesh.positions.iter()).unwrap_or(([0.0; 3], [0.0; 3])),
     }

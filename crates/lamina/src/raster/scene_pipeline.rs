@@ -97,8 +97,9 @@ impl SceneStencil {
 }
 
 /// A pipeline that draws scene meshes with `vs_main` from `common.wgsl`: bind groups 0 (frame)
-/// and 1 (draw) from [`SceneLayouts`], then `extra_layouts`; no culling, since transparent
-/// surfaces show both sides.
+/// and 1 (draw) from [`SceneLayouts`], then `extra_layouts`; no culling (surfaces show both
+/// sides) unless built with [`Self::build_culled`], which [`MeshPipelines`] does for meshes
+/// whose material is single-sided.
 pub struct ScenePipeline<'a> {
     /// Debug label.
     pub label: &'a str,
@@ -120,11 +121,28 @@ impl ScenePipeline<'_> {
     /// The pipeline, from `ctx`'s cache when one with the same label, entry point, targets,
     /// depth use and sample count was built before.
     pub fn build(&self, ctx: &Context, layouts: &SceneLayouts) -> wgpu::RenderPipeline {
+        self.build_culled(ctx, layouts, false)
+    }
+
+    /// The pipeline twice, by sidedness: `[double-sided, back faces culled]`, for passes that
+    /// draw every mesh with one pipeline ([`draw_sided`]).
+    pub fn build_sided(&self, ctx: &Context, layouts: &SceneLayouts) -> [wgpu::RenderPipeline; 2] {
+        [false, true].map(|cull_back| self.build_culled(ctx, layouts, cull_back))
+    }
+
+    /// [`Self::build`], culling back faces (counter-clockwise triangles face the viewer) when
+    /// `cull_back`.
+    pub fn build_culled(
+        &self,
+        ctx: &Context,
+        layouts: &SceneLayouts,
+        cull_back: bool,
+    ) -> wgpu::RenderPipeline {
         let format = self
             .depth
             .map(|d| d.format.unwrap_or_else(|| depth_stencil_format(ctx)));
         let key = format!(
-            "scene|{}|{}|{}|{:?}|{:?}|{:?}|{}",
+            "scene|{}|{}|{}|{:?}|{:?}|{:?}|{}|{cull_back}",
             self.label,
             self.fragment_entry,
             self.samples,
@@ -133,7 +151,7 @@ impl ScenePipeline<'_> {
             self.targets,
             self.extra_layouts.len()
         );
-        ctx.render_pipeline(key, || self.create(&ctx.device, layouts, format))
+        ctx.render_pipeline(key, || self.create(&ctx.device, layouts, format, cull_back))
     }
 
     /// The pipeline in its stencil variants: this one ([`SceneStencil::Ignore`] unless `depth`
@@ -168,6 +186,7 @@ impl ScenePipeline<'_> {
         device: &wgpu::Device,
         layouts: &SceneLayouts,
         format: Option<wgpu::TextureFormat>,
+        cull_back: bool,
     ) -> wgpu::RenderPipeline {
         let mut groups: Vec<Option<&wgpu::BindGroupLayout>> =
             vec![Some(&layouts.frame), Some(&layouts.draw)];
@@ -188,7 +207,7 @@ impl ScenePipeline<'_> {
             },
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,
-                cull_mode: None,
+                cull_mode: cull_back.then_some(wgpu::Face::Back),
                 ..Default::default()
             },
             depth_stencil: self
@@ -229,19 +248,31 @@ pub struct MeshPipelines {
     depth: Option<SceneDepth>,
     samples: u32,
     layouts: SceneLayouts,
-    built: Vec<(SceneStencil, wgpu::RenderPipeline)>,
+    built: Vec<((SceneStencil, bool), wgpu::RenderPipeline)>,
 }
 
 impl MeshPipelines {
-    /// The variant for `stencil`, built now if it was not before. Without a depth-stencil
-    /// attachment (`depth: None`) there is one variant, which ignores the stencil.
+    /// The double-sided variant for `stencil`, built now if it was not before. Without a
+    /// depth-stencil attachment (`depth: None`) the variants ignore the stencil.
     pub fn get(&mut self, ctx: &Context, stencil: SceneStencil) -> &wgpu::RenderPipeline {
+        self.variant(ctx, stencil, false)
+    }
+
+    /// The variant for `stencil` that culls back faces when `cull_back`, built now if it was
+    /// not before.
+    pub fn variant(
+        &mut self,
+        ctx: &Context,
+        stencil: SceneStencil,
+        cull_back: bool,
+    ) -> &wgpu::RenderPipeline {
         let stencil = if self.depth.is_some() {
             stencil
         } else {
             SceneStencil::Ignore
         };
-        let index = match self.built.iter().position(|(s, _)| *s == stencil) {
+        let key = (stencil, cull_back);
+        let index = match self.built.iter().position(|(k, _)| *k == key) {
             Some(i) => i,
             None => {
                 let extra: Vec<&wgpu::BindGroupLayout> = self.extra_layouts.iter().collect();
@@ -254,16 +285,16 @@ impl MeshPipelines {
                     depth: self.depth.map(|d| SceneDepth { stencil, ..d }),
                     samples: self.samples,
                 }
-                .build(ctx, &self.layouts);
-                self.built.push((stencil, pipeline));
+                .build_culled(ctx, &self.layouts, cull_back);
+                self.built.push((key, pipeline));
                 self.built.len() - 1
             }
         };
         &self.built[index].1
     }
 
-    /// Draws `meshes` in order, each with the variant its stencil use needs and its stencil
-    /// reference set; the caller has set every bind group but group 1 (the mesh's own). In a
+    /// Draws `meshes` in order, each with the variant its stencil use and sidedness need and its
+    /// stencil reference set; the caller has set every bind group but group 1 (the mesh's own). In a
     /// pass whose depth-stencil attachment is read-only, only [`SceneStencil::Ignore`] and
     /// [`SceneStencil::Test`] meshes may be drawn (stencil writers are opaque).
     pub fn draw<'m>(
@@ -275,9 +306,10 @@ impl MeshPipelines {
         let mut bound = None;
         for mesh in meshes {
             let (stencil, reference) = SceneStencil::of(mesh.stencil);
-            if bound != Some(stencil) {
-                pass.set_pipeline(self.get(ctx, stencil));
-                bound = Some(stencil);
+            let key = (stencil, !mesh.double_sided);
+            if bound != Some(key) {
+                pass.set_pipeline(self.variant(ctx, stencil, key.1));
+                bound = Some(key);
             }
             pass.set_stencil_reference(reference);
             mesh.draw(pass);
@@ -305,12 +337,31 @@ pub fn draw_opaque_meshes(
             })
         );
         let (stencil, reference) = SceneStencil::of(mesh.stencil);
-        if bound != Some((invisible, stencil)) {
+        let key = (invisible, stencil, !mesh.double_sided);
+        if bound != Some(key) {
             let set = if invisible { &mut *mask } else { &mut *visible };
-            pass.set_pipeline(set.get(ctx, stencil));
-            bound = Some((invisible, stencil));
+            pass.set_pipeline(set.variant(ctx, stencil, key.2));
+            bound = Some(key);
         }
         pass.set_stencil_reference(reference);
+        mesh.draw(pass);
+    }
+}
+
+/// Draws `meshes` with `pipelines` from [`ScenePipeline::build_sided`]: single-sided meshes with
+/// the culling one. The caller has set every bind group but group 1.
+pub fn draw_sided<'m>(
+    pass: &mut wgpu::RenderPass<'_>,
+    pipelines: &[wgpu::RenderPipeline; 2],
+    meshes: impl IntoIterator<Item = &'m GpuMesh>,
+) {
+    let mut bound = None;
+    for mesh in meshes {
+        let culled = !mesh.double_sided;
+        if bound != Some(culled) {
+            pass.set_pipeline(&pipelines[usize::from(culled)]);
+            bound = Some(culled);
+        }
         mesh.draw(pass);
     }
 }

@@ -7,6 +7,7 @@ mod async_stats;
 mod blending;
 mod common;
 mod compact;
+mod double_sided;
 mod errors;
 mod faint_deep_stacks;
 mod faults;

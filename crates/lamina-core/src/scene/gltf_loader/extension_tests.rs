@@ -261,3 +261,18 @@ fn emission_and_vertex_colours_are_named() {
         "{warnings:?}"
     );
 }
+
+#[test]
+fn double_sided_follows_the_material_and_defaults_to_single_sided() {
+    let materials = [
+        r#"{"doubleSided": true}"#,
+        r#"{"doubleSided": false}"#,
+        r#"{"name": "unsaid"}"#,
+    ];
+    let (meshes, warnings) = load_json(&document("", &materials, &[]));
+    let meshes = meshes.unwrap();
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let sides: Vec<bool> = meshes.iter().map(|m| m.material.double_sided).collect();
+    // glTF 2.0: `doubleSided` defaults to false.
+    assert_eq!(sides, [true, false, false]);
+}

@@ -193,6 +193,7 @@ impl Loader<'_> {
                 blend,
                 // glTF has no stencil state.
                 stencil: None,
+                double_sided: m.double_sided(),
             },
             tex_coord_set,
             uv_transform,

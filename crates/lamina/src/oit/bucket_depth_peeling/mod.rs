@@ -52,7 +52,7 @@ use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene_pipeline::ScenePipeline;
+use crate::raster::scene_pipeline::{draw_sided, ScenePipeline};
 use crate::raster::targets::ScreenTarget;
 use crate::shaders;
 use crate::{Error, Result};
@@ -103,9 +103,11 @@ pub struct BucketDepthPeeling {
     depth_range: ScreenTarget,
     /// One view per bucket layer of the bucket array texture, for the bucket pass's targets.
     bucket_targets: Vec<wgpu::TextureView>,
-    minmax_pipeline: wgpu::RenderPipeline,
+    /// By sidedness (`ScenePipeline::build_sided`).
+    minmax_pipeline: [wgpu::RenderPipeline; 2],
     minmax_bind_group: wgpu::BindGroup,
-    bucket_pipeline: wgpu::RenderPipeline,
+    /// By sidedness (`ScenePipeline::build_sided`).
+    bucket_pipeline: [wgpu::RenderPipeline; 2],
     bucket_bind_group: wgpu::BindGroup,
     resolve_pipeline: wgpu::RenderPipeline,
     resolve_bind_group: wgpu::BindGroup,
@@ -216,7 +218,7 @@ impl BucketDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build(ctx, layouts);
+            .build_sided(ctx, layouts);
 
             let bucket_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.bucket_depth_peeling.buckets.layout"),
@@ -262,7 +264,7 @@ impl BucketDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build(ctx, layouts);
+            .build_sided(ctx, layouts);
 
             let mut resolve_entries = vec![wgpu::BindGroupLayoutEntry {
                 binding: 0,
@@ -374,13 +376,10 @@ impl Transparency for BucketDepthPeeling {
                 occlusion_query_set: Some(inputs.occlusion),
                 ..Default::default()
             });
-            pass.set_pipeline(&self.minmax_pipeline);
             pass.set_bind_group(0, inputs.frame_bind_group, &[]);
             pass.set_bind_group(2, &self.minmax_bind_group, &[]);
             pass.begin_occlusion_query(0);
-            for mesh in inputs.scene.transparent() {
-                mesh.draw(&mut pass);
-            }
+            draw_sided(&mut pass, &self.minmax_pipeline, inputs.scene.transparent());
             pass.end_occlusion_query();
         }
         {
@@ -395,12 +394,9 @@ impl Transparency for BucketDepthPeeling {
                 color_attachments: &attachments,
                 ..Default::default()
             });
-            pass.set_pipeline(&self.bucket_pipeline);
             pass.set_bind_group(0, inputs.frame_bind_group, &[]);
             pass.set_bind_group(2, &self.bucket_bind_group, &[]);
-            for mesh in inputs.scene.transparent() {
-                mesh.draw(&mut pass);
-            }
+            draw_sided(&mut pass, &self.bucket_pipeline, inputs.scene.transparent());
         }
         encoder.clear_buffer(&self.stats, 0, None);
         fullscreen_pass(

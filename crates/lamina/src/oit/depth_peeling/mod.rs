@@ -23,7 +23,7 @@ use crate::raster::blend;
 use crate::raster::formats::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
+use crate::raster::scene_pipeline::{draw_sided, SceneDepth, ScenePipeline};
 use crate::shaders;
 use crate::Result;
 
@@ -38,7 +38,8 @@ pub struct DepthPeeling {
     peel_depth_views: [wgpu::TextureView; 2],
     layer_view: wgpu::TextureView,
     accumulation_view: wgpu::TextureView,
-    peel_pipeline: wgpu::RenderPipeline,
+    /// By sidedness (`ScenePipeline::build_sided`).
+    peel_pipeline: [wgpu::RenderPipeline; 2],
     /// `peel_bind_groups[i]` reads `peel_depth_views[1 - i]` as the previous layer.
     peel_bind_groups: [wgpu::BindGroup; 2],
     under_pipeline: wgpu::RenderPipeline,
@@ -132,7 +133,7 @@ impl DepthPeeling {
                 }),
                 samples: 1,
             }
-            .build(ctx, layouts);
+            .build_sided(ctx, layouts);
 
             let texture_layout = binding::layout(
                 device,
@@ -237,13 +238,10 @@ impl DepthPeeling {
             occlusion_query_set: Some(query_set),
             ..Default::default()
         });
-        pass.set_pipeline(&self.peel_pipeline);
         pass.set_bind_group(0, inputs.frame_bind_group, &[]);
         pass.set_bind_group(2, &self.peel_bind_groups[write], &[]);
         pass.begin_occlusion_query(query);
-        for mesh in inputs.scene.transparent() {
-            mesh.draw(&mut pass);
-        }
+        draw_sided(&mut pass, &self.peel_pipeline, inputs.scene.transparent());
         pass.end_occlusion_query();
     }
 

@@ -55,7 +55,7 @@ use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene_pipeline::ScenePipeline;
+use crate::raster::scene_pipeline::{draw_sided, ScenePipeline};
 use crate::raster::targets::ScreenTarget;
 use crate::shaders;
 use crate::{Error, Result};
@@ -96,9 +96,12 @@ pub struct DualDepthPeeling {
     depth: [ScreenTarget; 2],
     front: ScreenTarget,
     back: ScreenTarget,
-    init_pipeline: wgpu::RenderPipeline,
-    peel_pipeline: wgpu::RenderPipeline,
-    peel_front_only_pipeline: wgpu::RenderPipeline,
+    /// By sidedness (`ScenePipeline::build_sided`).
+    init_pipeline: [wgpu::RenderPipeline; 2],
+    /// By sidedness (`ScenePipeline::build_sided`).
+    peel_pipeline: [wgpu::RenderPipeline; 2],
+    /// By sidedness (`ScenePipeline::build_sided`).
+    peel_front_only_pipeline: [wgpu::RenderPipeline; 2],
     /// `peel_bind_groups[i]` reads depth range `i` (and the opaque depth).
     peel_bind_groups: [wgpu::BindGroup; 2],
     check_pipeline: wgpu::RenderPipeline,
@@ -173,7 +176,7 @@ impl DualDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build(ctx, layouts);
+            .build_sided(ctx, layouts);
             let peel_targets = |back_writes| {
                 [
                     Some(depth_target.clone()),
@@ -198,7 +201,7 @@ impl DualDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build(ctx, layouts);
+            .build_sided(ctx, layouts);
             // The last pass of an odd `max_layers` peels the front layer only.
             let peel_front_only_pipeline = ScenePipeline {
                 label: "oit.dual_depth_peeling.peel_front.pipeline",
@@ -209,7 +212,7 @@ impl DualDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build(ctx, layouts);
+            .build_sided(ctx, layouts);
 
             let check_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.dual_depth_peeling.check.layout"),
@@ -353,14 +356,11 @@ impl DualDepthPeeling {
                 occlusion_query_set: Some(inputs.occlusion),
                 ..Default::default()
             });
-            pass.set_pipeline(&self.init_pipeline);
             pass.set_bind_group(0, inputs.frame_bind_group, &[]);
             // Bind group 1 reads range 1, which this pass does not write.
             pass.set_bind_group(2, &self.peel_bind_groups[1], &[]);
             pass.begin_occlusion_query(0);
-            for mesh in inputs.scene.transparent() {
-                mesh.draw(&mut pass);
-            }
+            draw_sided(&mut pass, &self.init_pipeline, inputs.scene.transparent());
             pass.end_occlusion_query();
         }
         let mut left = self.layers_left(ctx, encoder, inputs, 0)?;
@@ -395,16 +395,14 @@ impl DualDepthPeeling {
                     ],
                     ..Default::default()
                 });
-                pass.set_pipeline(if both_ends {
+                let pipelines = if both_ends {
                     &self.peel_pipeline
                 } else {
                     &self.peel_front_only_pipeline
-                });
+                };
                 pass.set_bind_group(0, inputs.frame_bind_group, &[]);
                 pass.set_bind_group(2, &self.peel_bind_groups[read], &[]);
-                for mesh in inputs.scene.transparent() {
-                    mesh.draw(&mut pass);
-                }
+                draw_sided(&mut pass, pipelines, inputs.scene.transparent());
             }
             first = false;
             peel_passes += 1;
