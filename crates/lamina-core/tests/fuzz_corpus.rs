@@ -24,11 +24,15 @@ fn fuzz_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz")
 }
 
-/// The files of `dir`, sorted, skipping dot files; none when it does not exist.
+/// The files of `dir`, sorted, skipping dot files. A folder that does not exist is a failure:
+/// every target must have its corpus and regressions folders (an empty one keeps a README).
 fn files(dir: &Path) -> Vec<PathBuf> {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
+    let entries = std::fs::read_dir(dir).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (every fuzz target needs this folder)",
+            dir.display()
+        )
+    });
     let mut out: Vec<PathBuf> = entries
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.is_file())
@@ -44,7 +48,10 @@ fn files(dir: &Path) -> Vec<PathBuf> {
 /// Runs every file of `dir` through `target`; returns how many ran and what went wrong.
 fn replay(dir: &Path, target: Target) -> (usize, Vec<String>) {
     let mut problems = Vec::new();
-    let list = files(dir);
+    let list: Vec<PathBuf> = files(dir)
+        .into_iter()
+        .filter(|p| p.file_name().is_some_and(|n| n != "README.md"))
+        .collect();
     for path in &list {
         let name = path
             .file_name()
@@ -109,15 +116,34 @@ fn every_corpus_file_loads_or_errors_without_panicking() {
 #[test]
 fn every_regression_input_is_handled_without_panicking() {
     let mut problems = Vec::new();
-    let mut total = 0;
     for &(name, target) in TARGETS {
         let (count, mut found) = replay(&fuzz_dir().join("regressions").join(name), target);
-        total += count;
+        // Each target's count, so a folder that lost its files shows here.
+        eprintln!("fuzz/regressions/{name}: {count} input(s) replayed");
         problems.append(&mut found);
     }
-    assert!(
-        total > 0,
-        "no regression inputs found under fuzz/regressions/"
-    );
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// Every target has both folders, and the targets here are the fuzz crate's targets.
+#[test]
+fn every_fuzz_target_has_its_corpus_and_regressions_folders() {
+    let targets: Vec<String> = files(&fuzz_dir().join("fuzz_targets"))
+        .iter()
+        .filter_map(|p| Some(p.file_stem()?.to_string_lossy().into_owned()))
+        .collect();
+    let mut named: Vec<String> = TARGETS.iter().map(|(n, _)| (*n).to_owned()).collect();
+    named.sort();
+    let mut targets_sorted = targets.clone();
+    targets_sorted.sort();
+    assert_eq!(
+        named, targets_sorted,
+        "fuzz/fuzz_targets and TARGETS differ"
+    );
+    for name in &targets {
+        for kind in ["corpus", "regressions"] {
+            let dir = fuzz_dir().join(kind).join(name);
+            assert!(dir.is_dir(), "{} is missing", dir.display());
+        }
+    }
 }
