@@ -124,12 +124,6 @@ impl ScenePipeline<'_> {
         self.build_culled(ctx, layouts, false)
     }
 
-    /// The pipeline twice, by sidedness: `[double-sided, back faces culled]`, for passes that
-    /// draw every mesh with one pipeline ([`draw_sided`]).
-    pub fn build_sided(&self, ctx: &Context, layouts: &SceneLayouts) -> [wgpu::RenderPipeline; 2] {
-        [false, true].map(|cull_back| self.build_culled(ctx, layouts, cull_back))
-    }
-
     /// [`Self::build`], culling back faces (counter-clockwise triangles face the viewer) when
     /// `cull_back`.
     pub fn build_culled(
@@ -344,24 +338,6 @@ pub fn draw_opaque_meshes(
             bound = Some(key);
         }
         pass.set_stencil_reference(reference);
-        mesh.draw(pass);
-    }
-}
-
-/// Draws `meshes` with `pipelines` from [`ScenePipeline::build_sided`]: single-sided meshes with
-/// the culling one. The caller has set every bind group but group 1.
-pub fn draw_sided<'m>(
-    pass: &mut wgpu::RenderPass<'_>,
-    pipelines: &[wgpu::RenderPipeline; 2],
-    meshes: impl IntoIterator<Item = &'m GpuMesh>,
-) {
-    let mut bound = None;
-    for mesh in meshes {
-        let culled = !mesh.double_sided;
-        if bound != Some(culled) {
-            pass.set_pipeline(&pipelines[usize::from(culled)]);
-            bound = Some(culled);
-        }
         mesh.draw(pass);
     }
 }

@@ -52,7 +52,7 @@ use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene_pipeline::{draw_sided, ScenePipeline};
+use crate::raster::scene_pipeline::{MeshPipelines, ScenePipeline};
 use crate::raster::targets::ScreenTarget;
 use crate::shaders;
 use crate::{Error, Result};
@@ -103,11 +103,11 @@ pub struct BucketDepthPeeling {
     depth_range: ScreenTarget,
     /// One view per bucket layer of the bucket array texture, for the bucket pass's targets.
     bucket_targets: Vec<wgpu::TextureView>,
-    /// By sidedness (`ScenePipeline::build_sided`).
-    minmax_pipeline: [wgpu::RenderPipeline; 2],
+    /// In the variants each mesh needs (single-sided meshes cull back faces).
+    minmax_pipeline: MeshPipelines,
     minmax_bind_group: wgpu::BindGroup,
-    /// By sidedness (`ScenePipeline::build_sided`).
-    bucket_pipeline: [wgpu::RenderPipeline; 2],
+    /// In the variants each mesh needs (single-sided meshes cull back faces).
+    bucket_pipeline: MeshPipelines,
     bucket_bind_group: wgpu::BindGroup,
     resolve_pipeline: wgpu::RenderPipeline,
     resolve_bind_group: wgpu::BindGroup,
@@ -218,7 +218,7 @@ impl BucketDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build_sided(ctx, layouts);
+            .variants(ctx, layouts);
 
             let bucket_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.bucket_depth_peeling.buckets.layout"),
@@ -264,7 +264,7 @@ impl BucketDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build_sided(ctx, layouts);
+            .variants(ctx, layouts);
 
             let mut resolve_entries = vec![wgpu::BindGroupLayoutEntry {
                 binding: 0,
@@ -352,7 +352,7 @@ fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
 impl Transparency for BucketDepthPeeling {
     fn encode(
         &mut self,
-        _ctx: &Context,
+        ctx: &Context,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
     ) {
@@ -379,7 +379,8 @@ impl Transparency for BucketDepthPeeling {
             pass.set_bind_group(0, inputs.frame_bind_group, &[]);
             pass.set_bind_group(2, &self.minmax_bind_group, &[]);
             pass.begin_occlusion_query(0);
-            draw_sided(&mut pass, &self.minmax_pipeline, inputs.scene.transparent());
+            self.minmax_pipeline
+                .draw(ctx, &mut pass, inputs.scene.transparent());
             pass.end_occlusion_query();
         }
         {
@@ -396,7 +397,8 @@ impl Transparency for BucketDepthPeeling {
             });
             pass.set_bind_group(0, inputs.frame_bind_group, &[]);
             pass.set_bind_group(2, &self.bucket_bind_group, &[]);
-            draw_sided(&mut pass, &self.bucket_pipeline, inputs.scene.transparent());
+            self.bucket_pipeline
+                .draw(ctx, &mut pass, inputs.scene.transparent());
         }
         encoder.clear_buffer(&self.stats, 0, None);
         fullscreen_pass(

@@ -23,7 +23,7 @@ use crate::raster::blend;
 use crate::raster::formats::{DEPTH_FORMAT, HDR_FORMAT};
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene_pipeline::{draw_sided, SceneDepth, ScenePipeline};
+use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
 use crate::shaders;
 use crate::Result;
 
@@ -38,8 +38,8 @@ pub struct DepthPeeling {
     peel_depth_views: [wgpu::TextureView; 2],
     layer_view: wgpu::TextureView,
     accumulation_view: wgpu::TextureView,
-    /// By sidedness (`ScenePipeline::build_sided`).
-    peel_pipeline: [wgpu::RenderPipeline; 2],
+    /// In the variants each mesh needs (single-sided meshes cull back faces).
+    peel_pipeline: MeshPipelines,
     /// `peel_bind_groups[i]` reads `peel_depth_views[1 - i]` as the previous layer.
     peel_bind_groups: [wgpu::BindGroup; 2],
     under_pipeline: wgpu::RenderPipeline,
@@ -133,7 +133,7 @@ impl DepthPeeling {
                 }),
                 samples: 1,
             }
-            .build_sided(ctx, layouts);
+            .variants(ctx, layouts);
 
             let texture_layout = binding::layout(
                 device,
@@ -213,7 +213,13 @@ impl DepthPeeling {
     }
 
     /// Records one peel pass into `encoder`; layer `i` writes depth buffer `i % 2`.
-    fn peel(&self, encoder: &mut wgpu::CommandEncoder, inputs: &PassInputs<'_>, layer: u32) {
+    fn peel(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        inputs: &PassInputs<'_>,
+        layer: u32,
+    ) {
         let write = (layer % 2) as usize;
         let (query_set, query) = if layer == 0 {
             (inputs.occlusion, 0)
@@ -241,7 +247,8 @@ impl DepthPeeling {
         pass.set_bind_group(0, inputs.frame_bind_group, &[]);
         pass.set_bind_group(2, &self.peel_bind_groups[write], &[]);
         pass.begin_occlusion_query(query);
-        draw_sided(&mut pass, &self.peel_pipeline, inputs.scene.transparent());
+        self.peel_pipeline
+            .draw(ctx, &mut pass, inputs.scene.transparent());
         pass.end_occlusion_query();
     }
 
@@ -305,7 +312,7 @@ impl Transparency for DepthPeeling {
         });
         self.layers_peeled = 0;
         for layer in 0..self.max_layers {
-            self.peel(encoder, inputs, layer);
+            self.peel(ctx, encoder, inputs, layer);
             self.layers_peeled = layer + 1;
             match self.samples_peeled(ctx, encoder, inputs, layer) {
                 Ok(0) => break,

@@ -55,7 +55,7 @@ use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
 use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
-use crate::raster::scene_pipeline::{draw_sided, ScenePipeline};
+use crate::raster::scene_pipeline::{MeshPipelines, ScenePipeline};
 use crate::raster::targets::ScreenTarget;
 use crate::shaders;
 use crate::{Error, Result};
@@ -96,12 +96,12 @@ pub struct DualDepthPeeling {
     depth: [ScreenTarget; 2],
     front: ScreenTarget,
     back: ScreenTarget,
-    /// By sidedness (`ScenePipeline::build_sided`).
-    init_pipeline: [wgpu::RenderPipeline; 2],
-    /// By sidedness (`ScenePipeline::build_sided`).
-    peel_pipeline: [wgpu::RenderPipeline; 2],
-    /// By sidedness (`ScenePipeline::build_sided`).
-    peel_front_only_pipeline: [wgpu::RenderPipeline; 2],
+    /// In the variants each mesh needs (single-sided meshes cull back faces).
+    init_pipeline: MeshPipelines,
+    /// In the variants each mesh needs (single-sided meshes cull back faces).
+    peel_pipeline: MeshPipelines,
+    /// In the variants each mesh needs (single-sided meshes cull back faces).
+    peel_front_only_pipeline: MeshPipelines,
     /// `peel_bind_groups[i]` reads depth range `i` (and the opaque depth).
     peel_bind_groups: [wgpu::BindGroup; 2],
     check_pipeline: wgpu::RenderPipeline,
@@ -176,7 +176,7 @@ impl DualDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build_sided(ctx, layouts);
+            .variants(ctx, layouts);
             let peel_targets = |back_writes| {
                 [
                     Some(depth_target.clone()),
@@ -201,7 +201,7 @@ impl DualDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build_sided(ctx, layouts);
+            .variants(ctx, layouts);
             // The last pass of an odd `max_layers` peels the front layer only.
             let peel_front_only_pipeline = ScenePipeline {
                 label: "oit.dual_depth_peeling.peel_front.pipeline",
@@ -212,7 +212,7 @@ impl DualDepthPeeling {
                 depth: None,
                 samples: 1,
             }
-            .build_sided(ctx, layouts);
+            .variants(ctx, layouts);
 
             let check_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.dual_depth_peeling.check.layout"),
@@ -340,7 +340,7 @@ impl DualDepthPeeling {
     /// Records the init pass, then peels until nothing is left or the layer budget is spent.
     /// Returns (layers peeled in the deepest pixel, pixels that kept unpeeled layers).
     fn peel(
-        &self,
+        &mut self,
         ctx: &Context,
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
@@ -360,7 +360,8 @@ impl DualDepthPeeling {
             // Bind group 1 reads range 1, which this pass does not write.
             pass.set_bind_group(2, &self.peel_bind_groups[1], &[]);
             pass.begin_occlusion_query(0);
-            draw_sided(&mut pass, &self.init_pipeline, inputs.scene.transparent());
+            self.init_pipeline
+                .draw(ctx, &mut pass, inputs.scene.transparent());
             pass.end_occlusion_query();
         }
         let mut left = self.layers_left(ctx, encoder, inputs, 0)?;
@@ -396,13 +397,13 @@ impl DualDepthPeeling {
                     ..Default::default()
                 });
                 let pipelines = if both_ends {
-                    &self.peel_pipeline
+                    &mut self.peel_pipeline
                 } else {
-                    &self.peel_front_only_pipeline
+                    &mut self.peel_front_only_pipeline
                 };
                 pass.set_bind_group(0, inputs.frame_bind_group, &[]);
                 pass.set_bind_group(2, &self.peel_bind_groups[read], &[]);
-                draw_sided(&mut pass, pipelines, inputs.scene.transparent());
+                pipelines.draw(ctx, &mut pass, inputs.scene.transparent());
             }
             first = false;
             peel_passes += 1;
