@@ -10,7 +10,10 @@
 //!   itself, at most once per program); `{VAR}` in the path takes the variant's value;
 //! - `#if VAR == value` … `#endif` — the lines between are kept only in that variant;
 //! - `#requires CAP` — the program needs an optional device capability (`early_depth_test`,
-//!   `sample_rate_shading`, `subgroups`); requirements of imported parts count.
+//!   `sample_rate_shading`, `subgroups`); requirements of imported parts count;
+//! - `#library CONST` — the program is a library for an app's own shader: it has no entry
+//!   point, and the app's module defines the `u32` constant `CONST` that it reads (the bind
+//!   group index of `lamina::oit::embed`).
 //!
 //! The composed programs are written to `$OUT_DIR/programs.rs` as `Program` literals (see
 //! `src/shaders/mod.rs`), with every module-scope `const NAME: u32 = Nu;` of the program as a
@@ -50,14 +53,18 @@ fn main() {
             };
             let source = composer.compose(rel);
             let label = label(&name, &variants, &defines);
+            let library = directive_value(&text, "#library");
             write_program(
                 &mut out,
-                &name,
-                &label,
-                rel,
-                &defines,
-                &source,
-                &composer.requires,
+                &Written {
+                    name: &name,
+                    label: &label,
+                    entry: rel,
+                    defines: &defines,
+                    source: &source,
+                    requires: &composer.requires,
+                    library: library.as_deref(),
+                },
             );
         }
     }
@@ -185,7 +192,7 @@ impl Composer<'_> {
                         .unwrap_or_else(|| panic!("src/{rel}: #endif without #if"));
                 }
                 _ if skipping.contains(&true) => {}
-                "#program" | "#variant" => {}
+                "#program" | "#variant" | "#library" => {}
                 "#requires" => {
                     assert!(
                         CAPABILITIES.contains(&rest),
@@ -256,15 +263,27 @@ fn u32_constants(source: &str) -> Vec<(String, u32)> {
         .collect()
 }
 
-fn write_program(
-    out: &mut String,
-    name: &str,
-    label: &str,
-    entry: &str,
-    defines: &BTreeMap<String, String>,
-    source: &str,
-    requires: &BTreeSet<String>,
-) {
+/// One composed program, as `write_program` writes it.
+struct Written<'a> {
+    name: &'a str,
+    label: &'a str,
+    entry: &'a str,
+    defines: &'a BTreeMap<String, String>,
+    source: &'a str,
+    requires: &'a BTreeSet<String>,
+    library: Option<&'a str>,
+}
+
+fn write_program(out: &mut String, program: &Written<'_>) {
+    let Written {
+        name,
+        label,
+        entry,
+        defines,
+        source,
+        requires,
+        library,
+    } = program;
     let defines: Vec<String> = defines
         .iter()
         .map(|(k, v)| format!("({k:?}, {v:?})"))
@@ -278,7 +297,7 @@ fn write_program(
         out,
         "    Program {{ name: {name:?}, label: {label:?}, entry: {entry:?}, defines: &[{}], \
          constants: &[{}], requires: Requires {{ early_depth_test: {}, sample_rate_shading: {}, \
-         subgroups: {} }}, source: {source:?} }},",
+         subgroups: {} }}, library: {library:?}, source: {source:?} }},",
         defines.join(", "),
         constants.join(", "),
         has("early_depth_test"),

@@ -149,6 +149,8 @@ pub enum Setting {
     Lists,
     /// The plan of a [`crate::soak`] run.
     Soak,
+    /// The target an embedded OIT component ([`crate::oit::embed`]) resolves onto.
+    EmbedTarget,
 }
 
 impl std::fmt::Display for Setting {
@@ -169,6 +171,7 @@ impl std::fmt::Display for Setting {
             Setting::SceneUpload => "scene upload",
             Setting::Lists => "list arguments",
             Setting::Soak => "soak plan",
+            Setting::EmbedTarget => "embedded OIT target",
         })
     }
 }

@@ -1,8 +1,11 @@
 //! The GPU context: instance, adapter choice, device, queue and error capture.
 //!
 //! Every wgpu error is routed into [`Error`]: [`Context::scoped`] wraps work in validation,
-//! out-of-memory and internal error scopes, an uncaptured-error handler records anything that
-//! escapes a scope, and the device-lost callback records a lost device.
+//! out-of-memory and internal error scopes. On a device Lamina opened itself
+//! ([`Context::open`]), an uncaptured-error handler also records anything that escapes a scope,
+//! and the device-lost callback records a lost device. On an app's own device
+//! ([`Context::from_device`]) Lamina installs neither: the app keeps its handlers, and Lamina's
+//! work is checked by its error scopes alone.
 
 mod adapter;
 pub mod binding;
@@ -42,6 +45,8 @@ pub struct Context {
     /// Adapter name, backend and driver, for reports.
     pub info: wgpu::AdapterInfo,
     faults: Arc<Mutex<Faults>>,
+    /// False for an app's device ([`Context::from_device`]), whose handlers Lamina leaves alone.
+    owns_device: bool,
     render_pipelines: Mutex<HashMap<String, wgpu::RenderPipeline>>,
     shader_modules: Mutex<HashMap<String, wgpu::ShaderModule>>,
     compute_pipelines: Mutex<HashMap<String, wgpu::ComputePipeline>>,
@@ -106,16 +111,62 @@ impl Context {
                 });
             }
         });
-        Ok(Self {
+        Ok(Self::assemble(adapter, device, queue, faults, true))
+    }
+
+    /// A context on a device and queue that an app opened itself on `adapter`.
+    ///
+    /// Lamina neither replaces the device's uncaptured-error handler nor its device-lost
+    /// callback: every GPU call it makes runs inside [`Self::scoped`], whose error scopes catch
+    /// its own errors, and errors of the app's own work stay the app's. What Lamina can use is
+    /// what the app enabled: techniques are checked against the device's features
+    /// ([`crate::oit::TechniqueKind::check_device`]) and sized by its limits, not the adapter's.
+    ///
+    /// ```no_run
+    /// # fn app_device() -> (wgpu::Adapter, wgpu::Device, wgpu::Queue) { unimplemented!() }
+    /// let (adapter, device, queue) = app_device(); // the app's own, with its own handlers
+    /// let ctx = lamina::gpu::Context::from_device(&adapter, &device, &queue);
+    /// lamina::oit::TechniqueKind::LinkedList.check_device(&ctx)?;
+    /// # Ok::<(), lamina::Error>(())
+    /// ```
+    pub fn from_device(
+        adapter: &wgpu::Adapter,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Self {
+        Self::assemble(
+            adapter.clone(),
+            device.clone(),
+            queue.clone(),
+            Arc::default(),
+            false,
+        )
+    }
+
+    fn assemble(
+        adapter: wgpu::Adapter,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+        faults: Arc<Mutex<Faults>>,
+        owns_device: bool,
+    ) -> Self {
+        Self {
+            info: adapter.get_info(),
             adapter,
             device,
             queue,
-            info,
             faults,
+            owns_device,
             render_pipelines: Mutex::default(),
             shader_modules: Mutex::default(),
             compute_pipelines: Mutex::default(),
-        })
+        }
+    }
+
+    /// True when Lamina opened the device itself and installed its error handlers; false on an
+    /// app's device ([`Self::from_device`]).
+    pub fn owns_device(&self) -> bool {
+        self.owns_device
     }
 
     /// True when the device was opened with `feature`.
@@ -129,7 +180,8 @@ impl Context {
     }
 
     /// Runs `f` inside validation, out-of-memory and internal error scopes and returns the first
-    /// error any of them caught (or one recorded outside a scope, or a lost device) as
+    /// error any of them caught (or, on a device Lamina opened, one recorded outside a scope, or
+    /// a lost device) as
     /// [`Error::Gpu`] / [`Error::DeviceLost`].
     pub fn scoped<T>(&self, what: &str, f: impl FnOnce() -> T) -> Result<T> {
         self.check_faults()?;

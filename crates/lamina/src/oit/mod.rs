@@ -10,6 +10,7 @@ pub mod bucket_depth_peeling;
 pub mod config;
 pub mod depth_peeling;
 pub mod dual_depth_peeling;
+pub mod embed;
 pub mod linked_list;
 pub mod precalc;
 pub mod sort;

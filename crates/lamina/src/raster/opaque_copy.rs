@@ -16,14 +16,25 @@ pub struct OpaqueCopy {
 impl OpaqueCopy {
     /// A texture matching the scene colour target of `targets`.
     pub fn new(device: &wgpu::Device, targets: &Targets, label: &str) -> Self {
-        let (width, height) = targets.size();
+        Self::with_format(device, label, targets.size(), targets.samples, HDR_FORMAT)
+    }
+
+    /// A texture of `size`, `samples` and `format` (an app's colour target, for
+    /// [`crate::oit::embed`]).
+    pub fn with_format(
+        device: &wgpu::Device,
+        label: &str,
+        size: (u32, u32),
+        samples: u32,
+        format: wgpu::TextureFormat,
+    ) -> Self {
         // Multisampled textures must allow RENDER_ATTACHMENT, though this one is only copied to.
         let texture = crate::gpu::binding::texture_2d(
             device,
             label,
-            (width, height),
-            targets.samples,
-            HDR_FORMAT,
+            size,
+            samples,
+            format,
             wgpu::TextureUsages::COPY_DST
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -35,7 +46,11 @@ impl OpaqueCopy {
     /// Bytes of GPU memory held.
     pub fn memory_bytes(&self) -> u64 {
         let size = self.texture.size();
-        8 * u64::from(size.width) * u64::from(size.height) * u64::from(self.texture.sample_count())
+        let texel = u64::from(self.texture.format().block_copy_size(None).unwrap_or(8));
+        texel
+            * u64::from(size.width)
+            * u64::from(size.height)
+            * u64::from(self.texture.sample_count())
     }
 
     /// Records the copy of the scene colour target: only the transparent rectangle with one
@@ -47,11 +62,22 @@ impl OpaqueCopy {
             .hdr_samples
             .as_ref()
             .map_or(&targets.hdr, |(t, _)| t);
-        let (width, height) = targets.size();
-        let [x, y, w, h] = if targets.samples > 1 {
-            [0, 0, width, height]
+        self.copy_from(encoder, source, inputs.transparent_rect);
+    }
+
+    /// Records the copy of `rect` (`[x, y, w, h]`) of `source`, which has this copy's size,
+    /// samples and format; all of it under MSAA (multisampled copies must be whole).
+    pub fn copy_from(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::Texture,
+        rect: [u32; 4],
+    ) {
+        let size = self.texture.size();
+        let [x, y, w, h] = if self.texture.sample_count() > 1 {
+            [0, 0, size.width, size.height]
         } else {
-            inputs.transparent_rect
+            rect
         };
         if w == 0 || h == 0 {
             return;

@@ -48,6 +48,9 @@ pub struct Program {
     pub constants: &'static [(&'static str, u32)],
     /// Capabilities beyond the baseline, from the `#requires` lines of every part.
     pub requires: Requires,
+    /// For a library that an app's shader includes (`#library CONST`): the `u32` constant the
+    /// app's module must define. Libraries have no entry point. `None` for Lamina's programs.
+    pub library: Option<&'static str>,
     /// The composed source.
     pub source: &'static str,
 }

@@ -52,11 +52,17 @@ fn every_program_parses_and_validates() {
     // 18 linked-list stores (2 layouts × 3 allocations × 3 depth tests) and the rest.
     assert!(programs.len() >= 18 + 6, "the program list lost entries");
     for program in programs {
-        let module = parse(program.label, program.source);
+        // A library is validated as an app's module would include it, with its constant defined.
+        let source = match program.library {
+            Some(constant) => format!("const {constant}: u32 = 3u;\n{}", program.source),
+            None => program.source.to_owned(),
+        };
+        let module = parse(program.label, &source);
         validate(program.label, &module, program.requires);
-        assert!(
-            !module.entry_points.is_empty(),
-            "{} has no entry point",
+        assert_eq!(
+            module.entry_points.is_empty(),
+            program.library.is_some(),
+            "{}: a program has entry points, a library none",
             program.label
         );
     }

@@ -49,11 +49,12 @@
 //!   walked by `gather_pages` in `resolve.wgsl`; 16 more bytes of page counters). The image is
 //!   the same; `docs/linked-list-oit.md`, "Allocation strategies".
 
-mod overflow;
+pub(crate) mod overflow;
 mod programs;
+pub(crate) mod resolve_group;
 
 use crate::gpu::requirements::{self, Requirement};
-use crate::gpu::{binding, readback, Context};
+use crate::gpu::{readback, Context};
 use crate::oit::config::BuildInputs;
 use crate::oit::config::{DepthTest, MsaaNodes, MsaaResolve};
 use crate::oit::technique::{Transparency, TransparencyStats};
@@ -67,7 +68,6 @@ use crate::Result;
 use lamina_core::layout::{CompactNode, ListStats, Node};
 use overflow::OverflowTargets;
 pub use programs::{resolve_program, store_program};
-use wgpu::util::DeviceExt;
 
 /// The resolve sorts at most this many fragments per pixel exactly (see the module docs).
 pub const MAX_SORTED: u32 = 64;
@@ -127,16 +127,6 @@ pub struct LinkedList {
 
 /// Bytes of the paged store's counters (store_paged.wgsl, `PageCounters`).
 const PAGE_COUNTER_BYTES: u64 = 16;
-
-/// `ResolveUniforms` in `resolve.wgsl`.
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct ResolveUniforms {
-    width: u32,
-    samples: u32,
-    paged: u32,
-    pad: u32,
-}
 
 impl LinkedList {
     /// Allocates the lists for `targets` and builds the store and resolve pipelines.
@@ -207,7 +197,12 @@ impl LinkedList {
         ctx.scoped("creating linked-list OIT", || {
             let device = &ctx.device;
             let lists = ListBuffers::with_layout(device, pixels, capacity, settings.node_layout);
-            let overflow = OverflowTargets::new(device, targets);
+            let overflow = OverflowTargets::new(
+                device,
+                targets.size(),
+                targets.samples,
+                "oit.linked_list.overflow",
+            );
             let overflow_targets = OverflowTargets::color_targets();
             let page_counters = (settings.alloc == ppll::Alloc::Paged).then(|| {
                 device.create_buffer(&wgpu::BufferDescriptor {
@@ -301,69 +296,32 @@ impl LinkedList {
             .variants(ctx, layouts);
             let per_pixel_msaa =
                 targets.samples > 1 && settings.msaa_resolve == MsaaResolve::PerPixel;
-            let mut resolve_entries = vec![
-                binding::storage(0, true),
-                binding::storage(1, true),
-                binding::storage(2, false),
-                binding::uniform(3, wgpu::ShaderStages::FRAGMENT),
-            ];
-            // The opaque colour: `opaque_samples` (binding 4) under MSAA, `opaque` (5) without.
-            let opaque_binding = if targets.samples > 1 { 4 } else { 5 };
-            resolve_entries.push(binding::color_texture_samples(
-                opaque_binding,
-                targets.samples > 1,
-            ));
-            // The overflow targets: `overflow_accum` and `overflow_revealage` (6, 7) without
-            // MSAA, their multisampled twins (8, 9) under it.
-            let overflow_bindings = if targets.samples > 1 { [8, 9] } else { [6, 7] };
-            for binding in overflow_bindings {
-                resolve_entries.push(binding::color_texture_samples(binding, targets.samples > 1));
-            }
             let opaque_copy = (!per_pixel_msaa)
                 .then(|| OpaqueCopy::new(device, targets, "oit.linked_list.resolve.opaque"));
             let resolve_layout =
-                binding::layout(device, "oit.linked_list.resolve.layout", &resolve_entries);
-            let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("oit.linked_list.resolve.params"),
-                contents: bytemuck::bytes_of(&ResolveUniforms {
-                    width,
-                    samples: targets.samples,
-                    paged: u32::from(settings.alloc == ppll::Alloc::Paged),
-                    pad: 0,
-                }),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let mut resources = vec![
-                (0, lists.heads.as_entire_binding()),
-                (1, lists.nodes.as_entire_binding()),
-                (2, lists.stats.as_entire_binding()),
-                (3, params.as_entire_binding()),
-                (
-                    overflow_bindings[0],
-                    wgpu::BindingResource::TextureView(&overflow.accum_view),
-                ),
-                (
-                    overflow_bindings[1],
-                    wgpu::BindingResource::TextureView(&overflow.revealage_view),
-                ),
-            ];
-            match (&opaque_copy, &targets.hdr_samples) {
-                (Some(copy), _) => resources.push((
-                    opaque_binding,
-                    wgpu::BindingResource::TextureView(&copy.view),
-                )),
-                (None, Some((_, samples_view))) => resources.push((
-                    opaque_binding,
-                    wgpu::BindingResource::TextureView(samples_view),
-                )),
-                // Unreachable: without MSAA there is always a copy.
-                (None, None) => {}
-            }
-            let resolve_bind_group = binding::group(
+                resolve_group::layout(device, "oit.linked_list.resolve.layout", targets.samples);
+            let params = resolve_group::params(
+                device,
+                "oit.linked_list.resolve.params",
+                width,
+                targets.samples,
+                settings.alloc == ppll::Alloc::Paged,
+            );
+            // Without a copy (the per-pixel MSAA resolve) it reads the multisampled target.
+            let opaque = opaque_copy
+                .as_ref()
+                .map_or_else(|| targets.scene_color_view(), |copy| &copy.view);
+            let resolve_bind_group = resolve_group::bind_group(
                 device,
                 "oit.linked_list.resolve.bind_group",
                 &resolve_layout,
-                &resources,
+                &resolve_group::ResolveSources {
+                    lists: &lists,
+                    params: &params,
+                    opaque,
+                    overflow: &overflow,
+                    samples: targets.samples,
+                },
             );
             let (entry, samples, resolve) = match (targets.samples, settings.msaa_resolve) {
                 (1, _) => ("fs_resolve", 1, Resolve::Pixels),

@@ -101,22 +101,7 @@ impl WeightedBlended {
                 &composite_module,
                 "fs_composite",
                 &[Some(&composite_layout)],
-                wgpu::ColorTargetState {
-                    format: HDR_FORMAT,
-                    blend: Some(wgpu::BlendState {
-                        color: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::SrcAlpha,
-                            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                        alpha: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::Zero,
-                            dst_factor: wgpu::BlendFactor::One,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                    }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                },
+                composite_target(HDR_FORMAT),
                 "oit.weighted_blended.composite.pipeline",
                 1,
             );
@@ -181,5 +166,27 @@ impl Transparency for WeightedBlended {
             geometry_passes: 1,
             ..TransparencyStats::default()
         })
+    }
+}
+
+/// The composite's target: `dst = avg · (1 − revealage) + revealage · dst` (blend SrcAlpha,
+/// OneMinusSrcAlpha, the composite's alpha being `1 − revealage`), on a target of `format` (the
+/// HDR target, or an app's, [`crate::oit::embed::WeightedOit`]).
+pub(crate) fn composite_target(format: wgpu::TextureFormat) -> wgpu::ColorTargetState {
+    wgpu::ColorTargetState {
+        format,
+        blend: Some(wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            },
+        }),
+        write_mask: wgpu::ColorWrites::ALL,
     }
 }

@@ -1,0 +1,479 @@
+//! [`ExactOit`]: the per-pixel linked list (Yang, Hensley, Grün, Thibieroz, EGSR 2010) as a
+//! component of an app's own frame.
+//!
+//! # Implementation details
+//! - The store is the app's pass: its fragment shader calls `oit_store` (`exact.wgsl`), which
+//!   takes one node per fragment with an atomic counter and an atomic exchange on the pixel's
+//!   head (`ppll/store_node.wgsl`, the code Lamina's own store runs). Fragments that find the
+//!   pool full go to the overflow targets, the pass's colour attachments, so none is lost.
+//! - The resolve is Lamina's (`oit/linked_list/resolve.wgsl`) compiled for the app's colour
+//!   format: it composites the sorted list, then the overflow, over a copy of the app's colour
+//!   target and writes the result without blending (multiply's per-channel transmittance has no
+//!   fixed-function blend). The app's colour texture therefore needs `COPY_SRC` usage; the
+//!   per-pixel MSAA resolve reads it instead, and needs `TEXTURE_BINDING`.
+//! - Growth: [`ExactOit::resolve`] copies the counter into a [`ReadbackRing`] slot;
+//!   [`ExactOit::after_submit`] maps it and, frames later, reads it with a non-blocking poll.
+//!   A frame that asked for more nodes than the pool holds doubles the pool until it would
+//!   have held them (within the device's limits); the lists and bind groups are rebuilt, so
+//!   the app asks for [`ExactOit::bind_group`] each frame. Nothing here waits for the GPU.
+//! - Memory: `4·W·H + 16·capacity + 16` bytes (`12·capacity` with compact nodes), the copy of
+//!   the colour target (`W·H·samples` texels of its format; none for the per-pixel MSAA
+//!   resolve) and the overflow targets (`10·W·H·samples`).
+
+use super::{check_descriptor, library_source, store_targets, EmbedDescriptor};
+use crate::gpu::readback_ring::ReadbackRing;
+use crate::gpu::requirements::{self, Missing, Requirement};
+use crate::gpu::Context;
+use crate::oit::config::MsaaResolve;
+use crate::oit::linked_list::overflow::OverflowTargets;
+use crate::oit::linked_list::{resolve_group, resolve_program};
+use crate::ppll::{self, storage_entry, ListBuffers};
+use crate::raster::fullscreen::fullscreen_pipeline;
+use crate::raster::opaque_copy::OpaqueCopy;
+use crate::{Error, Result};
+use lamina_core::layout::ListStats;
+use wgpu::util::DeviceExt;
+
+/// What a device needs for [`ExactOit`]: what linked-list OIT needs, and the forced early
+/// depth test, since the app's own depth buffer keeps hidden fragments out of the lists.
+pub const EXACT_REQUIREMENTS: &[Requirement] = &[
+    requirements::FRAGMENT_STORAGE,
+    Requirement::downlevel(
+        wgpu::DownlevelFlags::SHADER_F16_IN_F32,
+        "shaders cannot pack half floats",
+    ),
+    Requirement::feature(
+        wgpu::Features::SHADER_EARLY_DEPTH_TEST,
+        "the app's store entry point needs @early_depth_test(force) so that hidden fragments take no node",
+    ),
+];
+
+/// How many frames of statistics may be in flight before a frame's are skipped.
+const STATS_IN_FLIGHT: usize = 4;
+
+/// What one frame's lists held, read back a few frames late by [`ExactOit::after_submit`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EmbedStats {
+    /// The frame number ([`ExactOit::frames`] when it was resolved).
+    pub frame: u64,
+    /// Fragments the frame's store asked to keep.
+    pub fragments_requested: u64,
+    /// The pool's capacity that frame.
+    pub capacity: u64,
+    /// Fragments that found no node and were blended into the overflow (none is lost).
+    pub fragments_overflowed: u64,
+    /// The longest list.
+    pub max_list_length: u32,
+    /// Pixels with more fragments than the resolve sorts exactly.
+    pub pixels_over_limit: u32,
+}
+
+/// Exact OIT for an app's own frame: see the module documentation and [`crate::oit::embed`].
+pub struct ExactOit {
+    desc: EmbedDescriptor,
+    lists: ListBuffers,
+    overflow: OverflowTargets,
+    opaque_copy: Option<OpaqueCopy>,
+    store_layout: wgpu::BindGroupLayout,
+    store_bind_group: wgpu::BindGroup,
+    store_params: wgpu::Buffer,
+    resolve_layout: wgpu::BindGroupLayout,
+    resolve_params: wgpu::Buffer,
+    /// `None` for the per-pixel MSAA resolve, whose group binds the app's texture per call.
+    resolve_bind_group: Option<wgpu::BindGroup>,
+    resolve_pipeline: wgpu::RenderPipeline,
+    stats_ring: ReadbackRing<(u64, u64)>,
+    frames: u64,
+    latest: Option<EmbedStats>,
+    growths: u32,
+}
+
+/// `OitParams` in `exact.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct StoreParams {
+    width: u32,
+    pad: [u32; 3],
+}
+
+impl ExactOit {
+    /// What `ctx`'s adapter and device lack for the component (empty: it can be created).
+    pub fn missing(ctx: &Context) -> Vec<Missing> {
+        let mut missing = requirements::missing(&ctx.adapter, EXACT_REQUIREMENTS);
+        if missing.is_empty() {
+            missing = requirements::missing_on_device(ctx.device.features(), EXACT_REQUIREMENTS);
+        }
+        missing
+    }
+
+    /// Creates the lists, the overflow targets and the resolve for `desc`, or says what is
+    /// missing ([`Error::Unsupported`]) or wrong ([`Error::InvalidSetting`], [`Error::InvalidSize`],
+    /// [`Error::PoolTooLarge`]) before any GPU work.
+    pub fn new(ctx: &Context, desc: &EmbedDescriptor) -> Result<Self> {
+        let missing = Self::missing(ctx);
+        if !missing.is_empty() {
+            return Err(Error::Unsupported {
+                adapter: ctx.info.name.clone(),
+                technique: "embedded linked-list OIT".into(),
+                missing,
+            });
+        }
+        check_descriptor(ctx, desc)?;
+        let pixels = u64::from(desc.width) * u64::from(desc.height);
+        let capacity = ppll::pool_capacity_for(
+            desc.pool_fragments,
+            pixels * u64::from(desc.samples),
+            &ctx.limits(),
+            desc.node_layout,
+        )?;
+        let per_sample = desc.samples > 1 && desc.msaa_resolve == MsaaResolve::PerSample;
+        let program = resolve_program(desc.sort, per_sample, desc.node_layout)?;
+        let module = program.module(ctx)?;
+        ctx.scoped("creating embedded linked-list OIT", || {
+            let device = &ctx.device;
+            let size = (desc.width, desc.height);
+            let lists = ListBuffers::with_layout(device, pixels, capacity, desc.node_layout);
+            let overflow = OverflowTargets::new(device, size, desc.samples, "oit.embed.overflow");
+            let store_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("oit.embed.store.layout"),
+                entries: &[
+                    storage_entry(0, false),
+                    storage_entry(1, false),
+                    storage_entry(2, false),
+                    crate::gpu::binding::uniform(3, wgpu::ShaderStages::FRAGMENT),
+                ],
+            });
+            let store_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("oit.embed.store.params"),
+                contents: bytemuck::bytes_of(&StoreParams {
+                    width: desc.width,
+                    pad: [0; 3],
+                }),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let store_bind_group = store_group(device, &store_layout, &lists, &store_params);
+            let per_pixel = desc.samples > 1 && !per_sample;
+            let opaque_copy = (!per_pixel).then(|| {
+                OpaqueCopy::with_format(
+                    device,
+                    "oit.embed.resolve.opaque",
+                    size,
+                    desc.samples,
+                    desc.color_format,
+                )
+            });
+            let resolve_layout =
+                resolve_group::layout(device, "oit.embed.resolve.layout", desc.samples);
+            let resolve_params = resolve_group::params(
+                device,
+                "oit.embed.resolve.params",
+                desc.width,
+                desc.samples,
+                false,
+            );
+            let (entry, pipeline_samples) = match (desc.samples, per_sample) {
+                (1, _) => ("fs_resolve", 1),
+                (n, true) => ("fs_resolve_sample", n),
+                (_, false) => ("fs_resolve_pixel", 1),
+            };
+            let resolve_pipeline = fullscreen_pipeline(
+                ctx,
+                &module,
+                entry,
+                &[Some(&resolve_layout)],
+                desc.color_format.into(),
+                &format!("{}.embed.{:?}", program.label, desc.color_format),
+                pipeline_samples,
+            );
+            let mut oit = Self {
+                desc: desc.clone(),
+                lists,
+                overflow,
+                opaque_copy,
+                store_layout,
+                store_bind_group,
+                store_params,
+                resolve_layout,
+                resolve_params,
+                resolve_bind_group: None,
+                resolve_pipeline,
+                stats_ring: ReadbackRing::new("oit.embed.stats", STATS_IN_FLIGHT),
+                frames: 0,
+                latest: None,
+                growths: 0,
+            };
+            oit.resolve_bind_group = oit
+                .opaque_copy
+                .as_ref()
+                .map(|copy| oit.resolve_group(device, &copy.view));
+            oit
+        })
+    }
+
+    /// The resolve's bind group over `opaque`.
+    fn resolve_group(&self, device: &wgpu::Device, opaque: &wgpu::TextureView) -> wgpu::BindGroup {
+        resolve_group::bind_group(
+            device,
+            "oit.embed.resolve.bind_group",
+            &self.resolve_layout,
+            &resolve_group::ResolveSources {
+                lists: &self.lists,
+                params: &self.resolve_params,
+                opaque,
+                overflow: &self.overflow,
+                samples: self.desc.samples,
+            },
+        )
+    }
+
+    /// The WGSL library for the app's transparent fragment shader, with `OIT_GROUP` set to
+    /// [`EmbedDescriptor::group`]. It defines `oit_store(position, colour, coverage) ->
+    /// OitOutput`, `oit_store_blended(…, mode)`, and the list's own names (`heads`, `nodes`,
+    /// `stats`, `Node`, `Stats`, `pack_node`, `store_node`, `overflow_out`, …), which the app's
+    /// module must not reuse (the naga_oil module, [`Self::composable_module`], has no such
+    /// limit).
+    pub fn wgsl(&self) -> Result<String> {
+        Self::library(self.desc.node_layout, self.desc.group)
+    }
+
+    /// [`Self::wgsl`] without a component: the library for `nodes` at bind group `group`.
+    pub fn library(nodes: ppll::NodeLayout, group: u32) -> Result<String> {
+        let program = crate::shaders::program("oit.embed.exact", &[("NODES", nodes.name())])?;
+        Ok(library_source(program, group))
+    }
+
+    /// The library as a naga_oil composable module, imported as `lamina::oit`.
+    #[cfg(feature = "naga_oil")]
+    pub fn composable_module(
+        &self,
+    ) -> Result<naga_oil::compose::ComposableModuleDescriptor<'static>> {
+        Ok(super::composable(self.wgsl()?))
+    }
+
+    /// The bind group layout the app's transparent pipelines put at [`EmbedDescriptor::group`].
+    pub fn bind_group_layout(&self) -> &wgpu::BindGroupLayout {
+        &self.store_layout
+    }
+
+    /// The bind group for the app's transparent pass. It changes when the pool grows
+    /// ([`Self::after_submit`]): ask for it each frame.
+    pub fn bind_group(&self) -> &wgpu::BindGroup {
+        &self.store_bind_group
+    }
+
+    /// The colour targets of the app's transparent pipelines: where fragments that find the pool
+    /// full are blended (formats and blend states).
+    pub fn store_targets(&self) -> [Option<wgpu::ColorTargetState>; 2] {
+        store_targets()
+    }
+
+    /// The colour attachments of the app's transparent pass, cleared at its start.
+    pub fn store_attachments(&self) -> [Option<wgpu::RenderPassColorAttachment<'_>>; 2] {
+        self.overflow.attachments()
+    }
+
+    /// Records the clearing of the lists; call it before the app's transparent pass.
+    pub fn begin(&self, encoder: &mut wgpu::CommandEncoder) {
+        self.lists.clear(encoder);
+    }
+
+    /// Records the resolve: the frame's lists, sorted, and the overflow composited over
+    /// `color` (the app's colour target, of [`EmbedDescriptor::color_format`] and size, with
+    /// `COPY_SRC` usage; `TEXTURE_BINDING` instead for the per-pixel MSAA resolve). Under MSAA
+    /// the result is resolved into `resolve_target`, which the per-pixel resolve requires.
+    pub fn resolve(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::Texture,
+        resolve_target: Option<&wgpu::TextureView>,
+    ) -> Result<()> {
+        let size = color.size();
+        if (size.width, size.height) != (self.desc.width, self.desc.height)
+            || color.sample_count() != self.desc.samples
+            || color.format() != self.desc.color_format
+        {
+            return Err(Error::invalid(
+                crate::error::Setting::EmbedTarget,
+                format!(
+                    "resolve onto a {}x{} {:?} target with {} samples: the component was created for {}x{} {:?} with {}",
+                    size.width, size.height, color.format(), color.sample_count(),
+                    self.desc.width, self.desc.height, self.desc.color_format, self.desc.samples
+                ),
+            ));
+        }
+        let view = color.create_view(&Default::default());
+        let per_pixel_group;
+        let (group, attachment_view, resolve_into) = match (
+            &self.resolve_bind_group,
+            &self.opaque_copy,
+        ) {
+            (Some(group), Some(copy)) => {
+                copy.copy_from(encoder, color, [0, 0, size.width, size.height]);
+                (group, &view, resolve_target)
+            }
+            _ => {
+                let target = resolve_target.ok_or_else(|| {
+                    Error::invalid(
+                        crate::error::Setting::EmbedTarget,
+                        "the per-pixel MSAA resolve writes the app's single-sample resolve target: pass one",
+                    )
+                })?;
+                per_pixel_group = ctx.scoped("binding the app's colour target", || {
+                    self.resolve_group(&ctx.device, &view)
+                })?;
+                (&per_pixel_group, target, None)
+            }
+        };
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("oit.embed.resolve"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: attachment_view,
+                    depth_slice: None,
+                    resolve_target: resolve_into,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+            pass.set_pipeline(&self.resolve_pipeline);
+            pass.set_bind_group(0, group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        self.stats_ring.record(
+            &ctx.device,
+            encoder,
+            &[(&self.lists.stats, self.lists.stats.size())],
+            (self.frames, self.lists.capacity),
+        );
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Call after the app submitted the frame's work: starts reading its statistics back and
+    /// collects those of earlier frames that the GPU has finished, without waiting. When one of
+    /// them asked for more nodes than its pool held, grows the pool (see the module docs).
+    /// Returns the newest statistics collected, if any.
+    pub fn after_submit(&mut self, ctx: &Context) -> Result<Option<EmbedStats>> {
+        self.stats_ring.start_maps();
+        let ready = self.stats_ring.take_ready(&ctx.device)?;
+        let mut newest = None;
+        for ((frame, capacity), buffers) in ready {
+            let Some(bytes) = buffers.first() else {
+                continue;
+            };
+            if bytes.len() < std::mem::size_of::<ListStats>() {
+                return Err(Error::Readback("short statistics buffer".into()));
+            }
+            let s: ListStats =
+                bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<ListStats>()]);
+            let requested = u64::from(s.requested);
+            let stats = EmbedStats {
+                frame,
+                fragments_requested: requested,
+                capacity,
+                fragments_overflowed: requested.saturating_sub(capacity),
+                max_list_length: s.max_list_length,
+                pixels_over_limit: s.pixels_over_limit,
+            };
+            newest = Some(stats);
+        }
+        if let Some(stats) = newest {
+            self.latest = Some(stats);
+            // A frame resolved before the last growth has nothing to say about the new pool.
+            if self.desc.pool_growth && stats.capacity == self.lists.capacity {
+                self.grow_for(ctx, stats.fragments_requested)?;
+            }
+        }
+        Ok(newest)
+    }
+
+    /// Doubles the pool until it holds `requested` nodes (within the device's limits), and
+    /// rebinds everything that reads it.
+    fn grow_for(&mut self, ctx: &Context, requested: u64) -> Result<()> {
+        let max = ppll::max_capacity_for(&ctx.limits(), self.desc.node_layout);
+        if requested <= self.lists.capacity || self.lists.capacity >= max {
+            return Ok(());
+        }
+        let mut capacity = self.lists.capacity.max(1);
+        while capacity < requested && capacity < max {
+            capacity = capacity.saturating_mul(2);
+        }
+        let capacity = capacity.min(max);
+        let lists = ctx.scoped("growing the embedded node pool", || {
+            ListBuffers::with_layout(
+                &ctx.device,
+                self.lists.pixels,
+                capacity,
+                self.desc.node_layout,
+            )
+        })?;
+        self.lists = lists;
+        self.store_bind_group = store_group(
+            &ctx.device,
+            &self.store_layout,
+            &self.lists,
+            &self.store_params,
+        );
+        self.resolve_bind_group = self
+            .opaque_copy
+            .as_ref()
+            .map(|copy| self.resolve_group(&ctx.device, &copy.view));
+        self.desc.pool_fragments = Some(capacity);
+        self.growths += 1;
+        Ok(())
+    }
+
+    /// The pool's capacity in nodes.
+    pub fn capacity(&self) -> u64 {
+        self.lists.capacity
+    }
+
+    /// How many times the pool has grown.
+    pub fn growths(&self) -> u32 {
+        self.growths
+    }
+
+    /// Frames resolved so far.
+    pub fn frames(&self) -> u64 {
+        self.frames
+    }
+
+    /// The newest statistics [`Self::after_submit`] collected.
+    pub fn latest_stats(&self) -> Option<EmbedStats> {
+        self.latest
+    }
+
+    /// Bytes of GPU memory the component holds (see the module docs, "Memory").
+    pub fn memory_bytes(&self) -> u64 {
+        self.lists.memory_bytes()
+            + self
+                .opaque_copy
+                .as_ref()
+                .map_or(0, OpaqueCopy::memory_bytes)
+            + self.overflow.memory_bytes()
+    }
+}
+
+/// The store's bind group: the lists and the store's uniforms.
+fn store_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    lists: &ListBuffers,
+    params: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    crate::gpu::binding::group(
+        device,
+        "oit.embed.store.bind_group",
+        layout,
+        &[
+            (0, lists.heads.as_entire_binding()),
+            (1, lists.nodes.as_entire_binding()),
+            (2, lists.stats.as_entire_binding()),
+            (3, params.as_entire_binding()),
+        ],
+    )
+}
