@@ -322,6 +322,20 @@ impl ExactOit {
                 per_pixel_group = ctx.scoped("binding the app's colour target", || {
                     self.resolve_group(&ctx.device, &view)
                 })?;
+                // Pixels without fragments keep the opaque samples' average: resolve them first.
+                encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("oit.embed.resolve_opaque_samples"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: Some(target),
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                });
                 (&per_pixel_group, target, None)
             }
         };

@@ -51,7 +51,8 @@ pub struct EmbedDescriptor {
     /// [`DEFAULT_FRAGMENTS_PER_PIXEL`](crate::ppll::DEFAULT_FRAGMENTS_PER_PIXEL) per pixel (per
     /// sample under MSAA).
     pub pool_fragments: Option<u64>,
-    /// Node layout of the pool ([`NodeLayout`]).
+    /// Node layout of the pool ([`NodeLayout`]). `Compact12` stores the `over` blend mode only:
+    /// with it, `oit_store_blended`'s `mode` is not kept, so use it only for `over` materials.
     pub node_layout: NodeLayout,
     /// Which MSAA resolve runs when `samples > 1`.
     pub msaa_resolve: MsaaResolve,
