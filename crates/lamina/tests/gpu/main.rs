@@ -8,6 +8,7 @@ mod blending;
 mod common;
 mod compact;
 mod double_sided;
+mod embed;
 mod errors;
 mod faint_deep_stacks;
 mod faults;

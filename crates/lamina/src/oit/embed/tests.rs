@@ -98,3 +98,21 @@ fn fs_main(@builtin(position) position: vec4<f32>, @builtin(sample_mask) mask: u
         "the library's four bindings at the app's group"
     );
 }
+
+#[test]
+fn the_growth_path_never_waits_for_the_gpu() {
+    // `after_submit` and `grow_for` read statistics through the ring's non-blocking poll only.
+    let source = include_str!("exact.rs");
+    for blocking in [
+        "PollType::Wait",
+        "wait_indefinitely",
+        "wait_idle",
+        "read_buffer",
+        "copy_and_read",
+        "submit_so_far",
+    ] {
+        assert!(!source.contains(blocking), "exact.rs calls {blocking}");
+    }
+    let ring = include_str!("../../gpu/readback_ring.rs");
+    assert!(ring.contains("PollType::Poll") && !ring.contains("PollType::Wait"));
+}
