@@ -142,13 +142,16 @@ fn open_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), Box<dyn s
     Ok((adapter, device, queue))
 }
 
+/// One frame read back: its RGBA8 image and the pool capacity it was resolved with.
+type Frame = (Vec<u8>, u64);
+
 /// What one run of the app renders: `frames` frames of the scene through a component made
 /// from `desc`. Returns each frame's RGBA8 image and the pool capacity it was resolved with.
 fn render(
     ctx: &Context,
     desc: &EmbedDescriptor,
     frames: usize,
-) -> Result<Vec<(Vec<u8>, u64)>, Box<dyn std::error::Error>> {
+) -> Result<Vec<Frame>, Box<dyn std::error::Error>> {
     let device = &ctx.device;
     let samples = desc.samples;
     // 1. The component, for the app's size, samples and colour format.
@@ -488,13 +491,13 @@ fn a_starved_pool_grows_without_waiting_and_is_exact_after() {
         .iter()
         .position(|(_, capacity)| *capacity > 64)
         .expect("the pool grew within 30 frames");
-    println!(
-        "the pool grew before frame {grown} to {} nodes",
-        frames[grown].1
-    );
     let needed: u64 = (0..SIZE * SIZE)
         .map(|i| layers_at(i % SIZE, i / SIZE).1.len() as u64)
         .sum();
+    println!(
+        "the pool grew before frame {grown} to {} nodes; the frame needs {needed}",
+        frames[grown].1
+    );
     for (frame, (image, capacity)) in frames.iter().enumerate() {
         let worst = error_from_exact(image, 1);
         if *capacity >= needed {
