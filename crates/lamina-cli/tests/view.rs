@@ -51,8 +51,10 @@ fn read_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
 /// bound leaves room for GPU nondeterminism only (measured: 0 on lavapipe).
 const MAX_RMSE: f64 = 0.5;
 
-#[test]
-fn view_screenshot_is_the_rendered_image() {
+/// Runs `lamina view --scene default` for 30 frames with `view_args` and compares its
+/// screenshot with `lamina render`'s image of the same scene (at the default pool); fails,
+/// keeping the images, when they differ by more than [`MAX_RMSE`]. Returns the viewer's stderr.
+fn assert_view_matches_render(view_args: &[&str]) -> String {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let dir = tempfile::tempdir().unwrap();
     let shot = dir.path().join("view.png");
@@ -68,6 +70,7 @@ fn view_screenshot_is_the_rendered_image() {
     ];
     args.push(shot.to_str().unwrap());
     args.extend(size);
+    args.extend(view_args);
     let o = lamina_windowed(&args);
     let err = common::stderr(&o);
     assert!(o.status.success(), "lamina view failed:\n{err}");
@@ -92,7 +95,7 @@ fn view_screenshot_is_the_rendered_image() {
     assert!(colours.len() > 200, "only {} colours", colours.len());
     let e = lamina_core::metrics::compare_rgba8(&view, &render).expect("same size");
     eprintln!(
-        "view vs render: RMSE {:.4}, max {} ({} colours)",
+        "view {view_args:?} vs render: RMSE {:.4}, max {} ({} colours)",
         e.rmse,
         e.max_abs,
         colours.len()
@@ -111,6 +114,23 @@ fn view_screenshot_is_the_rendered_image() {
             out.display()
         );
     }
+    err
+}
+
+#[test]
+fn view_screenshot_is_the_rendered_image() {
+    assert_view_matches_render(&[]);
+}
+
+/// A pool of 64 nodes holds a sliver of the scene's fragments: the viewer grows it from the
+/// statistics that arrive frames late, without waiting, and the last frame is exact again.
+#[test]
+fn view_grows_a_starved_pool_and_is_exact_after() {
+    let err = assert_view_matches_render(&["--pool-fragments", "64"]);
+    assert!(
+        err.contains("view: the pool grew to"),
+        "the pool never grew:\n{err}"
+    );
 }
 
 /// Resident memory reports: `view: rss after cycle K: X MiB`.

@@ -37,6 +37,14 @@ pub struct ViewArgs {
     /// Animation time to start at, in seconds.
     #[arg(long, default_value_t = 0.0, value_name = "SECONDS")]
     pub time: f32,
+    /// Node pool size in fragments [default: 8 per pixel, within the adapter's binding limit].
+    /// A frame that overflows it grows the pool a few frames later, without waiting for the
+    /// GPU (the overflow is blended meanwhile, nothing is lost), unless --no-pool-growth.
+    #[arg(long, value_name = "N")]
+    pub pool_fragments: Option<u64>,
+    /// Keep the node pool at its size (the panel's "grow the pool on overflow").
+    #[arg(long)]
+    pub no_pool_growth: bool,
     /// Start with the animation paused (Space toggles).
     #[arg(long)]
     pub paused: bool,
@@ -91,6 +99,9 @@ pub fn check(args: &ViewArgs) -> Result<()> {
     }
     if args.frames == Some(0) {
         bail!("--frames must be at least 1");
+    }
+    if args.pool_fragments == Some(0) {
+        bail!("--pool-fragments must be at least 1");
     }
     if !args.time.is_finite() {
         bail!("--time must be a finite number of seconds");

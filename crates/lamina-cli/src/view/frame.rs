@@ -71,6 +71,12 @@ impl Frame {
         self.heat = None;
         self.renderer.submit(ctx, &self.scene, camera)?;
         if let Some(report) = self.renderer.poll_stats(ctx)? {
+            if let Some(nodes) = report.pool_grown_to {
+                eprintln!(
+                    "view: the pool grew to {nodes} nodes after frame {} overflowed it ({} fragments)",
+                    report.frame, report.stats.fragments_requested
+                );
+            }
             stats.record(report.stats, report.pass_ms, report.latency_frames);
         }
         Ok(())

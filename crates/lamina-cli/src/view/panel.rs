@@ -89,8 +89,14 @@ pub struct Stats {
     pub adapter: String,
     /// Surface format and present mode.
     pub surface: String,
-    /// Frames per second, smoothed.
+    /// Frames the window's loop submits per second, smoothed (not what the GPU finishes).
     pub fps: f64,
+    /// When the statistics of the frames of the last second arrived: each is a frame the GPU
+    /// completed, so their count is the frames completed per second.
+    pub completed: std::collections::VecDeque<std::time::Instant>,
+    /// GPU milliseconds of the newest completed frame (the sum of its timed passes); `None`
+    /// without timestamp queries.
+    pub gpu_ms: Option<f64>,
     /// Triangles in the scene.
     pub triangles: usize,
     /// Seconds of animation time.
@@ -220,9 +226,17 @@ fn gi(ui: &mut egui::Ui, gi: &mut GiSettings) {
 }
 
 fn statistics(ui: &mut egui::Ui, stats: &Stats) {
+    let gpu = stats
+        .gpu_ms
+        .map_or_else(|| "GPU time n/a".to_owned(), |ms| format!("{ms:.1} ms GPU"));
     ui.label(format!(
-        "{:.1} fps  ·  {} triangles  ·  t = {:.1} s",
-        stats.fps, stats.triangles, stats.time
+        "{} frames/s completed  ·  {gpu}  ·  loop {:.0}/s",
+        stats.completed.len(),
+        stats.fps
+    ));
+    ui.label(format!(
+        "{} triangles  ·  t = {:.1} s",
+        stats.triangles, stats.time
     ));
     let Some(s) = &stats.stats else {
         ui.label("waiting for the first statistics…");

@@ -10,7 +10,7 @@ use lamina::gpu::Context;
 use lamina_core::gi::{GiSettings, OutputView};
 use lamina_core::scene::Scene;
 
-/// The panel's first settings: the arguments' technique, MSAA, GI mode, pause and vsync, for
+/// The panel's first settings: the arguments' technique, MSAA, pool, GI mode, pause and vsync, for
 /// a window of `width`×`height`.
 pub fn initial_controls(args: &ViewArgs, scene: &Scene, (width, height): (u32, u32)) -> Controls {
     let base = crate::gi_args::scene_default(scene);
@@ -22,8 +22,8 @@ pub fn initial_controls(args: &ViewArgs, scene: &Scene, (width, height): (u32, u
             msaa: args.msaa,
             alloc: lamina::Alloc::Atomic,
             sort: lamina::SortMethod::Insertion,
-            pool_fragments: None,
-            pool_growth: true,
+            pool_fragments: args.pool_fragments,
+            pool_growth: !args.no_pool_growth,
             capture_lists: false,
             gi: GiSettings {
                 mode: args.gi.unwrap_or(base.mode),

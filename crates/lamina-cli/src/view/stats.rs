@@ -16,7 +16,7 @@ impl Stats {
         }
     }
 
-    /// Folds a frame of `seconds` into the smoothed frame rate.
+    /// Folds a loop iteration of `seconds` into the smoothed loop rate.
     pub fn frame_took(&mut self, seconds: f32) {
         if seconds > 0.0 {
             let fps = 1.0 / f64::from(seconds);
@@ -28,7 +28,8 @@ impl Stats {
         }
     }
 
-    /// Takes the counters and pass times of a frame `latency_frames` behind the newest.
+    /// Takes the counters and pass times of a frame `latency_frames` behind the newest, which the
+    /// GPU has just been seen to complete.
     pub fn record(
         &mut self,
         stats: TransparencyStats,
@@ -36,6 +37,16 @@ impl Stats {
         latency_frames: u64,
     ) {
         self.stats = Some(stats);
+        let now = std::time::Instant::now();
+        self.completed.push_back(now);
+        while self
+            .completed
+            .front()
+            .is_some_and(|t| now.duration_since(*t).as_secs_f64() > 1.0)
+        {
+            self.completed.pop_front();
+        }
+        self.gpu_ms = (!pass_ms.is_empty()).then(|| pass_ms.iter().map(|(_, ms)| ms).sum());
         self.pass_ms = pass_ms;
         self.latency_frames = latency_frames;
     }
