@@ -145,146 +145,169 @@ fn open_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), Box<dyn s
 /// One frame read back: its RGBA8 image and the pool capacity it was resolved with.
 type Frame = (Vec<u8>, u64);
 
-/// What one run of the app renders: `frames` frames of the scene through a component made
-/// from `desc`. Returns each frame's RGBA8 image and the pool capacity it was resolved with.
-fn render(
-    ctx: &Context,
-    desc: &EmbedDescriptor,
-    frames: usize,
-) -> Result<Vec<Frame>, Box<dyn std::error::Error>> {
-    let device = &ctx.device;
-    let samples = desc.samples;
-    // 1. The component, for the app's size, samples and colour format.
-    let mut oit = ExactOit::new(ctx, desc)?;
-    let texture = |label, format, samples, usage| {
-        device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width: SIZE,
-                height: SIZE,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: samples,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    };
-    let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-    // The colour target needs COPY_SRC: the resolve composites over a copy of it (or, for the
-    // per-pixel MSAA resolve, TEXTURE_BINDING: it reads the samples directly).
-    let usage = attachment | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING;
-    let color = texture("app.color", COLOR_FORMAT, samples, usage);
-    let resolved = (samples > 1).then(|| {
-        texture(
-            "app.resolved",
-            COLOR_FORMAT,
-            1,
-            attachment | wgpu::TextureUsages::COPY_SRC,
-        )
-    });
-    let depth = texture("app.depth", DEPTH_FORMAT, samples, attachment);
-    let color_view = color.create_view(&Default::default());
-    let resolved_view = resolved
-        .as_ref()
-        .map(|t| t.create_view(&Default::default()));
-    let depth_view = depth.create_view(&Default::default());
+/// The app: its targets, its two pipelines, its geometry, and Lamina's component.
+pub struct App {
+    oit: ExactOit,
+    color: wgpu::Texture,
+    resolved: Option<wgpu::Texture>,
+    color_view: wgpu::TextureView,
+    resolved_view: Option<wgpu::TextureView>,
+    depth_view: wgpu::TextureView,
+    opaque: wgpu::RenderPipeline,
+    transparent: wgpu::RenderPipeline,
+    floor: wgpu::Buffer,
+    glass: wgpu::Buffer,
+    glass_vertices: u32,
+    /// The bind group index the app gave the component.
+    group: u32,
+}
 
-    let vertex_layout = wgpu::VertexBufferLayout {
-        array_stride: std::mem::size_of::<Vertex>() as u64,
-        step_mode: wgpu::VertexStepMode::Vertex,
-        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4, 2 => Uint32],
-    };
-    let pipeline = |label,
-                    source: &str,
-                    layouts: &[Option<&wgpu::BindGroupLayout>],
-                    targets: &[Option<wgpu::ColorTargetState>],
-                    depth_write| {
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some(label),
-            bind_group_layouts: layouts,
-            immediate_size: 0,
-        });
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(label),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout.clone())],
-            },
-            primitive: Default::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(depth_write),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: samples,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets,
-            }),
-            multiview_mask: None,
-            cache: None,
-        })
-    };
-    let opaque = pipeline(
-        "app.opaque",
-        OPAQUE_SHADER,
-        &[],
-        &[Some(COLOR_FORMAT.into())],
-        true,
-    );
-    // 2. The app's transparent pipeline: Lamina's bind group at OIT_GROUP, Lamina's store
-    //    targets, the app's depth tested and not written, Lamina's WGSL before the app's.
-    let transparent_source = oit.wgsl()? + APP_SHADER;
-    let transparent = pipeline(
-        "app.transparent",
-        &transparent_source,
-        &[None, Some(oit.bind_group_layout())],
-        &oit.store_targets(),
-        false,
-    );
+impl App {
+    /// The app's targets of `desc`'s size, samples and colour format, its pipelines and its
+    /// geometry, around a component made from `desc`.
+    pub fn new(ctx: &Context, desc: &EmbedDescriptor) -> Result<Self, Box<dyn std::error::Error>> {
+        let device = &ctx.device;
+        let samples = desc.samples;
+        // 1. The component, for the app's size, samples and colour format.
+        let oit = ExactOit::new(ctx, desc)?;
+        let texture = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width: desc.width,
+                    height: desc.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let copy_src = wgpu::TextureUsages::COPY_SRC;
+        // The colour target needs COPY_SRC: the resolve composites over a copy of it (or, for
+        // the per-pixel MSAA resolve, TEXTURE_BINDING: it reads the samples directly).
+        let usage = attachment | copy_src | wgpu::TextureUsages::TEXTURE_BINDING;
+        let color = texture("app.color", desc.color_format, samples, usage);
+        let resolved = (samples > 1)
+            .then(|| texture("app.resolved", desc.color_format, 1, attachment | copy_src));
+        let depth = texture("app.depth", DEPTH_FORMAT, samples, attachment);
 
-    let floor = quad_vertices([-1.0, -1.0, 1.0, FLOOR_TOP], FLOOR_DEPTH, [0.0; 4], 0);
-    let glass: Vec<Vertex> = quads()
-        .iter()
-        .flat_map(|q| quad_vertices(q.rect, q.depth, q.color, q.mode.bits()))
-        .collect();
-    let buffer = |label, vertices: &[Vertex]| {
-        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(label),
-            contents: bytemuck::cast_slice(vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        })
-    };
-    let (floor_buffer, glass_buffer) = (buffer("app.floor", &floor), buffer("app.glass", &glass));
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4, 2 => Uint32],
+        };
+        let pipeline = |label,
+                        source: &str,
+                        layouts: &[Option<&wgpu::BindGroupLayout>],
+                        targets: &[Option<wgpu::ColorTargetState>],
+                        depth_write| {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: layouts,
+                immediate_size: 0,
+            });
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(vertex_layout.clone())],
+                },
+                primitive: Default::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let opaque = pipeline(
+            "app.opaque",
+            OPAQUE_SHADER,
+            &[],
+            &[Some(desc.color_format.into())],
+            true,
+        );
+        // 2. The app's transparent pipeline: Lamina's bind group at its group, Lamina's store
+        //    targets, the app's depth tested and not written, Lamina's WGSL before the app's.
+        let transparent_source = oit.wgsl()? + APP_SHADER;
+        let mut layouts = vec![None; desc.group as usize + 1];
+        layouts[desc.group as usize] = Some(oit.bind_group_layout());
+        let transparent = pipeline(
+            "app.transparent",
+            &transparent_source,
+            &layouts,
+            &oit.store_targets(),
+            false,
+        );
 
-    // 3. Each frame: the app's opaque pass, begin, the app's transparent pass, resolve, submit,
-    //    then `after_submit`, which never waits. The app reads its frames back at the end.
-    let mut copies: Vec<(TextureCopy, u64)> = Vec::new();
-    for _ in 0..frames {
-        let mut encoder = device.create_command_encoder(&Default::default());
+        let floor = quad_vertices([-1.0, -1.0, 1.0, FLOOR_TOP], FLOOR_DEPTH, [0.0; 4], 0);
+        let glass: Vec<Vertex> = quads()
+            .iter()
+            .flat_map(|q| quad_vertices(q.rect, q.depth, q.color, q.mode.bits()))
+            .collect();
+        let buffer = |label, vertices: &[Vertex]| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytemuck::cast_slice(vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+        };
+        Ok(Self {
+            color_view: color.create_view(&Default::default()),
+            resolved_view: resolved
+                .as_ref()
+                .map(|t| t.create_view(&Default::default())),
+            depth_view: depth.create_view(&Default::default()),
+            color,
+            resolved,
+            oit,
+            opaque,
+            transparent,
+            floor: buffer("app.floor", &floor),
+            glass: buffer("app.glass", &glass),
+            glass_vertices: glass.len() as u32,
+            group: desc.group,
+        })
+    }
+
+    /// 3. One frame: the app's opaque pass, `begin`, the app's transparent pass, `resolve`.
+    pub fn encode_frame(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> lamina::Result<()> {
         {
             let [r, g, b] = BACKGROUND;
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("app.opaque"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &color_view,
+                    view: &self.color_view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -298,7 +321,7 @@ fn render(
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
+                    view: &self.depth_view,
                     depth_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(1.0),
                         store: wgpu::StoreOp::Store,
@@ -307,36 +330,62 @@ fn render(
                 }),
                 ..Default::default()
             });
-            pass.set_pipeline(&opaque);
-            pass.set_vertex_buffer(0, floor_buffer.slice(..));
+            pass.set_pipeline(&self.opaque);
+            pass.set_vertex_buffer(0, self.floor.slice(..));
             pass.draw(0..6, 0..1);
         }
-        oit.begin(&mut encoder);
+        self.oit.begin(encoder);
         {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("app.transparent"),
-                color_attachments: &oit.store_attachments(),
+                color_attachments: &self.oit.store_attachments(),
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth_view,
+                    view: &self.depth_view,
                     depth_ops: None, // read-only: tested, not written
                     stencil_ops: None,
                 }),
                 ..Default::default()
             });
-            pass.set_pipeline(&transparent);
-            pass.set_bind_group(OIT_GROUP, oit.bind_group(), &[]);
-            pass.set_vertex_buffer(0, glass_buffer.slice(..));
-            pass.draw(0..glass.len() as u32, 0..1);
+            pass.set_pipeline(&self.transparent);
+            pass.set_bind_group(self.group, self.oit.bind_group(), &[]);
+            pass.set_vertex_buffer(0, self.glass.slice(..));
+            pass.draw(0..self.glass_vertices, 0..1);
         }
-        oit.resolve(ctx, &mut encoder, &color, resolved_view.as_ref())?;
-        let shown = resolved.as_ref().unwrap_or(&color);
+        self.oit
+            .resolve(ctx, encoder, &self.color, self.resolved_view.as_ref())
+    }
+
+    /// The finished single-sample image: the resolve target under MSAA, else the colour target.
+    pub fn image(&self) -> &wgpu::Texture {
+        self.resolved.as_ref().unwrap_or(&self.color)
+    }
+
+    /// The component, for `after_submit` and its statistics.
+    pub fn oit(&mut self) -> &mut ExactOit {
+        &mut self.oit
+    }
+}
+
+/// `frames` frames of the app with a component made from `desc`. After each submit,
+/// `after_submit` runs and never waits; the frames are read back at the end.
+fn render(
+    ctx: &Context,
+    desc: &EmbedDescriptor,
+    frames: usize,
+) -> Result<Vec<Frame>, Box<dyn std::error::Error>> {
+    let mut app = App::new(ctx, desc)?;
+    let mut copies: Vec<(TextureCopy, u64)> = Vec::new();
+    for _ in 0..frames {
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        app.encode_frame(ctx, &mut encoder)?;
         // The capacity this frame was resolved with; `after_submit` may grow the pool.
+        let capacity = app.oit().capacity();
         copies.push((
-            TextureCopy::record(device, &mut encoder, shown, 4),
-            oit.capacity(),
+            TextureCopy::record(&ctx.device, &mut encoder, app.image(), 4),
+            capacity,
         ));
         ctx.queue.submit([encoder.finish()]);
-        oit.after_submit(ctx)?;
+        app.oit().after_submit(ctx)?;
     }
     let mut images = Vec::new();
     for (copy, capacity) in copies {
