@@ -69,6 +69,36 @@ pub struct EmbedStats {
 }
 
 /// Exact OIT for an app's own frame: see the module documentation and [`crate::oit::embed`].
+///
+/// ```no_run
+/// use lamina::oit::embed::{EmbedDescriptor, ExactOit};
+/// # fn app() -> (wgpu::Adapter, wgpu::Device, wgpu::Queue, wgpu::Texture, String) { unimplemented!() }
+/// let (adapter, device, queue, color, app_wgsl) = app(); // all the app's own
+/// let ctx = lamina::gpu::Context::from_device(&adapter, &device, &queue);
+/// let desc = EmbedDescriptor { group: 1, ..EmbedDescriptor::new(1280, 800, color.format()) };
+/// let mut oit = ExactOit::new(&ctx, &desc)?;
+/// // The app's transparent pipeline: `oit.wgsl()? + &app_wgsl` (its fragment shader returns
+/// // `oit_store(position, colour, mask)`), `oit.bind_group_layout()` at group 1, and
+/// // `oit.store_targets()` as its colour targets.
+/// let source = oit.wgsl()? + &app_wgsl;
+/// # let _ = source;
+/// let mut encoder = device.create_command_encoder(&Default::default());
+/// // … the app's opaque pass into `color` …
+/// oit.begin(&mut encoder);
+/// {
+///     let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+///         color_attachments: &oit.store_attachments(),
+///         // … the app's depth buffer, read-only …
+///         ..Default::default()
+///     });
+///     // … pass.set_bind_group(1, oit.bind_group(), &[]) and the app's draws …
+/// #   drop(pass);
+/// }
+/// oit.resolve(&ctx, &mut encoder, &color, None)?;
+/// queue.submit([encoder.finish()]);
+/// oit.after_submit(&ctx)?; // never waits; grows the pool when a frame needed more
+/// # Ok::<(), lamina::Error>(())
+/// ```
 pub struct ExactOit {
     desc: EmbedDescriptor,
     lists: ListBuffers,
