@@ -32,8 +32,7 @@ pub fn buffer(
     }
 }
 
-/// A 2D texture read with `textureLoad` in fragment shaders: `Float { filterable: false }` for
-/// colour, `Depth` for depth.
+/// A 2D texture read with `textureLoad` in fragment shaders, of `sample_type`.
 pub fn texture(binding: u32, sample_type: wgpu::TextureSampleType) -> wgpu::BindGroupLayoutEntry {
     texture_of(binding, sample_type, false)
 }
@@ -70,9 +69,11 @@ pub fn color_texture(binding: u32) -> wgpu::BindGroupLayoutEntry {
     color_texture_samples(binding, false)
 }
 
-/// A depth texture entry.
+/// A depth texture entry, read as an unfilterable float texture (WGSL `texture_2d<f32>`, the
+/// depth in `.r`): `textureLoad` on a `texture_depth_2d` has no translation in naga's GLSL
+/// backend, and the value loaded is the same.
 pub fn depth_texture(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    texture(binding, wgpu::TextureSampleType::Depth)
+    color_texture(binding)
 }
 
 /// A single-sample colour attachment on `view` that starts with `load` and stores.

@@ -9,6 +9,22 @@ pub enum Capability {
     Feature(wgpu::Features),
     /// A downlevel capability (missing on some GL and older backends).
     Downlevel(wgpu::DownlevelFlags),
+    /// A texture format that allows `usages` on the adapter (GL adapters without
+    /// `GL_EXT_color_buffer_float` cannot render to 32-bit float formats).
+    Format {
+        /// The format.
+        format: wgpu::TextureFormat,
+        /// The usages it must allow.
+        usages: wgpu::TextureUsages,
+    },
+    /// A construct that the shader translation for `backend` cannot express: adapters on that
+    /// backend lack it whatever their driver offers.
+    NotOnBackend {
+        /// The backend whose shader translation lacks the construct.
+        backend: wgpu::Backend,
+        /// The construct, e.g. "naga's GLSL output reads `@builtin(sample_mask)` wrongly".
+        construct: &'static str,
+    },
     /// A limit of at least `min`.
     Limit {
         /// The `wgpu::Limits` field.
@@ -34,6 +50,14 @@ pub const FLOAT32_BLENDING: Requirement = Requirement::feature(
 pub const INDEPENDENT_BLENDING: Requirement = Requirement::downlevel(
     wgpu::DownlevelFlags::INDEPENDENT_BLEND,
     "targets cannot blend independently",
+);
+
+/// Fragment shaders read the input sample mask (`@builtin(sample_mask)`): naga 30's GLSL output
+/// assigns `gl_SampleMaskIn`, an `int[1]`, to a `uint`, which the GLSL compiler rejects.
+pub const SAMPLE_MASK_INPUT: Requirement = Requirement::not_on_backend(
+    wgpu::Backend::Gl,
+    "naga's GLSL output cannot read `@builtin(sample_mask)` (it assigns `int[1] gl_SampleMaskIn` to a `uint`)",
+    "the store pass cannot learn which MSAA samples a fragment covers",
 );
 
 /// A capability and why it is needed.
@@ -62,6 +86,31 @@ impl Requirement {
         }
     }
 
+    /// `format` allowing `usages`, needed because `why`.
+    pub const fn format(
+        format: wgpu::TextureFormat,
+        usages: wgpu::TextureUsages,
+        why: &'static str,
+    ) -> Self {
+        Self {
+            capability: Capability::Format { format, usages },
+            why,
+        }
+    }
+
+    /// Any backend but `backend`, whose shader translation cannot express `construct`, needed
+    /// because `why`.
+    pub const fn not_on_backend(
+        backend: wgpu::Backend,
+        construct: &'static str,
+        why: &'static str,
+    ) -> Self {
+        Self {
+            capability: Capability::NotOnBackend { backend, construct },
+            why,
+        }
+    }
+
     /// The limit `name` (read by `get`) at least `min`, needed because `why`.
     pub const fn limit(
         name: &'static str,
@@ -78,9 +127,22 @@ impl Requirement {
     /// What `adapter` lacks of this requirement, if anything.
     pub fn missing_on(&self, adapter: &wgpu::Adapter) -> Option<Missing> {
         let capability = match self.capability {
-            Capability::Feature(f) if !adapter.features().contains(f) => format!("feature {f:?}"),
+            Capability::Feature(f) if !adapter.features().contains(f) => format!("feature {f}"),
             Capability::Downlevel(d) if !adapter.get_downlevel_capabilities().flags.contains(d) => {
-                format!("downlevel {d:?}")
+                format!("downlevel {}", flag_names(d.iter_names()))
+            }
+            Capability::Format { format, usages }
+                if !adapter
+                    .get_texture_format_features(format)
+                    .allowed_usages
+                    .contains(usages) =>
+            {
+                format!("{format:?} with usages {}", flag_names(usages.iter_names()))
+            }
+            Capability::NotOnBackend { backend, construct }
+                if adapter.get_info().backend == backend =>
+            {
+                format!("a backend other than {backend:?}: {construct}")
             }
             Capability::Limit { name, get, min } if get(&adapter.limits()) < min => {
                 format!(
@@ -95,6 +157,11 @@ impl Requirement {
             why: self.why.to_owned(),
         })
     }
+}
+
+/// The flag names of a bitflags `iter_names()`, e.g. `INDEPENDENT_BLEND | COMPUTE_SHADERS`.
+fn flag_names<'a, F>(names: impl Iterator<Item = (&'a str, F)>) -> String {
+    names.map(|(name, _)| name).collect::<Vec<_>>().join(" | ")
 }
 
 /// A capability an adapter lacks, and what fails without it.
@@ -131,7 +198,7 @@ pub fn missing_on_device(
         .iter()
         .filter_map(|r| match r.capability {
             Capability::Feature(f) if !device_features.contains(f) => Some(Missing {
-                capability: format!("feature {f:?} on the device"),
+                capability: format!("feature {f} on the device"),
                 why: format!("{}; the device was opened without it", r.why),
             }),
             _ => None,

@@ -11,7 +11,7 @@
 #import oit/bucket_depth_peeling/params.wgsl
 
 @group(2) @binding(0) var depth_range: texture_2d<f32>;
-@group(2) @binding(1) var opaque_depth: texture_depth_2d;
+@group(2) @binding(1) var opaque_depth: texture_2d<f32>;
 @group(2) @binding(2) var<uniform> params: BucketParams;
 
 struct Buckets {
@@ -39,7 +39,7 @@ fn bucket_of(z: f32, nearest: f32, farthest: f32, count: u32) -> u32 {
 fn fs_buckets(in: VertexOut) -> Buckets {
     let texel = vec2<i32>(in.clip.xy);
     let z = in.clip.z;
-    if z >= textureLoad(opaque_depth, texel, 0) {
+    if z >= textureLoad(opaque_depth, texel, 0).r {
         discard;
     }
     let range = textureLoad(depth_range, texel, 0).xy;

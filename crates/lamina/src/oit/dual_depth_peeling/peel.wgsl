@@ -7,13 +7,13 @@
 // it is hidden.
 
 @group(2) @binding(0) var previous_depth: texture_2d<f32>;
-@group(2) @binding(1) var opaque_depth: texture_depth_2d;
+@group(2) @binding(1) var opaque_depth: texture_2d<f32>;
 
 // What a fragment writes to a depth target when it takes no part in the min/max.
 const NO_DEPTH: vec2<f32> = vec2<f32>(-1.0, -1.0);
 
 fn hidden_by_opaque(in: VertexOut) -> bool {
-    return in.clip.z >= textureLoad(opaque_depth, vec2<i32>(in.clip.xy), 0);
+    return in.clip.z >= textureLoad(opaque_depth, vec2<i32>(in.clip.xy), 0).r;
 }
 
 // Pass 0: the nearest and farthest visible transparent depth of every pixel.

@@ -87,6 +87,25 @@ pub const REQUIREMENTS: &[Requirement] = &[
     ),
 ];
 
+/// What an adapter needs for linked-list OIT under MSAA, beyond [`REQUIREMENTS`]: the store pass
+/// reads which samples each fragment covers.
+pub const MSAA_REQUIREMENTS: &[Requirement] = &[requirements::SAMPLE_MASK_INPUT];
+
+/// The store program's entry point: per sample, or per pixel with the input sample mask, or
+/// without it where it cannot be read (then [`MSAA_REQUIREMENTS`] rules MSAA out).
+fn store_entry(ctx: &Context, per_sample_nodes: bool) -> &'static str {
+    if per_sample_nodes {
+        "fs_store_per_sample"
+    } else if requirements::SAMPLE_MASK_INPUT
+        .missing_on(&ctx.adapter)
+        .is_none()
+    {
+        "fs_store"
+    } else {
+        "fs_store_single"
+    }
+}
+
 /// Which resolve runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Resolve {
@@ -182,6 +201,14 @@ impl LinkedList {
             DepthTest::Early => true,
             DepthTest::Explicit => false,
         };
+        let msaa_missing = requirements::missing(&ctx.adapter, MSAA_REQUIREMENTS);
+        if targets.samples > 1 && !msaa_missing.is_empty() {
+            return Err(crate::Error::Unsupported {
+                adapter: ctx.info.name.clone(),
+                technique: format!("linked-list with {}× MSAA", targets.samples),
+                missing: msaa_missing,
+            });
+        }
         if settings.alloc == ppll::Alloc::Subgroup && !ctx.has(wgpu::Features::SUBGROUP) {
             return Err(crate::Error::unsupported(
                 &ctx.info.name,
@@ -225,27 +252,9 @@ impl LinkedList {
                 storage_entry(2, false),
             ];
             if !uses_early_depth_test {
-                store_entries.push(wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                });
+                store_entries.push(binding::depth_texture(3));
                 // The stencil, which the explicit path tests itself (see store_explicit.wgsl).
-                store_entries.push(wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Uint,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                });
+                store_entries.push(binding::texture(4, wgpu::TextureSampleType::Uint));
             }
             let store_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.linked_list.store.layout"),
@@ -288,11 +297,7 @@ impl LinkedList {
                 // The program's label names the variant (early, explicit, per-sample): the cache key.
                 label: store_program.label,
                 module: &store_module,
-                fragment_entry: if per_sample_nodes {
-                    "fs_store_per_sample"
-                } else {
-                    "fs_store"
-                },
+                fragment_entry: store_entry(ctx, per_sample_nodes),
                 extra_layouts: &[&store_layout],
                 targets: &overflow_targets,
                 depth: Some(SceneDepth::TEST),

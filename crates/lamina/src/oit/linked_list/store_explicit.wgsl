@@ -9,7 +9,7 @@
 // testing, so the shader compares against the opaque depth and the stencil itself before it
 // allocates.
 
-@group(2) @binding(3) var opaque_depth: texture_depth_2d;
+@group(2) @binding(3) var opaque_depth: texture_2d<f32>;
 @group(2) @binding(4) var opaque_stencil: texture_2d<u32>;
 
 // The draw's stencil test (lamina::gpu_scene::DrawStencil): x = 0 none, 1 equal, 2 not-equal;
@@ -25,17 +25,28 @@ fn stencil_passes(pixel: vec2<i32>) -> bool {
     return select(!equal, equal, test == 1u);
 }
 
-@fragment
-fn fs_store(in: VertexOut, @builtin(sample_mask) mask: u32) -> OverflowOut {
+// Every invocation reaches the store, which the subgroup allocation needs (its subgroup
+// operations must be in uniform control flow); hidden ones and helper invocations (`helper`)
+// request nothing, and hidden ones are discarded after it.
+fn store_visible(in: VertexOut, helper: bool) -> OverflowOut {
     let pixel = vec2<i32>(in.clip.xy);
-    let opaque = textureLoad(opaque_depth, pixel, 0);
+    let opaque = textureLoad(opaque_depth, pixel, 0).r;
     let visible = in.clip.z < opaque && stencil_passes(pixel);
-    // Every invocation reaches the store, which the subgroup allocation needs (its subgroup
-    // operations must be in uniform control flow); hidden ones and helper invocations (mask 0)
-    // request nothing, and hidden ones are discarded after it.
-    let out = store_fragment(in, 1u, visible && mask != 0u);
+    let out = store_fragment(in, 1u, visible && !helper);
     if !visible {
         discard;
     }
     return out;
+}
+
+@fragment
+fn fs_store(in: VertexOut, @builtin(sample_mask) mask: u32) -> OverflowOut {
+    // A helper invocation covers no sample: its mask is 0.
+    return store_visible(in, mask == 0u);
+}
+
+// The same where the input sample mask cannot be read (store_early.wgsl, `fs_store_single`).
+@fragment
+fn fs_store_single(in: VertexOut) -> OverflowOut {
+    return store_visible(in, false);
 }
