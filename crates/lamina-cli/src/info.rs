@@ -2,8 +2,8 @@
 
 use anyhow::Result;
 
-/// Prints every adapter with the features and limits Lamina uses and the techniques it supports,
-/// then which adapter `lamina render` would choose.
+/// Prints every adapter with the features and limits Lamina uses, the techniques it supports and
+/// whether it runs GI, then which adapter `lamina render` would choose.
 pub fn run(adapter: Option<&str>) -> Result<()> {
     let instance = lamina::gpu::instance();
     let adapters = lamina::gpu::enumerate(&instance);
@@ -30,13 +30,18 @@ pub fn run(adapter: Option<&str>) -> Result<()> {
             if missing.is_empty() {
                 println!("    {:<40} supported", technique.name());
             } else {
-                let why: Vec<String> = missing.iter().map(ToString::to_string).collect();
                 println!(
                     "    {:<40} unsupported: {}",
                     technique.name(),
-                    why.join("; ")
+                    crate::errors::missing_text(&missing)
                 );
             }
+        }
+        let gi = lamina::gi::support::missing_on(a);
+        if gi.is_empty() {
+            println!("  GI: supported");
+        } else {
+            println!("  GI: unsupported: {}", crate::errors::missing_text(&gi));
         }
     }
     let chosen = lamina::gpu::choose_adapter(

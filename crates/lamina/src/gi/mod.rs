@@ -63,6 +63,7 @@ pub mod grid;
 pub mod grid_view;
 pub mod reference;
 pub mod rsm;
+pub mod support;
 pub mod trace;
 pub mod upsample;
 pub mod vpl_map;
@@ -144,6 +145,7 @@ impl GiFrame {
                 "the GI passes need a GI mode other than off",
             ));
         }
+        support::check_support(&ctx.adapter, settings.mode)?;
         let max = ctx.limits().max_texture_dimension_2d;
         if settings.rsm_size > max {
             return Err(Error::invalid(

@@ -75,6 +75,7 @@ impl Renderer {
             ));
         }
         settings.technique.check_support(&ctx.adapter)?;
+        crate::gi::support::check_support(&ctx.adapter, settings.gi.mode)?;
         let layouts = SceneLayouts::new(&ctx.device);
         let opaque_module = shaders::program("renderer.opaque", &[])?.module(ctx)?;
         let encode_module = shaders::program("renderer.encode", &[])?.module(ctx)?;
