@@ -73,8 +73,17 @@ fn sort_insert_key(state: ptr<function, SortState>, key: vec3<u32>) {
         sort_evict(state, (*state).keys[MAX_SORTED - 1u]);
     }
     var i = min(kept, MAX_SORTED - 1u);
-    while i > 0u && key_less(key, (*state).keys[i - 1u]) {
-        (*state).keys[i] = (*state).keys[i - 1u];
+    // A loop with breaks, not `while i > 0u && key_less(..)`: on llvmpipe's GL (Mesa 22.3) naga's
+    // GLSL for that condition never shifted a key, which left every list in arrival order.
+    loop {
+        if i == 0u {
+            break;
+        }
+        let farther = (*state).keys[i - 1u];
+        if !key_less(key, farther) {
+            break;
+        }
+        (*state).keys[i] = farther;
         i -= 1u;
     }
     (*state).keys[i] = key;
