@@ -91,6 +91,13 @@ pub const REQUIREMENTS: &[Requirement] = &[
 /// reads which samples each fragment covers.
 pub const MSAA_REQUIREMENTS: &[Requirement] = &[requirements::SAMPLE_MASK_INPUT];
 
+/// What an adapter needs for the explicit depth test ([`DepthTest::Explicit`], and `Auto`
+/// without `SHADER_EARLY_DEPTH_TEST`), beyond [`REQUIREMENTS`].
+pub const EXPLICIT_DEPTH_REQUIREMENTS: &[Requirement] = &[Requirement::downlevel(
+    wgpu::DownlevelFlags::READ_ONLY_DEPTH_STENCIL,
+    "the explicit depth test samples the depth-stencil buffer that its pass has attached read-only",
+)];
+
 /// The store program's entry point: per sample, or per pixel with the input sample mask, or
 /// without it where it cannot be read (then [`MSAA_REQUIREMENTS`] rules MSAA out).
 fn store_entry(ctx: &Context, per_sample_nodes: bool) -> &'static str {
@@ -104,6 +111,20 @@ fn store_entry(ctx: &Context, per_sample_nodes: bool) -> &'static str {
     } else {
         "fs_store_single"
     }
+}
+
+/// `Ok` when `ctx`'s adapter meets `requirements`, else [`crate::Error::Unsupported`] for
+/// linked-list with `what`.
+fn refuse_unless_met(ctx: &Context, what: &str, requirements: &[Requirement]) -> Result<()> {
+    let missing = requirements::missing(&ctx.adapter, requirements);
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(crate::Error::Unsupported {
+        adapter: ctx.info.name.clone(),
+        technique: format!("linked-list with {what}"),
+        missing,
+    })
 }
 
 /// Which resolve runs.
@@ -201,13 +222,11 @@ impl LinkedList {
             DepthTest::Early => true,
             DepthTest::Explicit => false,
         };
-        let msaa_missing = requirements::missing(&ctx.adapter, MSAA_REQUIREMENTS);
-        if targets.samples > 1 && !msaa_missing.is_empty() {
-            return Err(crate::Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: format!("linked-list with {}× MSAA", targets.samples),
-                missing: msaa_missing,
-            });
+        if targets.samples > 1 {
+            refuse_unless_met(ctx, "MSAA", MSAA_REQUIREMENTS)?;
+        }
+        if !uses_early_depth_test {
+            refuse_unless_met(ctx, "the explicit depth test", EXPLICIT_DEPTH_REQUIREMENTS)?;
         }
         if settings.alloc == ppll::Alloc::Subgroup && !ctx.has(wgpu::Features::SUBGROUP) {
             return Err(crate::Error::unsupported(
