@@ -19,6 +19,7 @@ mod gi_proxies;
 mod gi_reach;
 mod gi_settings;
 mod gi_shadow;
+mod gl_backend;
 mod linked_list;
 mod lit_shading;
 mod msaa;
