@@ -57,6 +57,7 @@ fn info_lists_adapters_and_techniques() {
         "max_storage_buffer_binding_size",
         "linked-list",
         "unsorted",
+        "GI: ",
         "chosen:",
     ] {
         assert!(text.contains(needle), "'{needle}' missing from:\n{text}");
@@ -246,5 +247,61 @@ fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
     assert_fails_with(
         &["render", "--blocker-budget=-5", "-o", out],
         "invalid value '-5' for '--blocker-budget <N>'",
+    );
+}
+
+/// `lamina` with `args` and no Vulkan driver, so that wgpu falls back to GL.
+fn lamina_on_gl(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lamina"))
+        .args(args)
+        .env("VK_ICD_FILENAMES", "/nonexistent")
+        .env_remove("LAMINA_ADAPTER")
+        .output()
+        .expect("run lamina")
+}
+
+#[test]
+fn without_vulkan_info_names_what_gl_lacks_and_render_says_why_gi_is_off() {
+    let info = lamina_on_gl(&["info"]);
+    let text = String::from_utf8_lossy(&info.stdout);
+    if !text.contains("(Gl, ") {
+        assert!(
+            std::env::var_os("LAMINA_REQUIRE_GL").is_none(),
+            "LAMINA_REQUIRE_GL is set but `lamina info` without Vulkan found no GL adapter:\n{text}{}",
+            stderr(&info)
+        );
+        eprintln!("skipped: no GL adapter:\n{}", stderr(&info));
+        return;
+    }
+    assert!(info.status.success(), "{}", stderr(&info));
+    for needle in [
+        "dual-depth-peeling",
+        "unsupported: 32-bit float targets cannot blend (feature FLOAT32_BLENDABLE)",
+        "GI: unsupported: ",
+    ] {
+        assert!(text.contains(needle), "'{needle}' missing from:\n{text}");
+    }
+    assert!(
+        !text.contains("Features {"),
+        "a feature's Debug form:\n{text}"
+    );
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("teapot.png");
+    let o = lamina_on_gl(&[
+        "render",
+        "--scene",
+        "teapot",
+        "--width",
+        "48",
+        "--height",
+        "32",
+        "-o",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("note: GI off, not the default shadowed"),
+        "{}",
+        stderr(&o)
     );
 }

@@ -22,7 +22,7 @@ pub enum Capability {
     NotOnBackend {
         /// The backend whose shader translation lacks the construct.
         backend: wgpu::Backend,
-        /// The construct, e.g. "naga's GLSL output reads `@builtin(sample_mask)` wrongly".
+        /// The construct, e.g. "naga's GLSL output cannot read `@builtin(sample_mask)`".
         construct: &'static str,
     },
     /// A limit of at least `min`.
@@ -204,4 +204,26 @@ pub fn missing_on_device(
             _ => None,
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flag_names;
+
+    #[test]
+    fn capabilities_are_named_by_their_flags() {
+        assert_eq!(
+            format!("{}", wgpu::Features::FLOAT32_BLENDABLE),
+            "FLOAT32_BLENDABLE"
+        );
+        let flags = wgpu::DownlevelFlags::INDEPENDENT_BLEND | wgpu::DownlevelFlags::COMPUTE_SHADERS;
+        assert_eq!(
+            flag_names(flags.iter_names()),
+            "COMPUTE_SHADERS | INDEPENDENT_BLEND"
+        );
+        assert_eq!(
+            flag_names(wgpu::TextureUsages::RENDER_ATTACHMENT.iter_names()),
+            "RENDER_ATTACHMENT"
+        );
+    }
 }
