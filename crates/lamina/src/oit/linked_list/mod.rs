@@ -87,6 +87,46 @@ pub const REQUIREMENTS: &[Requirement] = &[
     ),
 ];
 
+/// What an adapter needs for linked-list OIT under MSAA, beyond [`REQUIREMENTS`]: the store pass
+/// reads which samples each fragment covers.
+pub const MSAA_REQUIREMENTS: &[Requirement] = &[requirements::SAMPLE_MASK_INPUT];
+
+/// What an adapter needs for the explicit depth test ([`DepthTest::Explicit`], and `Auto`
+/// without `SHADER_EARLY_DEPTH_TEST`), beyond [`REQUIREMENTS`].
+pub const EXPLICIT_DEPTH_REQUIREMENTS: &[Requirement] = &[Requirement::downlevel(
+    wgpu::DownlevelFlags::READ_ONLY_DEPTH_STENCIL,
+    "the explicit depth test samples the depth-stencil buffer that its pass has attached read-only",
+)];
+
+/// The store program's entry point: per sample, or per pixel with the input sample mask, or
+/// without it where it cannot be read (then [`MSAA_REQUIREMENTS`] rules MSAA out).
+fn store_entry(ctx: &Context, per_sample_nodes: bool) -> &'static str {
+    if per_sample_nodes {
+        "fs_store_per_sample"
+    } else if requirements::SAMPLE_MASK_INPUT
+        .missing_on(&ctx.adapter)
+        .is_none()
+    {
+        "fs_store"
+    } else {
+        "fs_store_single"
+    }
+}
+
+/// `Ok` when `ctx`'s adapter meets `requirements`, else [`crate::Error::Unsupported`] for
+/// linked-list with `what`.
+fn refuse_unless_met(ctx: &Context, what: &str, requirements: &[Requirement]) -> Result<()> {
+    let missing = requirements::missing(&ctx.adapter, requirements);
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(crate::Error::Unsupported {
+        adapter: ctx.info.name.clone(),
+        technique: format!("linked-list with {what}"),
+        missing,
+    })
+}
+
 /// Which resolve runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Resolve {
@@ -172,6 +212,12 @@ impl LinkedList {
             DepthTest::Early => true,
             DepthTest::Explicit => false,
         };
+        if targets.samples > 1 {
+            refuse_unless_met(ctx, "MSAA", MSAA_REQUIREMENTS)?;
+        }
+        if !uses_early_depth_test {
+            refuse_unless_met(ctx, "the explicit depth test", EXPLICIT_DEPTH_REQUIREMENTS)?;
+        }
         if settings.alloc == ppll::Alloc::Subgroup && !ctx.has(wgpu::Features::SUBGROUP) {
             return Err(crate::Error::unsupported(
                 &ctx.info.name,
@@ -220,27 +266,9 @@ impl LinkedList {
                 storage_entry(2, false),
             ];
             if !uses_early_depth_test {
-                store_entries.push(wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                });
+                store_entries.push(binding::depth_texture(3));
                 // The stencil, which the explicit path tests itself (see store_explicit.wgsl).
-                store_entries.push(wgpu::BindGroupLayoutEntry {
-                    binding: 4,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Uint,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                });
+                store_entries.push(binding::texture(4, wgpu::TextureSampleType::Uint));
             }
             let store_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.linked_list.store.layout"),
@@ -283,11 +311,7 @@ impl LinkedList {
                 // The program's label names the variant (early, explicit, per-sample): the cache key.
                 label: store_program.label,
                 module: &store_module,
-                fragment_entry: if per_sample_nodes {
-                    "fs_store_per_sample"
-                } else {
-                    "fs_store"
-                },
+                fragment_entry: store_entry(ctx, per_sample_nodes),
                 extra_layouts: &[&store_layout],
                 targets: &overflow_targets,
                 depth: Some(SceneDepth::TEST),
