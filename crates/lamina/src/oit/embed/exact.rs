@@ -149,6 +149,16 @@ impl ExactOit {
             });
         }
         check_descriptor(ctx, desc)?;
+        // Under MSAA the app's shader passes `@builtin(sample_mask)` as the coverage.
+        if desc.samples > 1 {
+            if let Some(missing) = requirements::SAMPLE_MASK_INPUT.missing_on(&ctx.adapter) {
+                return Err(Error::Unsupported {
+                    adapter: ctx.info.name.clone(),
+                    technique: format!("embedded linked-list OIT with {} samples", desc.samples),
+                    missing: vec![missing],
+                });
+            }
+        }
         let pixels = u64::from(desc.width) * u64::from(desc.height);
         let capacity = ppll::pool_capacity_for(
             desc.pool_fragments,

@@ -54,7 +54,7 @@ mod programs;
 pub(crate) mod resolve_group;
 
 use crate::gpu::requirements::{self, Requirement};
-use crate::gpu::{readback, Context};
+use crate::gpu::{binding, readback, Context};
 use crate::oit::config::BuildInputs;
 use crate::oit::config::{DepthTest, MsaaNodes, MsaaResolve};
 use crate::oit::technique::{Transparency, TransparencyStats};
