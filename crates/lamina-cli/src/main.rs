@@ -6,6 +6,7 @@ mod errors;
 mod gi_args;
 mod info;
 mod render;
+mod scene_report;
 mod view;
 
 use clap::{Parser, Subcommand};
@@ -34,8 +35,18 @@ enum Command {
     /// Open an interactive window on a scene: orbit/fly camera, a settings panel, live
     /// statistics. Needs a display (X11 or Wayland); without one, use `render`.
     View(view::ViewArgs),
-    /// List adapters, the features and limits Lamina uses, and the techniques each supports.
-    Info,
+    /// List adapters, the features and limits Lamina uses, and the techniques each supports;
+    /// with --scene, what a scene file gave Lamina and what it ignored.
+    Info(InfoArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct InfoArgs {
+    /// Instead of the adapters: load this scene (a built-in name or a .obj/.gltf/.glb/.toml
+    /// file) and print its meshes, materials, lights and camera, and every loader warning
+    /// about what the file asks for that Lamina does not do.
+    #[arg(long, value_name = "NAME|FILE")]
+    scene: Option<String>,
 }
 
 /// Parses a `--technique` value by its command-line name.
@@ -73,7 +84,8 @@ fn main() -> std::process::ExitCode {
         Command::Render(args) => render::run(&args, cli.adapter.as_deref()),
         Command::Bench(args) => bench::run(&args, cli.adapter.as_deref()),
         Command::View(args) => view::run(&args, cli.adapter.as_deref()),
-        Command::Info => info::run(cli.adapter.as_deref()),
+        Command::Info(InfoArgs { scene: Some(spec) }) => scene_report::run(&spec),
+        Command::Info(InfoArgs { scene: None }) => info::run(cli.adapter.as_deref()),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
