@@ -278,7 +278,8 @@ const _: () = assert!(std::mem::size_of::<FrameUniforms>() == 64 + 16 * 3 + 48 *
 pub struct DrawUniforms {
     /// Linear base colour, straight alpha.
     pub base_color: [f32; 4],
-    /// x: 1 when unlit; y: alpha cutoff (0 = no cutoff); z: 1 when textured; w: the blend mode
+    /// x: 1 when unlit; y: alpha cutoff (0 = no cutoff); z: 1 when textured, plus 2 when the
+    /// mesh has vertex colours; w: the blend mode
     /// ([`BlendMode::bits`] as a float: 0 over, 1 additive, 2 multiply).
     pub flags: [f32; 4],
 }
@@ -294,8 +295,18 @@ pub struct Vertex {
     pub normal: [f32; 3],
     /// Texture coordinate.
     pub uv: [f32; 2],
+    /// Linear RGBA vertex colour as `unorm16` × 4 (white without `COLOR_0`), multiplying the
+    /// base colour.
+    pub color: [u16; 4],
 }
-const _: () = assert!(std::mem::size_of::<Vertex>() == 32);
+const _: () = assert!(std::mem::size_of::<Vertex>() == 40);
+
+impl Vertex {
+    /// `color` (linear RGBA, clamped to 0..=1) as the vertex's `unorm16` × 4.
+    pub fn pack_color(color: [f32; 4]) -> [u16; 4] {
+        color.map(|c| (c.clamp(0.0, 1.0) * 65535.0).round() as u16)
+    }
+}
 
 #[cfg(test)]
 mod tests {

@@ -169,6 +169,9 @@ pub struct Mesh {
     pub indices: Vec<u32>,
     /// Appearance.
     pub material: Material,
+    /// Linear RGBA vertex colours (glTF `COLOR_0`), one per position, multiplying the base
+    /// colour; empty when the source has none (white).
+    pub colors: Vec<[f32; 4]>,
 }
 
 impl Mesh {
@@ -188,6 +191,7 @@ impl Mesh {
             uvs,
             indices,
             material,
+            colors: Vec::new(),
         }
     }
 
@@ -222,6 +226,13 @@ impl Mesh {
         if self.normals.len() != self.positions.len() || self.uvs.len() != self.positions.len() {
             return Err(fail("normals or uvs do not match the vertex count".into()));
         }
+        if !self.colors.is_empty() && self.colors.len() != self.positions.len() {
+            return Err(fail(format!(
+                "{} vertex colours for {} vertices",
+                self.colors.len(),
+                self.positions.len()
+            )));
+        }
         if let Some(i) = self
             .indices
             .iter()
@@ -241,6 +252,9 @@ impl Mesh {
         }
         if !self.normals.iter().all(|n| finite(n)) || !self.uvs.iter().all(|t| finite(t)) {
             return Err(fail("a normal or texture coordinate is not finite".into()));
+        }
+        if !self.colors.iter().all(|c| finite(c)) {
+            return Err(fail("a vertex colour is not finite".into()));
         }
         if !finite(&self.material.base_color) {
             return Err(fail("the base colour is not finite".into()));

@@ -77,14 +77,6 @@ impl Once {
             warn(message);
         }
     }
-
-    /// [`warn`]s the message `message` builds unless this load already said something under
-    /// `key` (for a problem that would otherwise be told once per mesh).
-    pub(crate) fn warn_keyed(&mut self, key: &str, message: impl FnOnce() -> String) {
-        if self.said.insert(format!("\0{key}")) {
-            warn(message());
-        }
-    }
 }
 
 #[cfg(test)]

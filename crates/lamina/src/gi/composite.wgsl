@@ -64,7 +64,7 @@ fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> f32 {
 
 @fragment
 fn fs_opaque_gi(in: VertexOut) -> @location(0) vec4<f32> {
-    let c = base_color(in.uv);
+    let c = base_color(in);
     if draw.flags.y > 0.0 && c.a < draw.flags.y {
         discard;
     }

@@ -11,7 +11,7 @@ struct GbufferOut {
 
 @fragment
 fn fs_gbuffer(in: VertexOut) -> GbufferOut {
-    let c = base_color(in.uv);
+    let c = base_color(in);
     if draw.flags.y > 0.0 && c.a < draw.flags.y {
         discard;
     }

@@ -22,7 +22,7 @@ struct RsmOut {
 
 @fragment
 fn fs_rsm(in: VertexOut) -> RsmOut {
-    let c = base_color(in.uv);
+    let c = base_color(in);
     if draw.flags.y > 0.0 && c.a < draw.flags.y {
         discard;
     }

@@ -61,8 +61,9 @@ impl SceneLayouts {
 
     /// The vertex buffer layout matching [`Vertex`] and `VertexIn` in `common.wgsl`.
     pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
-        const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
-            wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
+        const ATTRIBUTES: [wgpu::VertexAttribute; 4] = wgpu::vertex_attr_array![
+            0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Unorm16x4
+        ];
         wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<Vertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -263,11 +264,16 @@ fn upload_mesh(
 ) -> GpuMesh {
     let device = &ctx.device;
     let label = |what: &str| format!("scene.{}.{what}", mesh.name);
+    let white_vertex = Vertex::pack_color([1.0; 4]);
     let vertices: Vec<Vertex> = (0..mesh.positions.len())
         .map(|i| Vertex {
             position: mesh.positions[i],
             normal: mesh.normals[i],
             uv: mesh.uvs[i],
+            color: mesh
+                .colors
+                .get(i)
+                .map_or(white_vertex, |&c| Vertex::pack_color(c)),
         })
         .collect();
     let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -285,13 +291,14 @@ fn upload_mesh(
         AlphaMode::Mask { cutoff } => cutoff.max(f32::MIN_POSITIVE),
         _ => 0.0,
     };
-    let textured = material.base_color_texture.is_some();
+    let textured = u8::from(material.base_color_texture.is_some());
+    let coloured = u8::from(!mesh.colors.is_empty());
     let uniforms = DrawUniforms {
         base_color: material.base_color,
         flags: [
             f32::from(u8::from(material.unlit)),
             cutoff,
-            f32::from(u8::from(textured)),
+            f32::from(textured | (coloured << 1)),
             material.blend.bits() as f32,
         ],
     };

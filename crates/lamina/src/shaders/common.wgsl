@@ -36,6 +36,8 @@ struct VertexIn {
     @location(0) position: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
+    // Linear RGBA vertex colour (glTF COLOR_0; white without one), multiplying the base colour.
+    @location(3) color: vec4<f32>,
 }
 
 struct VertexOut {
@@ -43,6 +45,7 @@ struct VertexOut {
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
 }
 
 @vertex
@@ -52,17 +55,21 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.world = v.position;
     out.normal = v.normal;
     out.uv = v.uv;
+    out.color = v.color;
     return out;
 }
 
-// Base colour × texture, straight alpha, linear. A mesh without a texture binds a white 1×1
-// one, so sampling it always and selecting is the same value as branching on draw.flags.z —
-// and it has to be a select: lavapipe (Mesa 22.3) specialises a large shader on the uniforms
+// Base colour × vertex colour × texture, straight alpha, linear. A mesh without a texture binds
+// a white 1×1 one, so sampling it always and selecting is the same value as branching on
+// draw.flags.z (bit 0: textured; bit 1: vertex colours, which are white otherwise but would not
+// interpolate to exactly 1 everywhere) — and it has to be a select: lavapipe (Mesa 22.3) specialises a large shader on the uniforms
 // its branches test and, for the per-draw group, rebuilds it at every draw without freeing the
 // old build (lamina::gi::rsm; tests/gi_memory.rs).
-fn base_color(uv: vec2<f32>) -> vec4<f32> {
-    let texel = textureSample(base_texture, base_sampler, uv);
-    return draw.base_color * select(vec4<f32>(1.0), texel, draw.flags.z > 0.5);
+fn base_color(in: VertexOut) -> vec4<f32> {
+    let texel = textureSample(base_texture, base_sampler, in.uv);
+    let bits = u32(draw.flags.z);
+    let textured = select(vec4<f32>(1.0), texel, (bits & 1u) != 0u);
+    return draw.base_color * select(vec4<f32>(1.0), in.color, (bits & 2u) != 0u) * textured;
 }
 
 // The radiance scale light `l` delivers at `world` (before the receiving surface's cos θ) and
@@ -117,7 +124,7 @@ fn shade(albedo: vec3<f32>, world: vec3<f32>, normal_in: vec3<f32>) -> vec3<f32>
 
 // The shaded, straight-alpha colour of a surface fragment.
 fn surface_color(in: VertexOut) -> vec4<f32> {
-    let base = base_color(in.uv);
+    let base = base_color(in);
     return vec4<f32>(shade(base.rgb, in.world, in.normal), base.a);
 }
 

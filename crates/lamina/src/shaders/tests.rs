@@ -194,7 +194,7 @@ fn vertex_attributes_match_the_vertex_shader_input() {
     let naga::TypeInner::Struct { members, .. } = &vertex_in.inner else {
         panic!("VertexIn is not a struct")
     };
-    let shader_floats: Vec<u64> = members
+    let shader_components: Vec<u64> = members
         .iter()
         .map(|m| match module.types[m.ty].inner {
             naga::TypeInner::Vector { size, .. } => size as u64,
@@ -202,14 +202,32 @@ fn vertex_attributes_match_the_vertex_shader_input() {
         })
         .collect();
     let layout = crate::raster::scene::SceneLayouts::vertex_layout();
-    let host_floats: Vec<u64> = layout
+    let host_components: Vec<u64> = layout
         .attributes
         .iter()
-        .map(|a| a.format.size() / 4)
+        .map(|a| match a.format {
+            wgpu::VertexFormat::Float32x2 => 2,
+            wgpu::VertexFormat::Float32x3 => 3,
+            wgpu::VertexFormat::Unorm16x4 => 4,
+            other => panic!("add {other:?} to this test"),
+        })
         .collect();
-    assert_eq!(shader_floats, host_floats);
+    assert_eq!(shader_components, host_components);
+    // Each attribute at its field of `Vertex`, the fields packed end to end.
+    let offsets: Vec<u64> = layout.attributes.iter().map(|a| a.offset).collect();
+    assert_eq!(
+        offsets,
+        [
+            std::mem::offset_of!(Vertex, position),
+            std::mem::offset_of!(Vertex, normal),
+            std::mem::offset_of!(Vertex, uv),
+            std::mem::offset_of!(Vertex, color),
+        ]
+        .map(|o| o as u64)
+    );
     assert_eq!(layout.array_stride, std::mem::size_of::<Vertex>() as u64);
-    assert_eq!(host_floats.iter().sum::<u64>() * 4, layout.array_stride);
+    let bytes: u64 = layout.attributes.iter().map(|a| a.format.size()).sum();
+    assert_eq!(bytes, layout.array_stride);
 }
 
 #[test]

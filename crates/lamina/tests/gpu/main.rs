@@ -30,4 +30,5 @@ mod peers_dual_bucket;
 mod ppll_lists;
 mod sort;
 mod stencil;
+mod vertex_colors;
 mod weighted_blended;

@@ -17,6 +17,7 @@ fn rect(origin: Vec3, u: Vec3, v: Vec3, albedo: f32) -> Mesh {
         uvs: vec![[0.0; 2]; 4],
         indices: vec![0, 1, 2, 0, 2, 3],
         material: Material::with_alpha([albedo; 3], 1.0),
+        colors: Vec::new(),
     }
 }
 

@@ -245,21 +245,27 @@ fn images_that_cannot_be_decoded_warn_and_fall_back_to_the_factor() {
 }
 
 #[test]
-fn emission_and_vertex_colours_are_named() {
+fn emission_is_named_and_vertex_colours_are_read() {
     let material = r#"{"name": "lamp", "emissiveFactor": [1, 0.5, 0]}"#;
+    // COLOR_0 points at the POSITION accessor (VEC3 float): each colour is its position, alpha 1.
     let json = document("", &[material, material], &[])
         .replace(r#""TEXCOORD_0": 2}"#, r#""TEXCOORD_0": 2, "COLOR_0": 0}"#);
     let (meshes, warnings) = load_json(&json);
-    assert_eq!(meshes.unwrap().len(), 2);
-    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    let meshes = meshes.unwrap();
+    assert_eq!(meshes.len(), 2);
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
     assert!(
         warnings[0].contains("material 'lamp': emission (emissiveFactor [1.0, 0.5, 0.0])"),
         "{warnings:?}"
     );
-    assert!(
-        warnings[1].contains("tri.0: COLOR_0 vertex colours are not supported"),
-        "{warnings:?}"
-    );
+    for mesh in &meshes {
+        let expected: Vec<[f32; 4]> = mesh
+            .positions
+            .iter()
+            .map(|&[x, y, z]| [x, y, z, 1.0])
+            .collect();
+        assert_eq!(mesh.colors, expected, "COLOR_0 read as RGBA");
+    }
 }
 
 #[test]

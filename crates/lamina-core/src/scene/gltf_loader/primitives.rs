@@ -22,14 +22,6 @@ impl Loader<'_> {
         }
         let converted = self.material(&primitive.material())?;
         let (material, tex_coord_set) = (converted.material, converted.tex_coord_set);
-        if primitive.get(&gltf::Semantic::Colors(0)).is_some() {
-            let source = self.source();
-            self.warnings.warn_keyed("COLOR_0", || {
-                format!(
-                    "{source}: {name}: COLOR_0 vertex colours are not supported; the material's                      base colour is used (said once per file)"
-                )
-            });
-        }
         let buffers = self.buffers;
         let reader = primitive.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
 
@@ -141,6 +133,22 @@ impl Loader<'_> {
             None => vec![[0.0, 0.0]; count],
         };
 
+        // COLOR_0 (glTF 2.0 §3.7.2.1): linear RGB or RGBA, float or normalised integers,
+        // multiplying the base colour.
+        let colors = match reader.read_colors(0) {
+            Some(colors) => {
+                let colors: Vec<[f32; 4]> = colors.into_rgba_f32().collect();
+                if colors.len() != count {
+                    return Err(format!(
+                        "COLOR_0 has {} elements, POSITION {count}",
+                        colors.len()
+                    ));
+                }
+                colors
+            }
+            None => Vec::new(),
+        };
+
         Ok(Some(Mesh {
             name,
             positions,
@@ -148,6 +156,7 @@ impl Loader<'_> {
             uvs,
             indices,
             material,
+            colors,
         }))
     }
 }

@@ -38,5 +38,6 @@ pub(super) fn convert_mesh(name: String, m: tobj::Mesh, material: Material) -> M
         uvs,
         indices: m.indices,
         material,
+        colors: Vec::new(),
     }
 }

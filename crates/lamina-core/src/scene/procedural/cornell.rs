@@ -161,6 +161,7 @@ fn quads(name: &str, quads: &[Quad], color: [f32; 3], inside: Vec3, toward: bool
         uvs,
         indices,
         material: Material::with_alpha(color, 1.0),
+        colors: Vec::new(),
     }
 }
 

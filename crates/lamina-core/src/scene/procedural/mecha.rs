@@ -314,6 +314,7 @@ fn capsule(radius: f32, half_length: f32, segments: u32, rings: u32, material: M
         uvs,
         indices,
         material,
+        colors: Vec::new(),
     }
 }
 

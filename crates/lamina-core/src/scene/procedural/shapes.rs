@@ -77,6 +77,7 @@ pub fn sphere(
         uvs,
         indices,
         material,
+        colors: Vec::new(),
     }
 }
 
@@ -97,6 +98,7 @@ pub fn quad(center: [f32; 3], half_size: f32, material: Material) -> Mesh {
         uvs: vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]],
         indices: vec![0, 1, 2, 0, 2, 3],
         material,
+        colors: Vec::new(),
     }
 }
 
@@ -120,6 +122,7 @@ pub fn cube(center: [f32; 3], half_size: f32, material: Material) -> Mesh {
         uvs: Vec::with_capacity(24),
         indices: Vec::with_capacity(36),
         material,
+        colors: Vec::new(),
     };
     for (n, t) in faces {
         // b = n × t makes t × b = n, so the corners −t−b, +t−b, +t+b, −t+b run CCW around n.

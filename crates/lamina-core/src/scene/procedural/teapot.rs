@@ -140,5 +140,6 @@ pub(super) fn tessellate(subdivisions: u32, material: Material) -> Mesh {
         uvs,
         indices,
         material,
+        colors: Vec::new(),
     }
 }
