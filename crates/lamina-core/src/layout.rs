@@ -232,6 +232,10 @@ const _: () = assert!(std::mem::size_of::<ListStats>() == 16);
 /// Up to this many lights are passed to the shaders.
 pub const MAX_LIGHTS: usize = 8;
 
+/// Up to this many RSM views (array layers) the GI passes hold: six per light, the faces of a
+/// point light's cube map ([`crate::gi::light_views`]); a directional or spot light uses one.
+pub const MAX_RSM_LAYERS: usize = 6 * MAX_LIGHTS;
+
 /// One light as the shaders see it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -245,8 +249,8 @@ pub struct GpuLight {
 }
 const _: () = assert!(std::mem::size_of::<GpuLight>() == 48);
 
-/// One light's reflective shadow map projection as the GI shaders see it
-/// ([`crate::gi::LightProjection::view_proj`]).
+/// One RSM view's projection (a light's map, or one face of a point light's cube map) as the GI
+/// shaders see it ([`crate::gi::LightProjection::view_proj`]).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuRsmLight {

@@ -141,6 +141,9 @@ pub enum Setting {
     Gi,
     /// The GI settings' RSM size.
     RsmSize,
+    /// The scene's lights, where what they need (RSM layers: six per point light) does not fit
+    /// the adapter.
+    Lights,
     /// [`crate::Settings::output`].
     OutputView,
     /// A scene uploaded for other settings than the renderer's.
@@ -165,6 +168,7 @@ impl std::fmt::Display for Setting {
             Setting::NodeLayout => "node layout",
             Setting::Gi => "GI setting",
             Setting::RsmSize => "RSM size",
+            Setting::Lights => "light count",
             Setting::OutputView => "output view",
             Setting::SceneUpload => "scene upload",
             Setting::Lists => "list arguments",

@@ -9,7 +9,8 @@
 //! (VPL) at world position `P_L` with unit normal `N_L` and flux
 //! `Φ = albedo_L × radiance × A⊥`, where `A⊥` is the texel's area seen from the light: the texel's
 //! footprint on the light's image plane for a directional light, and `d² × Ω_texel` for a spot
-//! light (`Ω_texel` the texel's solid angle), so the cos θ of the lit surface cancels.
+//! light or a face of a point light's cube map (`Ω_texel` the texel's solid angle), so the cos θ
+//! of the lit surface cancels.
 //!
 //! The indirect radiance a VPL adds at a receiver `P_p` with unit normal `N_p` and albedo `ρ_p`
 //! is the talk's term with the physical constants made explicit:
@@ -26,12 +27,14 @@
 //! shadow traces [`GiSettings::rays`] of the kernel's texels and subtracts the light of those it
 //! finds blocked, scaled by the same rule, then clamps at zero.
 //!
-//! Where each light's RSM looks, and the `A⊥` of its texels, is [`LightProjection`].
+//! Where each light's RSM looks (one map per directional or spot light, six cube faces per point
+//! light: [`light_views`]), and the `A⊥` of its texels, is [`LightProjection`].
 
 mod projection;
 
 pub use projection::{
-    direction_to_light, light_radiance_at, LightProjection, ProjectionKind, MAX_HALF_FOV_DEGREES,
+    cube_face, direction_to_light, light_radiance_at, light_views, view_count, LightProjection,
+    ProjectionKind, CUBE_FACES, CUBE_FACE_FOV, CUBE_NEAR_FRACTION, MAX_HALF_FOV_DEGREES,
 };
 
 use crate::scene::proxy::{DEFAULT_BLOCKER_BUDGET, MAX_BLOCKER_BUDGET};

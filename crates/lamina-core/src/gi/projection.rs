@@ -12,22 +12,92 @@
 //!   depth range covers them. `A⊥ = (width / size) × (height / size)`.
 //! - **Spot**: a perspective projection from the light along its cone axis, vertical and
 //!   horizontal field of view `2 × cone` (capped at `2 × MAX_HALF_FOV_DEGREES`).
-//! - **Point**: a perspective projection from the light toward the centre of the scene bounds,
-//!   with the field of view that just covers the bounds' bounding sphere
-//!   (`2 × asin(radius / distance)`, capped at `2 × MAX_HALF_FOV_DEGREES` when the light is inside
-//!   or near the sphere; it then covers only that cone, like a spot light).
+//! - **Point**: a cube map, six square 90° perspective projections from the light along ±X, ±Y
+//!   and ±Z ([`CUBE_FACES`], [`light_views`]): the omnidirectional shadow map of Gerasimov
+//!   ("Omnidirectional Shadow Mapping", GPU Gems, 2004), each face also an RSM. Every direction
+//!   from the light falls in exactly one face, that of its largest component ([`cube_face`]), so
+//!   the faces' texels tile the sphere of directions: their solid angles add up to 4π and a
+//!   point light inside a closed room lights, shadows and bounces in every direction. A face
+//!   whose whole view misses the scene bounds has no projection (an empty layer).
 //! - Perspective `A⊥ = d² × Ω_texel` with `Ω_texel = (2 tan(fov/2) / size)² × cos³ α`, `α` the
 //!   angle of the texel centre off the axis and `d` the light–texel distance.
 //! - Depth is wgpu's 0..1; the near and far planes of both kinds enclose the scene bounds
-//!   (the perspective near plane stays at least `far × 1e-4` in front of the light).
+//!   (the perspective near plane stays at least `far × 1e-4` in front of a spot light, and
+//!   [`CUBE_NEAR_FRACTION`] `× far` in front of a point light).
 //! - Texel addressing: `uv = (ndc.x × 0.5 + 0.5, 0.5 − ndc.y × 0.5)`, texel `floor(uv × size)`.
 
 use crate::scene::Light;
 use glam::{Mat4, Vec3, Vec4};
 
-/// The largest half field of view of a perspective light projection, in degrees: spot cones
-/// wider than this, and point lights inside (or close to) the scene's bounding sphere, are
-/// covered only within this half angle.
+/// The faces of a point light's cube map, in RSM layer order: `(the axis the face looks along,
+/// the face view's up)`. Each face is a square 90° perspective view from the light (the six
+/// views of a cube environment map, Greene 1986, used as shadow maps as in Gerasimov, GPU
+/// Gems 2004); `composite.wgsl`'s `cube_face` picks them in this order.
+pub const CUBE_FACES: [([f32; 3], [f32; 3]); 6] = [
+    ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+    ([-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+    ([0.0, 1.0, 0.0], [0.0, 0.0, 1.0]),
+    ([0.0, -1.0, 0.0], [0.0, 0.0, 1.0]),
+    ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
+    ([0.0, 0.0, -1.0], [0.0, 1.0, 0.0]),
+];
+
+/// The field of view of a cube map face: 90°.
+pub const CUBE_FACE_FOV: f32 = std::f32::consts::FRAC_PI_2;
+
+/// The nearest a cube map face's near plane comes to the light, as a fraction of its far
+/// plane. A light inside the scene bounds has geometry all around it, so the near plane cannot
+/// follow the bounds; at a spot light's `1e-4` a wall at the far plane has a 32-bit float depth
+/// that rounds to 1 (the cleared depth) and is never drawn. At `1e-2` the farthest surface
+/// keeps about 170 float steps below 1; surfaces nearer the light than 1 % of the face's far
+/// distance are clipped.
+pub const CUBE_NEAR_FRACTION: f32 = 1e-2;
+
+/// The cube map face ([`CUBE_FACES`] index) that sees direction `d` from the light: the axis of
+/// `d`'s largest component by magnitude, ties going to X before Y before Z, and a zero
+/// component counting as positive. `cube_face` in `composite.wgsl` is the same rule.
+pub fn cube_face(d: Vec3) -> usize {
+    let a = d.abs();
+    let (axis, positive) = if a.x >= a.y && a.x >= a.z {
+        (0, d.x >= 0.0)
+    } else if a.y >= a.z {
+        (1, d.y >= 0.0)
+    } else {
+        (2, d.z >= 0.0)
+    };
+    2 * axis + usize::from(!positive)
+}
+
+/// How many RSM views (array layers) `light` has: six cube faces for a point light, one map
+/// for a directional or spot light.
+pub fn view_count(light: &Light) -> usize {
+    match light {
+        Light::Point { .. } => CUBE_FACES.len(),
+        Light::Directional { .. } | Light::Spot { .. } => 1,
+    }
+}
+
+/// The RSM views of `light` over a scene whose bounds are `scene_min..scene_max`, one per
+/// array layer ([`view_count`] of them): [`LightProjection::for_light`] for a directional or
+/// spot light, the six faces of [`LightProjection::cube_face`] for a point light. A view is
+/// `None` where there is nothing to project (see those functions).
+pub fn light_views(
+    light: &Light,
+    scene_min: [f32; 3],
+    scene_max: [f32; 3],
+) -> Vec<Option<LightProjection>> {
+    match *light {
+        Light::Point { position, .. } => (0..CUBE_FACES.len())
+            .map(|face| LightProjection::cube_face(position, face, scene_min, scene_max))
+            .collect(),
+        Light::Directional { .. } | Light::Spot { .. } => {
+            vec![LightProjection::for_light(light, scene_min, scene_max)]
+        }
+    }
+}
+
+/// The largest half field of view of a spot light's projection, in degrees: spot cones wider
+/// than this are covered only within this half angle.
 pub const MAX_HALF_FOV_DEGREES: f32 = 80.0;
 
 /// The shape of a [`LightProjection`].
@@ -59,15 +129,14 @@ pub struct LightProjection {
 }
 
 impl LightProjection {
-    /// The projection of `light`'s RSM over a scene whose bounds are `scene_min..scene_max`.
+    /// The projection of the one RSM of a directional or spot `light` over a scene whose
+    /// bounds are `scene_min..scene_max`.
     ///
     /// `None` when there is nothing to project: non-finite or inverted bounds, a light whose
-    /// direction is zero or not finite, or a spot light whose whole scene lies behind it.
+    /// direction is zero or not finite, a spot light whose whole scene lies behind it, or a
+    /// point light, which has six views instead ([`light_views`], [`Self::cube_face`]).
     pub fn for_light(light: &Light, scene_min: [f32; 3], scene_max: [f32; 3]) -> Option<Self> {
-        let (min, max) = (Vec3::from(scene_min), Vec3::from(scene_max));
-        if !(min.is_finite() && max.is_finite() && min.cmple(max).all()) {
-            return None;
-        }
+        let (min, max) = valid_bounds(scene_min, scene_max)?;
         let center = (min + max) * 0.5;
         let corners = corners(min, max);
         match *light {
@@ -106,31 +175,51 @@ impl LightProjection {
                     return None;
                 }
                 let half = cone_degrees.min(MAX_HALF_FOV_DEGREES).to_radians();
-                Self::perspective(eye, dir, 2.0 * half, &corners)
+                Self::perspective(eye, dir, up_for(dir), 2.0 * half, 1e-4, &corners)
             }
-            Light::Point { position, .. } => {
-                let eye = Vec3::from(position);
-                if !eye.is_finite() {
-                    return None;
-                }
-                let to_center = center - eye;
-                let distance = to_center.length();
-                let dir = to_center.try_normalize().unwrap_or(Vec3::NEG_Y);
-                let radius = (max - min).length() * 0.5;
-                let cap = MAX_HALF_FOV_DEGREES.to_radians();
-                let half = if distance > radius {
-                    (radius / distance).asin().clamp(1e-3, cap)
-                } else {
-                    cap
-                };
-                Self::perspective(eye, dir, 2.0 * half, &corners)
-            }
+            Light::Point { .. } => None,
         }
     }
 
-    /// A square perspective projection from `eye` along `dir` whose depth range covers `corners`.
-    fn perspective(eye: Vec3, dir: Vec3, fov: f32, corners: &[Vec3; 8]) -> Option<Self> {
-        let view = Mat4::look_at_rh(eye, eye + dir, up_for(dir));
+    /// Face `face` ([`CUBE_FACES`] index) of the cube map of a point light at `position` over
+    /// a scene whose bounds are `scene_min..scene_max`: a square 90° perspective view along the
+    /// face's axis, with the face's up, whose depth range covers the bounds. `None` for
+    /// non-finite or inverted bounds, a position that is not finite, a face index past 5, or a
+    /// face whose whole view lies behind the light (the bounds are all on the other side).
+    pub fn cube_face(
+        position: [f32; 3],
+        face: usize,
+        scene_min: [f32; 3],
+        scene_max: [f32; 3],
+    ) -> Option<Self> {
+        let (min, max) = valid_bounds(scene_min, scene_max)?;
+        let eye = Vec3::from(position);
+        let (axis, up) = CUBE_FACES.get(face)?;
+        if !eye.is_finite() {
+            return None;
+        }
+        let (axis, up) = (Vec3::from(*axis), Vec3::from(*up));
+        Self::perspective(
+            eye,
+            axis,
+            up,
+            CUBE_FACE_FOV,
+            CUBE_NEAR_FRACTION,
+            &corners(min, max),
+        )
+    }
+
+    /// A square perspective projection from `eye` along `dir` (with `up`) whose depth range
+    /// covers `corners`, its near plane at least `near_fraction` of its far plane.
+    fn perspective(
+        eye: Vec3,
+        dir: Vec3,
+        up: Vec3,
+        fov: f32,
+        near_fraction: f32,
+        corners: &[Vec3; 8],
+    ) -> Option<Self> {
+        let view = Mat4::look_at_rh(eye, eye + dir, up);
         let depths = corners.map(|c| (c - eye).dot(dir));
         let far_depth = depths.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let near_depth = depths.iter().copied().fold(f32::INFINITY, f32::min);
@@ -138,7 +227,7 @@ impl LightProjection {
             return None;
         }
         let far = far_depth * (1.0 + 1e-3) + 1e-4;
-        let near = (near_depth * (1.0 - 1e-3)).max(far * 1e-4);
+        let near = (near_depth * (1.0 - 1e-3)).max(far * near_fraction);
         let projection = Mat4::perspective_rh(fov, 1.0, near, far);
         Some(Self {
             view_proj: projection * view,
@@ -273,6 +362,12 @@ fn unit(d: [f32; 3]) -> Option<Vec3> {
     Vec3::from(d).try_normalize()
 }
 
+/// `(min, max)` when the bounds are finite and not inverted.
+fn valid_bounds(scene_min: [f32; 3], scene_max: [f32; 3]) -> Option<(Vec3, Vec3)> {
+    let (min, max) = (Vec3::from(scene_min), Vec3::from(scene_max));
+    (min.is_finite() && max.is_finite() && min.cmple(max).all()).then_some((min, max))
+}
+
 /// An up vector not parallel to `dir`.
 fn up_for(dir: Vec3) -> Vec3 {
     if dir.y.abs() > 0.99 {
@@ -385,7 +480,7 @@ mod tests {
 
     #[test]
     fn perspective_texel_solid_angles_sum_to_the_frustum() {
-        for light in [spot(30.0), spot(60.0), spot(89.0), point()] {
+        for light in [spot(30.0), spot(60.0), spot(89.0)] {
             let p = LightProjection::for_light(&light, MIN, MAX).unwrap();
             let ProjectionKind::Perspective { fov } = p.kind else {
                 panic!("spot and point lights project in perspective");
@@ -432,17 +527,6 @@ mod tests {
         // Behind the light: outside.
         assert_eq!(p.rsm_uv((eye - axis).into()), None);
 
-        // The point light looks at the centre of the bounds and covers its bounding sphere.
-        let p = LightProjection::for_light(&point(), MIN, MAX).unwrap();
-        let center = (Vec3::from(MIN) + Vec3::from(MAX)) * 0.5;
-        let uv = p.rsm_uv(center.into()).unwrap();
-        assert!(
-            (uv[0] - 0.5).abs() < 1e-5 && (uv[1] - 0.5).abs() < 1e-5,
-            "{uv:?}"
-        );
-        for c in box_corners() {
-            assert!(p.rsm_uv(c.into()).is_some(), "{c}");
-        }
         // The directional window's centre is the map's centre.
         let p = LightProjection::for_light(&directional(), MIN, MAX).unwrap();
         let inverse = p.view_proj.inverse();
@@ -456,8 +540,14 @@ mod tests {
 
     #[test]
     fn texel_rays_pass_through_their_texels() {
-        for light in [directional(), spot(40.0), point()] {
-            let p = LightProjection::for_light(&light, MIN, MAX).unwrap();
+        let faces = light_views(&inside(), MIN, MAX);
+        let single = [directional(), spot(40.0)];
+        let views = single
+            .iter()
+            .map(|l| LightProjection::for_light(l, MIN, MAX))
+            .chain(faces);
+        for p in views {
+            let p = p.unwrap();
             let size = 32;
             for texel in [[0, 0], [31, 0], [5, 17], [31, 31]] {
                 let (origin, dir) = p.texel_ray(texel, size);
@@ -495,19 +585,11 @@ mod tests {
             cone_degrees: 20.0,
         };
         assert_eq!(LightProjection::for_light(&away, MIN, MAX), None);
-        // A point light inside the bounds still gets a (capped) projection.
-        let inside = Light::Point {
-            position: [0.0, 1.0, 0.0],
-            color: [1.0; 3],
-            intensity: 1.0,
-        };
-        let p = LightProjection::for_light(&inside, MIN, MAX).unwrap();
-        assert_eq!(
-            p.kind,
-            ProjectionKind::Perspective {
-                fov: 2.0 * MAX_HALF_FOV_DEGREES.to_radians()
-            }
-        );
+        // A point light has no single map: it has six faces.
+        assert_eq!(LightProjection::for_light(&point(), MIN, MAX), None);
+        assert_eq!(LightProjection::cube_face([0.0; 3], 6, MIN, MAX), None);
+        assert_eq!(LightProjection::cube_face([f32::NAN; 3], 0, MIN, MAX), None);
+        assert_eq!(light_views(&point(), MAX, MIN), vec![None; 6]);
         // A flat scene seen edge-on still has a window of non-zero area.
         let flat = LightProjection::for_light(
             &Light::Directional {
@@ -520,6 +602,127 @@ mod tests {
         )
         .unwrap();
         assert!(flat.texel_area([0, 0], 4, 1.0) > 0.0);
+    }
+
+    /// A point light inside the bounds, off centre.
+    fn inside() -> Light {
+        Light::Point {
+            position: [0.5, 1.0, 0.25],
+            color: [1.0; 3],
+            intensity: 1.0,
+        }
+    }
+
+    /// The six faces' texels tile the sphere of directions: their solid angles add up to 4π
+    /// (closed form), each face's to the 90° pyramid's `4 asin(1/2) = 2π/3`.
+    #[test]
+    fn cube_face_solid_angles_sum_to_the_sphere() {
+        let size = 64;
+        let mut total = 0.0f64;
+        for (face, p) in light_views(&inside(), MIN, MAX).into_iter().enumerate() {
+            let p = p.unwrap_or_else(|| panic!("face {face} of a light inside the bounds"));
+            assert_eq!(p.kind, ProjectionKind::Perspective { fov: CUBE_FACE_FOV });
+            let sum: f64 = (0..size)
+                .flat_map(|y| (0..size).map(move |x| [x, y]))
+                .map(|t| p.texel_area(t, size, 1.0) as f64)
+                .sum();
+            let exact = 2.0 * std::f64::consts::PI / 3.0;
+            assert!((sum - exact).abs() < 2e-3 * exact, "face {face}: {sum}");
+            total += sum;
+        }
+        let sphere = 4.0 * std::f64::consts::PI;
+        assert!((total - sphere).abs() < 2e-3 * sphere, "Σ Ω = {total}");
+    }
+
+    /// Every direction from the light projects into the face [`cube_face`] names (and its
+    /// depth into 0..1), at the texel whose centre ray points along it, and into no other face
+    /// (the other faces see it behind the light or outside their maps): 2000 directions spread
+    /// over the sphere, plus the axes and the cube's edges and corners.
+    #[test]
+    fn every_direction_falls_in_exactly_the_face_cube_face_names() {
+        let light = inside();
+        let Light::Point { position, .. } = light else {
+            unreachable!()
+        };
+        let eye = Vec3::from(position);
+        let faces: Vec<LightProjection> = light_views(&light, MIN, MAX)
+            .into_iter()
+            .map(Option::unwrap)
+            .collect();
+        let golden = std::f32::consts::PI * (3.0 - 5f32.sqrt());
+        let spiral = (0..2000).map(|i| {
+            let y = 1.0 - 2.0 * (i as f32 + 0.5) / 2000.0;
+            let r = (1.0 - y * y).sqrt();
+            let phi = golden * i as f32;
+            Vec3::new(r * phi.cos(), y, r * phi.sin())
+        });
+        let special = [
+            Vec3::X,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(-1.0, 0.0, 1.0),
+            Vec3::new(1.0, -1.0, 1.0),
+        ];
+        let size = 32;
+        for d in spiral.chain(special) {
+            let d = d.normalize();
+            let world = eye + d * 0.3;
+            let face = cube_face(d);
+            let (axis, _) = CUBE_FACES[face];
+            assert!(
+                d.dot(Vec3::from(axis)) >= d.abs().max_element() - 1e-6,
+                "{d}: face {face}"
+            );
+            let p = &faces[face];
+            let uv = p.rsm_uv(world.into());
+            assert!(uv.is_some(), "{d} outside face {face}");
+            let clip = p.view_proj * Vec4::from((world, 1.0));
+            assert!((0.0..=1.0).contains(&(clip.z / clip.w)), "{d}: depth");
+            // The texel's centre ray points within a texel's angle of d.
+            let texel = p.rsm_texel(world.into(), size).unwrap();
+            let (_, ray) = p.texel_ray(texel, size);
+            assert!(ray.dot(d) > (2.0f32 / size as f32).cos(), "{d}: {ray}");
+            // Strictly inside a face (not on an edge), no other face sees it.
+            let others = (0..6)
+                .filter(|&f| f != face && faces[f].rsm_uv(world.into()).is_some())
+                .count();
+            let a = d.abs();
+            let mut sorted = [a.x, a.y, a.z];
+            sorted.sort_by(f32::total_cmp);
+            if sorted[2] - sorted[1] > 1e-3 {
+                assert_eq!(others, 0, "{d} also seen by another face");
+            }
+        }
+        // The bounds' side straight ahead of each face, at its far plane, keeps a depth at
+        // least 64 float steps (2⁻²⁴ each) below 1, the cleared depth, so that a GPU's own
+        // rounding cannot reach 1 ([`CUBE_NEAR_FRACTION`]; at a spot's 1e-4 it is 2 steps,
+        // and lavapipe drew no wall there).
+        for (face, p) in faces.iter().enumerate() {
+            let axis = Vec3::from(CUBE_FACES[face].0);
+            let ahead = (0..3)
+                .map(|k| match axis[k] {
+                    a if a > 0.0 => MAX[k] - eye[k],
+                    a if a < 0.0 => eye[k] - MIN[k],
+                    _ => 0.0,
+                })
+                .sum::<f32>();
+            let clip = p.view_proj * Vec4::from((eye + axis * ahead, 1.0));
+            let depth = clip.z / clip.w;
+            assert!(
+                1.0 - depth >= 64.0 * 2f32.powi(-24),
+                "face {face}: depth {depth}"
+            );
+        }
+        // A light outside the bounds: the faces looking away from them have no projection.
+        let outside = Light::Point {
+            position: [5.0, 1.0, 0.0],
+            color: [1.0; 3],
+            intensity: 1.0,
+        };
+        let views = light_views(&outside, MIN, MAX);
+        assert!(views[0].is_none(), "+X looks away from the bounds");
+        assert!(views[1].is_some(), "−X looks at them");
     }
 
     #[test]

@@ -27,12 +27,17 @@
 //! - No ambient term: the indirect light replaces it.
 //! - The shadow test offsets the point along its normal by 1.5 shadow-map texels (measured at
 //!   the point's distance for perspective maps) and compares depth without further bias.
+//! - A point light's shadow map is its cube map (six layers, Gerasimov, "Omnidirectional
+//!   Shadow Mapping", GPU Gems 2004): the test picks the face of the largest component of the
+//!   offset point's direction from the light (`cube_face`, the rule of
+//!   [`lamina_core::gi::cube_face`]) and clamps the map coordinate to that face, so no
+//!   direction falls between faces. A directional or spot light reads its one layer as before.
 //! - Unlit meshes show their base colour in the final and direct views and nothing in the
 //!   indirect and blocked views.
 //! - The grid view replaces the whole frame with the blocker heat map ([`GridBlit`]) after
 //!   this pass.
 
-use crate::gi::rsm::RsmLight;
+use crate::gi::rsm::RsmView;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::formats::HDR_FORMAT;
@@ -40,40 +45,44 @@ use crate::raster::scene::SceneLayouts;
 use crate::raster::scene_pipeline::{MeshPipelines, SceneDepth, ScenePipeline};
 use crate::Result;
 use lamina_core::gi::{OutputView, ProjectionKind};
-use lamina_core::layout::MAX_LIGHTS;
+use lamina_core::layout::{MAX_LIGHTS, MAX_RSM_LAYERS};
 
 /// `GiShade` in `composite.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GiShade {
-    /// World → clip of each light's RSM.
-    pub light_view_proj: [[[f32; 4]; 4]; MAX_LIGHTS],
-    /// x: texel world size; y: 1 for perspective.
+    /// World → clip of each RSM layer (a light's map or a cube face).
+    pub light_view_proj: [[[f32; 4]; 4]; MAX_RSM_LAYERS],
+    /// Per light, x: texel world size; y: 1 for perspective; z: its first RSM layer; w: its
+    /// layers (6 for a point light's cube map, else 1).
     pub shadow: [[f32; 4]; MAX_LIGHTS],
     /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed).
     pub view: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_LIGHTS + 16 * MAX_LIGHTS + 16);
+const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 16);
 
 impl GiShade {
-    /// The uniforms for `lights` (see [`super::rsm::light_projections`]), `view` and whether
-    /// the blocked fraction is taken away (mode shadowed).
-    pub fn new(lights: &[RsmLight], view: OutputView, shadowed: bool) -> Self {
+    /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view` and
+    /// whether the blocked fraction is taken away (mode shadowed).
+    pub fn new(views: &[RsmView], view: OutputView, shadowed: bool) -> Self {
         let mut shade = Self {
-            light_view_proj: [[[0.0; 4]; 4]; MAX_LIGHTS],
+            light_view_proj: [[[0.0; 4]; 4]; MAX_RSM_LAYERS],
             shadow: [[0.0; 4]; MAX_LIGHTS],
             view: [view_code(view), u32::from(shadowed), 0, 0],
         };
-        for (i, light) in lights.iter().take(MAX_LIGHTS).enumerate() {
-            if let Some(p) = light.projection {
-                shade.light_view_proj[i] = p.view_proj.to_cols_array_2d();
+        for (layer, v) in views.iter().enumerate().take(MAX_RSM_LAYERS) {
+            let Some(slot) = shade.shadow.get_mut(v.light) else {
+                continue;
+            };
+            if slot[3] == 0.0 {
+                slot[2] = layer as f32;
+            }
+            slot[3] += 1.0;
+            if let Some(p) = v.projection {
+                shade.light_view_proj[layer] = p.view_proj.to_cols_array_2d();
                 let perspective = matches!(p.kind, ProjectionKind::Perspective { .. });
-                shade.shadow[i] = [
-                    light.texel_world,
-                    f32::from(u8::from(perspective)),
-                    0.0,
-                    0.0,
-                ];
+                slot[0] = v.texel_world;
+                slot[1] = f32::from(u8::from(perspective));
             }
         }
         shade

@@ -1,7 +1,7 @@
 #program gi.composite
 #import shaders/common.wgsl
 // The GI variant of the opaque pass (composed after common.wgsl): direct light with shadows
-// from each light's RSM depth, plus the upsampled indirect light times the albedo, at the
+// from each light's RSM depth (a point light's cube map), plus the upsampled indirect light times the albedo, at the
 // fragment's pixel; no ambient term. In mode shadowed the indirect light is scaled by
 // 1 − f, f = clamp(luminance(blocked.rgb) / blocked.a, 0, 1) the blocked fraction of the
 // shadow rays (blocked.rgb their blocked light, blocked.a their unshadowed luminance, both
@@ -9,11 +9,16 @@
 // subtraction of Gruen (GPU Pro 2) and Yang & McKee (SIGGRAPH 2010), see composite.rs.
 // Drawing it as the opaque pass keeps MSAA, depth and stencil exactly as without GI.
 
+// RSM layers: six per light, a point light's cube faces (lamina_core::layout::MAX_RSM_LAYERS).
+const MAX_RSM_LAYERS: u32 = 6u * MAX_LIGHTS;
+
 struct GiShade {
-    // World → clip of each light's RSM (all zero for a light without one).
-    light_view_proj: array<mat4x4<f32>, MAX_LIGHTS>,
-    // x: a shadow-map texel's world size at unit distance (perspective) or anywhere
-    // (orthographic); y: 1 for perspective.
+    // World → clip of each RSM layer: a light's map or a face of a point light's cube map
+    // (all zero for a view without one).
+    light_view_proj: array<mat4x4<f32>, MAX_RSM_LAYERS>,
+    // Per light, x: a shadow-map texel's world size at unit distance (perspective) or
+    // anywhere (orthographic); y: 1 for perspective; z: the light's first layer; w: its layers
+    // (6: a point light's cube map, whose face cube_face picks).
     shadow: array<vec4<f32>, MAX_LIGHTS>,
     // x: output view (0 final, 1 direct, 2 indirect, 3 blocked: the part of the indirect light
     // taken away, albedo × gathered × f); y: 1 when the blocked fraction is taken away (mode
@@ -43,23 +48,48 @@ fn blocked_fraction(rays: vec4<f32>) -> f32 {
     return clamp(dot(rays.rgb, LUMINANCE) / rays.a, 0.0, 1.0);
 }
 
+// The cube map face (lamina_core::gi::CUBE_FACES order: +X, −X, +Y, −Y, +Z, −Z) that sees
+// direction d from a point light: the axis of d's largest component by magnitude, ties to X
+// before Y before Z, a zero component counting as positive (lamina_core::gi::cube_face).
+fn cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if a.x >= a.y && a.x >= a.z {
+        return select(1u, 0u, d.x >= 0.0);
+    }
+    if a.y >= a.z {
+        return select(3u, 2u, d.y >= 0.0);
+    }
+    return select(5u, 4u, d.z >= 0.0);
+}
+
 // 1 where light `i` reaches `world` (offset along the normal by 1.5 shadow-map texels), 0 in
-// its shadow; 1 outside its map.
+// its shadow; 1 outside its map. A point light (six layers) reads the face of its cube map
+// that sees the offset point, clamped to that face.
 fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> f32 {
-    var texel = gi.shadow[i].x;
-    if gi.shadow[i].y > 0.5 {
+    let shadow = gi.shadow[i];
+    var texel = shadow.x;
+    if shadow.y > 0.5 {
         texel *= distance(frame.lights[i].position_kind.xyz, world);
     }
-    let clip = gi.light_view_proj[i] * vec4<f32>(world + n * (1.5 * texel), 1.0);
+    let p = world + n * (1.5 * texel);
+    let cube = shadow.w > 1.5;
+    var layer = u32(shadow.z);
+    if cube {
+        layer += cube_face(p - frame.lights[i].position_kind.xyz);
+    }
+    let clip = gi.light_view_proj[layer] * vec4<f32>(p, 1.0);
     if !(clip.w > 0.0) {
         return 1.0;
     }
     let ndc = clip.xyz / clip.w;
-    if any(abs(ndc.xy) > vec2<f32>(1.0)) || ndc.z < 0.0 || ndc.z > 1.0 {
+    if (!cube && any(abs(ndc.xy) > vec2<f32>(1.0))) || ndc.z < 0.0 || ndc.z > 1.0 {
         return 1.0;
     }
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    return textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, i, ndc.z);
+    var uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if cube {
+        uv = clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0));
+    }
+    return textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, ndc.z);
 }
 
 @fragment

@@ -14,7 +14,7 @@ struct KernelParams {
     size: [u32; 4],
     /// The divisor, the kernel `K`, the dither `N` (gather) or the rays (trace), the RSM size.
     kernel: [u32; 4],
-    /// The light count.
+    /// The RSM layer count, then the reduced VPL map's cells per side and texels per cell.
     counts: [u32; 4],
     /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal.
     guard: [f32; 4],
@@ -132,7 +132,7 @@ impl KernelPass {
         groups: &[(u32, &wgpu::BindGroup)],
     ) {
         let params = KernelParams {
-            counts: [res.light_count, res.vpl_cells.0, res.vpl_cells.1, 0],
+            counts: [res.layers, res.vpl_cells.0, res.vpl_cells.1, 0],
             ..self.params
         };
         ctx.queue

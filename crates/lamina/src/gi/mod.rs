@@ -6,8 +6,9 @@
 //! The passes, in frame order, each in its own module with `new`, `resize` and `encode`:
 //!
 //! 1. `gbuffer`: world position, eye-facing normal and albedo of the opaque surfaces;
-//! 2. `rsm`: one reflective shadow map per light (position, normal, flux, depth), the depth
-//!    doubling as the direct shadow map;
+//! 2. `rsm`: one reflective shadow map per light view (position, normal, flux, depth) — one
+//!    for a directional or spot light, six cube faces for a point light — the depth doubling
+//!    as the direct shadow map;
 //! 3. `gather`: at `frame / gather_divisor`, each pixel sums the dithered 1-in-`N²` subset of
 //!    its `K × K` RSM kernel (the VPL term of [`lamina_core::gi`]);
 //! 4. `grid` and `trace` (indirect shadows): blocker triangles binned into a `G³` grid of
@@ -43,11 +44,12 @@
 //! - `gbuffer.normal`: `Rgba16Float`; xyz unit normal flipped to face the eye (as `shade()`
 //!   does), w unused.
 //! - `gbuffer.albedo`: `Rgba16Float`; rgb linear albedo, a = 1 for a lit receiver, 0 unlit.
-//! - The RSM, one array layer per light, `rsm_size²`: `rsm.position` `Rgba32Float` (w = 1
+//! - The RSM, one array layer per view (a light's map, or a face of a point light's cube
+//!   map; [`rsm::rsm_views`]), `rsm_size²`: `rsm.position` `Rgba32Float` (w = 1
 //!   where a surface was drawn), `rsm.normal` `Rgba16Float` (the surface normal flipped toward
 //!   the light), `rsm.flux` `Rgba16Float` (rgb flux `Φ`), `rsm.depth` `Depth32Float`.
-//! - `lights`: a storage buffer of [`lamina_core::layout::GpuRsmLight`], one per light; light
-//!   `i` is RSM layer `i`.
+//! - `lights`: a storage buffer of [`lamina_core::layout::GpuRsmLight`], one per layer; view
+//!   `i` of [`rsm::rsm_views`] is RSM layer `i`.
 //! - `blocked` (written by the indirect shadow at `frame / shadow_divisor`): `Rgba16Float`, rgb
 //!   the blocked VPL sum of the rays, a the luminance of the VPL sum of all the same rays, both
 //!   without the receiver's albedo (see above), never negative; upsampled channel by channel.
@@ -144,16 +146,7 @@ impl GiFrame {
                 "the GI passes need a GI mode other than off",
             ));
         }
-        let max = ctx.limits().max_texture_dimension_2d;
-        if settings.rsm_size > max {
-            return Err(Error::invalid(
-                crate::error::Setting::RsmSize,
-                format!(
-                    "{} exceeds the adapter's max_texture_dimension_2d {max}",
-                    settings.rsm_size
-                ),
-            ));
-        }
+        rsm::check_limits(&ctx.limits(), settings.rsm_size, 1)?;
         let layouts = SceneLayouts {
             frame: layouts.frame.clone(),
             draw: layouts.draw.clone(),
@@ -217,7 +210,7 @@ impl GiFrame {
     }
 
     /// What the passes hand the indirect shadow.
-    pub fn resources<'a>(&'a self, scene: &GpuScene, timer: &'a PassTimer) -> GiResources<'a> {
+    pub fn resources<'a>(&'a self, timer: &'a PassTimer) -> GiResources<'a> {
         let [position, normal, flux, depth] = &self.rsm.array_views;
         let (width, height) = (
             self.gbuffer.position.width(),
@@ -238,10 +231,7 @@ impl GiFrame {
             ],
             vpl_cells: (self.vpl_map.cells(), self.vpl_map.cell()),
             lights: &self.rsm.lights,
-            light_count: scene
-                .light_sources
-                .len()
-                .min(lamina_core::layout::MAX_LIGHTS) as u32,
+            layers: self.rsm.views.len() as u32,
             settings: &self.settings,
             width,
             height,
@@ -249,19 +239,17 @@ impl GiFrame {
         }
     }
 
-    /// Projects `scene`'s lights (growing the RSM array when the scene has more lights than
-    /// it has layers), writes the passes' uniforms for `camera`, makes sure the blocker grid
+    /// Projects `scene`'s lights (growing the RSM array when the scene's lights have more
+    /// views than it has layers: six per point light; an [`Error::InvalidSetting`] before any
+    /// GPU work when they do not fit the adapter, [`rsm::check_limits`]), writes the passes' uniforms for `camera`, makes sure the blocker grid
     /// can hold the scene's blockers, and prepares the GI opaque pass's bind group
     /// ([`Self::opaque_bind_group`]). Fails when the frame needs blocker triangles and
     /// `scene` was uploaded without them.
     pub fn prepare(&mut self, ctx: &Context, scene: &GpuScene, camera: &Camera) -> Result<()> {
-        let lights = scene
-            .light_sources
-            .len()
-            .min(lamina_core::layout::MAX_LIGHTS) as u32;
-        if lights > self.rsm.layers() {
-            self.rsm = rsm::Rsm::new(ctx, &self.layouts, self.settings.rsm_size, lights)?;
-            self.vpl_map = vpl_map::VplMap::new(ctx, self.settings.rsm_size, lights)?;
+        let layers = rsm::layers_for(&scene.light_sources);
+        if layers > self.rsm.layers() {
+            self.rsm = rsm::Rsm::new(ctx, &self.layouts, self.settings.rsm_size, layers)?;
+            self.vpl_map = vpl_map::VplMap::new(ctx, self.settings.rsm_size, layers)?;
         }
         self.rsm.prepare(ctx, scene);
         if self.needs_blockers() {
@@ -295,7 +283,7 @@ impl GiFrame {
         );
         self.view_proj = camera.view_projection(width as f32 / height as f32);
         let shade = composite::GiShade::new(
-            &self.rsm.light_info,
+            &self.rsm.views,
             self.view,
             self.settings.mode == GiMode::Shadowed,
         );
@@ -329,7 +317,7 @@ impl GiFrame {
             self.vpl_map
                 .encode(ctx, encoder, [position, normal, flux], timer);
         }
-        let res = self.resources(scene, timer);
+        let res = self.resources(timer);
         self.gather.encode(ctx, encoder, &res);
         self.indirect
             .encode(ctx, encoder, &res, self.gather.pass.view(), self.eye);

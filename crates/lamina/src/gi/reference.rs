@@ -1,9 +1,10 @@
 //! R1, the exact reference a GI frame is measured against (used by the GI tests and by
 //! `lamina bench --gi`): the CPU RSM of each light with the projections this renderer uses,
 //! the CPU G-buffer, and the one-bounce light of every kernel texel with exact (BVH) or no
-//! visibility, from `lamina_core::reference::indirect`.
+//! visibility, from `lamina_core::reference::indirect`. A point light's six cube faces are six
+//! maps, as on the GPU.
 
-use crate::gi::rsm::light_projections;
+use crate::gi::rsm::rsm_views;
 use crate::GpuScene;
 use lamina_core::gi::GiSettings;
 use lamina_core::reference::indirect::{blocker_bvh, cpu_receivers, cpu_rsm, indirect, Visibility};
@@ -22,14 +23,13 @@ pub fn r1_indirect(
     settings: &GiSettings,
     exact: bool,
 ) -> Vec<[f32; 3]> {
-    let rsms: Vec<_> = light_projections(gpu_scene, settings.rsm_size)
+    let rsms: Vec<_> = rsm_views(gpu_scene, settings.rsm_size)
         .iter()
-        .zip(&scene.lights)
-        .filter_map(|(l, light)| {
+        .filter_map(|view| {
             Some(cpu_rsm(
                 scene,
-                l.projection.as_ref()?,
-                light,
+                view.projection.as_ref()?,
+                scene.lights.get(view.light)?,
                 settings.rsm_size,
             ))
         })

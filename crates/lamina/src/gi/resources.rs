@@ -31,7 +31,7 @@ pub struct GiResources<'a> {
     pub gbuffer_normal: &'a wgpu::TextureView,
     /// `gbuffer.albedo` (`Rgba16Float`).
     pub gbuffer_albedo: &'a wgpu::TextureView,
-    /// `rsm.position` (`Rgba32Float`, `D2Array`).
+    /// `rsm.position` (`Rgba32Float`, `D2Array`, one layer per view).
     pub rsm_position: &'a wgpu::TextureView,
     /// `rsm.normal` (`Rgba16Float`, `D2Array`).
     pub rsm_normal: &'a wgpu::TextureView,
@@ -43,10 +43,11 @@ pub struct GiResources<'a> {
     pub vpl: [&'a wgpu::TextureView; 3],
     /// The reduced map's cells per side and RSM texels per cell side.
     pub vpl_cells: (u32, u32),
-    /// `array<GpuRsmLight>`, one per light (storage, read-only).
+    /// `array<GpuRsmLight>`, one per RSM layer (storage, read-only).
     pub lights: &'a wgpu::Buffer,
-    /// Lights in `lights` (and RSM layers in use).
-    pub light_count: u32,
+    /// RSM layers in use (views in `lights`: one per directional or spot light, six per
+    /// point light).
+    pub layers: u32,
     /// The frame's GI settings.
     pub settings: &'a GiSettings,
     /// Full frame width in pixels.

@@ -1,21 +1,34 @@
-//! Reflective shadow maps, one array layer per light (Dachsbacher & Stamminger, "Reflective
-//! Shadow Maps", I3D 2005; Yang & McKee, SIGGRAPH 2010): every texel is a virtual point light
-//! with a world position, a normal and a flux, and the depth layer is the light's direct shadow
-//! map.
+//! Reflective shadow maps, one array layer per view of a light (Dachsbacher & Stamminger,
+//! "Reflective Shadow Maps", I3D 2005; Yang & McKee, SIGGRAPH 2010): every texel is a virtual
+//! point light with a world position, a normal and a flux, and the depth layer is the light's
+//! direct shadow map.
+//!
+//! # Views and layers
+//!
+//! A directional or spot light has one view; a point light has six, the faces of a cube map
+//! (90° each, [`lamina_core::gi::CUBE_FACES`]; the omnidirectional shadow map of Gerasimov,
+//! GPU Gems 2004), so that it lights, shadows and bounces in every direction. The views of
+//! the scene's lights take consecutive layers in light order ([`rsm_views`]); every pass after
+//! this one (the VPL map, the gather, the indirect shadow) loops over layers and needs no
+//! notion of lights, and the composite finds a point light's face by the direction to it.
 //!
 //! # Implementation details
 //!
-//! - Each light is projected by [`LightProjection::for_light`] over the bounds of the opaque
-//!   meshes ([`super::opaque_bounds`]), the same projection the CPU references use, so GPU and
+//! - Each view is projected by [`lamina_core::gi::light_views`] over the bounds of the opaque
+//!   meshes ([`super::opaque_bounds`]), the same projections the CPU references use, so GPU and
 //!   CPU texels are the same texels.
+//! - The layers must fit the adapter: `rsm_size` within `max_texture_dimension_2d` and the
+//!   layers within `max_texture_array_layers` ([`check_limits`]), checked before any GPU
+//!   object is made.
 //! - The pass reuses `common.wgsl`'s vertex shader: its `frame.view_proj` is bound to a copy of
 //!   the frame uniforms holding the light's `view_proj`. The fragment shader computes
 //!   `Φ = albedo × E × A⊥` per texel (`rsm.wgsl`).
 //! - The surfaces of [`super::is_surface`]: unlit ones reflect their base colour; invisible
 //!   stencil writers are masks, not surfaces; stencil tests do not apply (a light sees every
 //!   surface).
-//! - A light without a projection (see [`LightProjection::for_light`]) gets an empty layer and
-//!   a zero `view_proj`, which every pass reads as "outside the map": no VPLs, no shadow.
+//! - A view without a projection (see [`LightProjection::for_light`] and
+//!   [`LightProjection::cube_face`]) gets an empty layer and a zero `view_proj`, which every
+//!   pass reads as "outside the map": no VPLs, no shadow.
 //! - The fragment shader has no branch whose condition is a constant-offset uniform (it reads
 //!   the base colour through `common.wgsl`'s `base_color`, which selects rather than branches
 //!   on `draw.flags.z`, and the light through the uniform index `shape.w`). lavapipe (Mesa 22.3) specialises a shader with such a
@@ -25,6 +38,7 @@
 //!   +3 MiB a frame in the cornell box. Without such a branch the pipeline's shader is built
 //!   once. `tests/gi_memory.rs` holds the resident set to its bound.
 
+use crate::error::Setting;
 use crate::gi::resources::{
     opaque_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
 };
@@ -32,9 +46,10 @@ use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::scene::{GpuScene, SceneLayouts};
 use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
-use crate::Result;
-use lamina_core::gi::{LightProjection, ProjectionKind};
-use lamina_core::layout::{FrameUniforms, GpuLight, GpuRsmLight, MAX_LIGHTS};
+use crate::{Error, Result};
+use lamina_core::gi::{light_views, view_count, LightProjection, ProjectionKind};
+use lamina_core::layout::{FrameUniforms, GpuLight, GpuRsmLight, MAX_LIGHTS, MAX_RSM_LAYERS};
+use lamina_core::scene::Light;
 use wgpu::util::DeviceExt;
 
 /// `RsmParams` in `rsm.wgsl`.
@@ -45,17 +60,20 @@ struct RsmParams {
     shape: [f32; 4],
 }
 
-/// One light's projection as the GI passes use it.
+/// One RSM view (a light's map, or a face of a point light's cube map) as the GI passes use
+/// it: RSM layer `i` is view `i` of [`rsm_views`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RsmLight {
-    /// The projection, or `None` for a light with nothing to project.
+pub struct RsmView {
+    /// The index of the view's light in the scene's lights.
+    pub light: usize,
+    /// The projection, or `None` for a view with nothing to project.
     pub projection: Option<LightProjection>,
     /// The world size of one texel at unit distance (perspective) or anywhere (orthographic):
     /// the scale of the shadow map's normal offset.
     pub texel_world: f32,
 }
 
-/// The RSM textures (`layers` layers of `size²`) and the per-light uniforms.
+/// The RSM textures (`layers` layers of `size²`) and the per-layer uniforms.
 pub struct Rsm {
     size: u32,
     layers: u32,
@@ -71,20 +89,23 @@ pub struct Rsm {
     pub array_views: [wgpu::TextureView; 4],
     /// Per layer, the `D2` attachment views of position, normal, flux and depth, made once.
     layer_views: Vec<[wgpu::TextureView; 4]>,
-    /// `array<GpuRsmLight>`, [`MAX_LIGHTS`] entries.
+    /// `array<GpuRsmLight>`, [`MAX_RSM_LAYERS`] entries, one per layer.
     pub lights: wgpu::Buffer,
-    /// The lights of the last [`Self::prepare`].
-    pub light_info: Vec<RsmLight>,
-    per_light: Vec<(wgpu::Buffer, wgpu::BindGroup, wgpu::Buffer, wgpu::BindGroup)>,
+    /// The views of the last [`Self::prepare`], one per layer in use.
+    pub views: Vec<RsmView>,
+    per_layer: Vec<(wgpu::Buffer, wgpu::BindGroup, wgpu::Buffer, wgpu::BindGroup)>,
     pipeline: wgpu::RenderPipeline,
 }
 
 impl Rsm {
-    /// Maps of `size²` with room for `layers` lights (at least one).
+    /// Maps of `size²` with room for `layers` views (at least one, at most
+    /// [`MAX_RSM_LAYERS`]). Fails with [`Error::InvalidSetting`] before making anything when
+    /// they do not fit the adapter ([`check_limits`]).
     pub fn new(ctx: &Context, layouts: &SceneLayouts, size: u32, layers: u32) -> Result<Self> {
+        let layers = layers.clamp(1, MAX_RSM_LAYERS as u32);
+        check_limits(&ctx.limits(), size, layers)?;
         let module = crate::shaders::program("gi.rsm", &[])?.module(ctx)?;
         let device = &ctx.device;
-        let layers = layers.clamp(1, MAX_LIGHTS as u32);
         let params_layout = binding::layout(
             device,
             "gi.rsm.params.layout",
@@ -159,7 +180,7 @@ impl Rsm {
             .collect();
         let lights = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("gi.rsm.lights"),
-            size: (MAX_LIGHTS * std::mem::size_of::<GpuRsmLight>()) as u64,
+            size: (MAX_RSM_LAYERS * std::mem::size_of::<GpuRsmLight>()) as u64,
             usage: wgpu::BufferUsages::STORAGE
                 | wgpu::BufferUsages::UNIFORM
                 | wgpu::BufferUsages::COPY_DST,
@@ -180,7 +201,7 @@ impl Rsm {
             );
             (buffer, group)
         };
-        let per_light = (0..layers)
+        let per_layer = (0..layers)
             .map(|i| {
                 let (frame, frame_group) = uniform_group(
                     format!("gi.rsm.{i}.frame"),
@@ -205,8 +226,8 @@ impl Rsm {
             array_views,
             layer_views,
             lights,
-            light_info: Vec::new(),
-            per_light,
+            views: Vec::new(),
+            per_layer,
             pipeline,
         })
     }
@@ -216,20 +237,23 @@ impl Rsm {
         self.size
     }
 
-    /// Array layers (lights) the maps have room for.
+    /// Array layers (views) the maps have room for.
     pub fn layers(&self) -> u32 {
         self.layers
     }
 
-    /// Projects `scene`'s lights and writes every light's uniforms and the `lights` buffer.
+    /// Projects `scene`'s lights and writes every layer's uniforms and the `lights` buffer.
+    /// The maps must have room for the scene's views ([`layers_for`]); views past
+    /// [`Self::layers`] are left out.
     pub fn prepare(&mut self, ctx: &Context, scene: &GpuScene) {
-        self.light_info = light_projections(scene, self.size);
+        self.views = rsm_views(scene, self.size);
+        self.views.truncate(self.layers as usize);
         let mut gpu_lights = [GpuLight::default(); MAX_LIGHTS];
         for (slot, light) in gpu_lights.iter_mut().zip(&scene.lights) {
             *slot = *light;
         }
         let rsm_lights: Vec<GpuRsmLight> = self
-            .light_info
+            .views
             .iter()
             .map(|l| GpuRsmLight {
                 view_proj: l
@@ -242,10 +266,8 @@ impl Rsm {
                 .write_buffer(&self.lights, 0, bytemuck::cast_slice(&rsm_lights));
         }
         let count = scene.lights.len().min(MAX_LIGHTS) as f32;
-        for (i, (info, (frame, _, params, _))) in
-            self.light_info.iter().zip(&self.per_light).enumerate()
-        {
-            let Some(projection) = info.projection else {
+        for (view, (frame, _, params, _)) in self.views.iter().zip(&self.per_layer) {
+            let Some(projection) = view.projection else {
                 continue;
             };
             let uniforms = FrameUniforms {
@@ -258,6 +280,7 @@ impl Rsm {
             ctx.queue
                 .write_buffer(frame, 0, bytemuck::bytes_of(&uniforms));
             let size = self.size as f32;
+            let i = view.light;
             let shape = match projection.kind {
                 ProjectionKind::Orthographic { width, height } => {
                     [0.0, (width / size) * (height / size), size, i as f32]
@@ -269,13 +292,13 @@ impl Rsm {
         }
     }
 
-    /// Records one pass per light layer (timestamp scope `gi.rsm`): clears the layer (w = 0,
-    /// depth 1) and draws the opaque meshes from the light.
+    /// Records one pass per layer in use (timestamp scope `gi.rsm`): clears the layer (w = 0,
+    /// depth 1) and draws the opaque meshes from the view.
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, timer: &PassTimer) {
         for ((info, (_, frame_group, _, params_group)), [position, normal, flux, depth]) in self
-            .light_info
+            .views
             .iter()
-            .zip(&self.per_light)
+            .zip(&self.per_layer)
             .zip(&self.layer_views)
         {
             let color = |view| {
@@ -314,25 +337,108 @@ impl Rsm {
     }
 }
 
-/// The RSM projection of each of `scene`'s lights (at most [`MAX_LIGHTS`]) over the opaque
-/// meshes' bounds, for maps of `size²`.
-pub fn light_projections(scene: &GpuScene, size: u32) -> Vec<RsmLight> {
+/// The RSM views of `scene`'s lights (at most [`MAX_LIGHTS`]) over the opaque meshes'
+/// bounds, for maps of `size²`, in layer order: each light's [`light_views`] in turn.
+pub fn rsm_views(scene: &GpuScene, size: u32) -> Vec<RsmView> {
     let bounds = opaque_bounds(scene);
-    scene
-        .light_sources
-        .iter()
-        .take(MAX_LIGHTS)
-        .map(|light| {
-            let projection =
-                bounds.and_then(|(min, max)| LightProjection::for_light(light, min, max));
-            let texel_world = projection.map_or(0.0, |p| match p.kind {
-                ProjectionKind::Orthographic { width, height } => width.max(height) / size as f32,
-                ProjectionKind::Perspective { fov } => 2.0 * (fov * 0.5).tan() / size as f32,
-            });
-            RsmLight {
-                projection,
-                texel_world,
-            }
+    let lights = scene.light_sources.iter().take(MAX_LIGHTS).enumerate();
+    lights
+        .flat_map(|(index, light)| {
+            let projections = match bounds {
+                Some((min, max)) => light_views(light, min, max),
+                None => vec![None; view_count(light)],
+            };
+            projections.into_iter().map(move |projection| {
+                let texel_world = projection.map_or(0.0, |p| match p.kind {
+                    ProjectionKind::Orthographic { width, height } => {
+                        width.max(height) / size as f32
+                    }
+                    ProjectionKind::Perspective { fov } => 2.0 * (fov * 0.5).tan() / size as f32,
+                });
+                RsmView {
+                    light: index,
+                    projection,
+                    texel_world,
+                }
+            })
         })
         .collect()
+}
+
+/// The RSM layers `lights` need (the first [`MAX_LIGHTS`] of them): six per point light, one
+/// per directional or spot light ([`view_count`]).
+pub fn layers_for(lights: &[Light]) -> u32 {
+    lights
+        .iter()
+        .take(MAX_LIGHTS)
+        .map(view_count)
+        .sum::<usize>() as u32
+}
+
+/// Checks that `layers` RSM layers of `size²` fit `limits` (for every RSM texture and the
+/// reduced VPL map alike): [`Error::InvalidSetting`] naming the RSM size
+/// ([`Setting::RsmSize`]) beyond `max_texture_dimension_2d`, or the scene's lights
+/// ([`Setting::Lights`]) needing more layers than `max_texture_array_layers`.
+pub fn check_limits(limits: &wgpu::Limits, size: u32, layers: u32) -> Result<()> {
+    let max = limits.max_texture_dimension_2d;
+    if size > max {
+        return Err(Error::invalid(
+            Setting::RsmSize,
+            format!("{size} exceeds the adapter's max_texture_dimension_2d {max}"),
+        ));
+    }
+    let max = limits.max_texture_array_layers;
+    if layers > max {
+        return Err(Error::invalid(
+            Setting::Lights,
+            format!(
+                "the lights need {layers} RSM layers (6 per point light for its cube map, 1 per \
+                 directional or spot light), beyond the adapter's max_texture_array_layers {max}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point() -> Light {
+        Light::Point {
+            position: [0.0; 3],
+            color: [1.0; 3],
+            intensity: 1.0,
+        }
+    }
+
+    #[test]
+    fn point_lights_take_six_layers_and_the_limits_are_checked() {
+        let spot = Light::Spot {
+            position: [0.0; 3],
+            direction: [0.0, -1.0, 0.0],
+            color: [1.0; 3],
+            intensity: 1.0,
+            cone_degrees: 30.0,
+        };
+        assert_eq!(layers_for(&[point(), spot.clone(), point()]), 13);
+        assert_eq!(layers_for(&vec![point(); 20]), 6 * MAX_LIGHTS as u32);
+        let limits = wgpu::Limits {
+            max_texture_dimension_2d: 1024,
+            max_texture_array_layers: 12,
+            ..wgpu::Limits::default()
+        };
+        assert!(check_limits(&limits, 1024, 12).is_ok());
+        let e = check_limits(&limits, 1024, 13).unwrap_err().to_string();
+        assert!(
+            e.contains("13 RSM layers") && e.contains("max_texture_array_layers 12"),
+            "{e}"
+        );
+        assert!(e.starts_with("invalid light count"), "{e}");
+        let e = check_limits(&limits, 1025, 1).unwrap_err().to_string();
+        assert!(
+            e.contains("RSM size") && e.contains("max_texture_dimension_2d 1024"),
+            "{e}"
+        );
+    }
 }

@@ -70,6 +70,14 @@ impl Context {
     /// Opens a device on `adapter`, enabling the optional features Lamina can use and the
     /// adapter's full limits (large node pools need its real storage-buffer limits).
     pub fn open(adapter: wgpu::Adapter) -> Result<Self> {
+        let limits = adapter.limits();
+        Self::open_with_limits(adapter, limits)
+    }
+
+    /// [`Self::open`] with `limits` instead of the adapter's (each at most the adapter's): a
+    /// device as constrained as an embedding application's, or as a smaller adapter's. Every
+    /// size check of the renderer reads [`Self::limits`], so it answers as that adapter would.
+    pub fn open_with_limits(adapter: wgpu::Adapter, limits: wgpu::Limits) -> Result<Self> {
         let info = adapter.get_info();
         let wanted = wgpu::Features::SHADER_EARLY_DEPTH_TEST
             | wgpu::Features::TIMESTAMP_QUERY
@@ -81,7 +89,7 @@ impl Context {
         let desc = wgpu::DeviceDescriptor {
             label: Some("lamina.device"),
             required_features: adapter.features() & wanted,
-            required_limits: adapter.limits(),
+            required_limits: limits,
             ..Default::default()
         };
         let (device, queue) =

@@ -57,11 +57,13 @@ pub struct TextureCopy {
     buffer: wgpu::Buffer,
     padded_row: u32,
     row: u32,
-    height: u32,
+    /// Rows in all: the height times the array layers.
+    rows: u32,
 }
 
 impl TextureCopy {
-    /// Records a copy of mip 0 of a 2D `texture` with `bytes_per_texel` into a staging buffer.
+    /// Records a copy of mip 0 of a 2D `texture` (every array layer) with `bytes_per_texel`
+    /// into a staging buffer.
     pub fn record(
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
@@ -69,13 +71,14 @@ impl TextureCopy {
         bytes_per_texel: u32,
     ) -> Self {
         let (width, height) = (texture.width(), texture.height());
+        let rows = height * texture.depth_or_array_layers();
         let row = width * bytes_per_texel;
         let padded_row =
             row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let buffer = staging_buffer(
             device,
             "lamina.readback.texture",
-            u64::from(padded_row) * u64::from(height),
+            u64::from(padded_row) * u64::from(rows),
         );
         encoder.copy_texture_to_buffer(
             texture.as_image_copy(),
@@ -93,15 +96,15 @@ impl TextureCopy {
             buffer,
             padded_row,
             row,
-            height,
+            rows,
         }
     }
 
-    /// Waits for the copy and returns tightly packed rows, top row first.
+    /// Waits for the copy and returns tightly packed rows, top row first, layer after layer.
     pub fn read(self, ctx: &Context) -> Result<Vec<u8>> {
         let padded = read_buffer(ctx, &self.buffer)?;
-        let mut out = Vec::with_capacity((self.row * self.height) as usize);
-        for y in 0..self.height as usize {
+        let mut out = Vec::with_capacity((self.row * self.rows) as usize);
+        for y in 0..self.rows as usize {
             let start = y * self.padded_row as usize;
             out.extend_from_slice(&padded[start..start + self.row as usize]);
         }

@@ -170,6 +170,15 @@ fn host_layouts_match_the_shaders() {
         struct_size(&module, "Light"),
         size(std::mem::size_of::<GpuLight>())
     );
+    // The GI composite's uniforms: one matrix per RSM layer (six per point light).
+    let composite = parse(
+        "gi.composite",
+        crate::shaders::program("gi.composite", &[]).unwrap().source,
+    );
+    assert_eq!(
+        struct_size(&composite, "GiShade"),
+        size(std::mem::size_of::<crate::gi::composite::GiShade>())
+    );
 }
 
 #[test]

@@ -54,26 +54,42 @@ fn scene(light: Light) -> Scene {
     }
 }
 
-/// What one case measured.
-struct Measured {
-    /// Pixels whose light is meaningful (a lit receiver with unshadowed direct luminance above
-    /// a floor).
-    considered: usize,
-    /// Of those, how many the GPU classes lit/shadowed otherwise than the CPU.
-    disagree: usize,
-    /// Of the disagreements, how many lie within 2 pixels of a CPU shadow edge.
-    near_edge: usize,
-    /// Of the others, how many lie within 4 pixels of one (a 64² shadow map's texel covers
-    /// about 2–3 pixels of the floor here, so its stair steps reach that far).
-    within_4: usize,
-    /// RMSE in sRGB8 steps over the pixels both call lit.
-    lit_rmse: f64,
-    /// Pixels the CPU calls shadowed.
-    shadowed: usize,
+/// One pixel the direct-light comparison considers.
+pub(crate) struct Pixel {
+    /// The receiver's world position.
+    pub position: Vec3,
+    /// The receiver's eye-facing unit normal.
+    pub normal: Vec3,
+    /// The GPU's direct light (linear RGB).
+    pub gpu: [f32; 3],
+    /// The closed form without shadow, `albedo × radiance × max(N·L, 0)`.
+    pub unshadowed: [f32; 3],
+    /// The exact visibility of the light.
+    pub visible: bool,
 }
 
-/// Renders the `direct` view of `scene` and compares it with the CPU truth.
-fn measure(name: &str, scene: &Scene) -> Measured {
+/// What one case measured.
+pub(crate) struct Measured {
+    /// Pixels whose light is meaningful (a lit receiver with unshadowed direct luminance above
+    /// a floor).
+    pub considered: usize,
+    /// Of those, how many the GPU classes lit/shadowed otherwise than the CPU.
+    pub disagree: usize,
+    /// Of the disagreements, how many lie within 2 pixels of a CPU shadow edge.
+    pub near_edge: usize,
+    /// Of the others, how many lie within 4 pixels of one (a 64² shadow map's texel covers
+    /// about 2–3 pixels of the floor here, so its stair steps reach that far).
+    pub within_4: usize,
+    /// RMSE in sRGB8 steps over the pixels both call lit.
+    pub lit_rmse: f64,
+    /// Pixels the CPU calls shadowed.
+    pub shadowed: usize,
+    /// Per pixel, row-major: the considered ones.
+    pub pixels: Vec<Option<Pixel>>,
+}
+
+/// Renders the `direct` view of `scene` (one light) and compares it with the CPU truth.
+pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
     let ctx = context();
     let s = lamina::Settings {
         gi: GiSettings {
@@ -146,7 +162,9 @@ fn measure(name: &str, scene: &Scene) -> Measured {
         within_4: 0,
         lit_rmse: 0.0,
         shadowed: 0,
+        pixels: Vec::new(),
     };
+    m.pixels = (0..gpu.len()).map(|_| None).collect();
     let (mut sum_sq, mut lit) = (0.0f64, 0usize);
     let mut expected = vec![[0.0f32; 3]; gpu.len()];
     for (i, t) in truth.iter().enumerate() {
@@ -155,6 +173,13 @@ fn measure(name: &str, scene: &Scene) -> Measured {
             continue;
         };
         expected[i] = if visible { unshadowed } else { [0.0; 3] };
+        m.pixels[i] = receivers[i].as_ref().map(|r| Pixel {
+            position: r.position,
+            normal: r.normal,
+            gpu: gpu[i],
+            unshadowed,
+            visible,
+        });
         m.considered += 1;
         m.shadowed += usize::from(!visible);
         let luminance = |c: [f32; 3]| c[0] + c[1] + c[2];

@@ -233,7 +233,7 @@ fn trace(
         vpl: [&views[3], &views[4], &views[5]],
         vpl_cells: (RSM, 1),
         lights: &lights,
-        light_count: 1,
+        layers: 1,
         settings: &s,
         width: FRAME,
         height: FRAME,

@@ -8,7 +8,7 @@ use crate::common;
 
 use common::{assert_close, context, encode, settings};
 use lamina::gi::reference::r1_indirect;
-use lamina::gi::rsm::{light_projections, Rsm};
+use lamina::gi::rsm::{rsm_views, Rsm};
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::readback::TextureCopy;
 use lamina::gpu::Context;
@@ -188,7 +188,7 @@ fn rsm_texels_match_the_cpu_rsm() {
     let size = 64;
     let (position, normal, flux) = gpu_rsm(&ctx, &scene, size);
     let renderer = Renderer::new(&ctx, settings(SIZE, SIZE)).expect("renderer");
-    let projection = light_projections(&renderer.upload(&ctx, &scene).expect("upload"), size)[0]
+    let projection = rsm_views(&renderer.upload(&ctx, &scene).expect("upload"), size)[0]
         .projection
         .expect("a projection");
     let cpu = cpu_rsm(&scene, &projection, &scene.lights[0], size);

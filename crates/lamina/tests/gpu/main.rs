@@ -15,6 +15,7 @@ mod gi_direct;
 mod gi_grid;
 mod gi_grid_trace;
 mod gi_indirect;
+mod gi_point;
 mod gi_proxies;
 mod gi_reach;
 mod gi_settings;

@@ -622,3 +622,109 @@ fn the_standard_error_is_the_spread_over_seeds_and_seeds_are_deterministic() {
     let unlit = Receiver { lit: false, ..x };
     assert_eq!(r2.estimate(&unlit, &s, 0), Estimate::default());
 }
+
+/// A point light radiates in every direction: a surface element at distance `d` facing it gets
+/// the direct irradiance `π I / d²` (Lamina's radiance scale, π folded in) whichever side of
+/// the light it lies on, `π I cos θ / d²` tilted by θ, and nothing behind a blocker.
+#[test]
+fn a_point_light_irradiates_elements_on_every_side_as_intensity_over_distance_squared() {
+    let intensity = 2.0f32;
+    let light = Light::Point {
+        position: [0.2, 1.0, -0.3],
+        color: [1.0; 3],
+        intensity,
+    };
+    // A plate 0.5 below the light, the one blocker.
+    let plate = rect(
+        Vec3::new(0.0, 0.5, -0.5),
+        Vec3::new(0.4, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 0.4),
+        0.5,
+    );
+    let scene = scene_of(vec![plate], vec![light.clone()]);
+    let r2 = OneBounce::new(&scene);
+    let eye = Vec3::new(0.2, 1.0, -0.3);
+    let directions = [
+        Vec3::X,
+        Vec3::NEG_X,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::NEG_Z,
+        Vec3::new(1.0, 1.0, -1.0).normalize(),
+        Vec3::new(-0.3, 0.2, 0.9).normalize(),
+    ];
+    for (k, dir) in directions.iter().enumerate() {
+        let d = 0.7 + 0.3 * k as f32;
+        let x = eye + *dir * d;
+        let e = r2.direct_irradiance(x, -*dir);
+        let expected = PI * intensity / (d * d);
+        assert!(
+            (e.x - expected).abs() <= 1e-4 * expected,
+            "{dir}: E = {e} vs π I / d² = {expected}"
+        );
+        // Tilted by 60°: half of it.
+        let tilted = (-*dir + dir.any_orthogonal_vector().normalize() * 3f32.sqrt()).normalize();
+        let e = r2.direct_irradiance(x, tilted);
+        assert!(
+            (e.x - 0.5 * expected).abs() <= 1e-3 * expected,
+            "{dir}: tilted {e}"
+        );
+    }
+    // Straight below the plate: shadowed; beside it: lit.
+    assert_eq!(r2.direct_irradiance(eye - Vec3::Y, Vec3::Y), Vec3::ZERO);
+    let beside = eye + Vec3::new(1.0, -1.0, 0.0);
+    let e = r2.direct_irradiance(beside, (eye - beside).normalize());
+    assert!((e.x - PI * intensity / 2.0).abs() <= 1e-4 * e.x, "{e}");
+}
+
+/// One bounce inside a sphere of radius `R` and albedo ρ around a point light `I`: the walls
+/// get `E_dir = π I / R²` everywhere, reflect `L = ρ I / R²` uniformly, so every receiver on the
+/// wall gets `E_ind = π L` and reflects `ρ² I / R²` (closed form, independent of position).
+/// Measured with a 96 × 48 sphere and 2048 hemisphere samples: 0.118–0.121 % above the closed
+/// form at all four receivers (the inscribed facets lie nearer the light than `R`, so they are
+/// lit a little more; the noise, ± 0.001 %, is far below that bias). Bound: 1 %.
+#[test]
+fn inside_a_sphere_around_a_point_light_the_bounce_is_rho_squared_i_over_r_squared() {
+    let (radius, rho, intensity) = (1.5f32, 0.6f32, 2.0f32);
+    let centre = Vec3::new(0.1, 1.0, -0.2);
+    let sphere = crate::scene::procedural::sphere(
+        centre.into(),
+        radius,
+        96,
+        48,
+        Material::with_alpha([rho; 3], 1.0),
+    );
+    let light = Light::Point {
+        position: centre.into(),
+        color: [1.0; 3],
+        intensity,
+    };
+    let scene = scene_of(vec![sphere], vec![light]);
+    let r2 = OneBounce::new(&scene);
+    let expected = f64::from(rho * rho * intensity / (radius * radius));
+    let directions = [
+        Vec3::new(0.0, 0.97, 0.2),
+        Vec3::new(1.0, 0.0, 0.1),
+        Vec3::new(-0.5, -0.6, 0.6),
+        Vec3::new(0.2, -0.95, -0.1),
+    ];
+    for (i, d) in directions.iter().enumerate() {
+        let d = d.normalize();
+        // On the facet surface, just inside the true sphere.
+        let position = centre + d * (radius * 0.998);
+        let got = r2.estimate(
+            &receiver(position, -d, rho),
+            &settings(2048, Estimator::Hemisphere),
+            i as u64,
+        );
+        // The facets' own bias (they lie inside the sphere) is far above the estimate's
+        // noise here, so the bound is relative only.
+        let (value, se) = (f64::from(got.radiance[0]), f64::from(got.std_error[0]));
+        let error = (value - expected).abs() / expected;
+        eprintln!(
+            "sphere {d}: R2 {value:.6} ± {se:.6} vs ρ² I / R² {expected:.6}: {:.3} %",
+            100.0 * error
+        );
+        assert!(error <= 0.01, "{d}: {value} vs {expected}");
+    }
+}
