@@ -19,7 +19,7 @@ mod thin_wall;
 pub use animated::moving;
 pub use cornell::{cornell, CORNELL_LIGHT_POSITION};
 pub use mecha::mecha;
-pub use shapes::{cube, quad, sphere, teapot};
+pub use shapes::{cube, parallelogram, quad, sphere, teapot};
 pub use thin_wall::{thin_wall, thin_wall_shadow_region, THIN_WALL_SHADOW_BOX};
 
 use crate::scene::camera::Camera;

@@ -81,6 +81,29 @@ pub fn sphere(
     }
 }
 
+/// The parallelogram with corner `origin` and edges `u`, `v`, facing `u × v` (flat normals,
+/// zero UVs, two triangles counter-clockwise seen from its front).
+pub fn parallelogram(
+    name: &str,
+    origin: [f32; 3],
+    u: [f32; 3],
+    v: [f32; 3],
+    material: Material,
+) -> Mesh {
+    use glam::Vec3;
+    let (o, u, v) = (Vec3::from(origin), Vec3::from(u), Vec3::from(v));
+    let n = u.cross(v).normalize_or_zero();
+    Mesh {
+        name: name.to_owned(),
+        positions: [o, o + u, o + u + v, o + v].map(Into::into).to_vec(),
+        normals: vec![n.into(); 4],
+        uvs: vec![[0.0; 2]; 4],
+        indices: vec![0, 1, 2, 0, 2, 3],
+        material,
+        colors: Vec::new(),
+    }
+}
+
 /// A square of side `2·half_size` in the plane z = `center[2]`, facing +Z (two triangles,
 /// counter-clockwise seen from +Z). UVs put (0, 0) at the top-left corner.
 pub fn quad(center: [f32; 3], half_size: f32, material: Material) -> Mesh {
