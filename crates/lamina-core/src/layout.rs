@@ -286,8 +286,10 @@ pub struct DrawUniforms {
     /// mesh has vertex colours; w: the blend mode
     /// ([`BlendMode::bits`] as a float: 0 over, 1 additive, 2 multiply).
     pub flags: [f32; 4],
+    /// Linear RGB emission added to the shaded colour ([`Material::emissive`](crate::scene::Material::emissive)); w unused.
+    pub emissive: [f32; 4],
 }
-const _: () = assert!(std::mem::size_of::<DrawUniforms>() == 32);
+const _: () = assert!(std::mem::size_of::<DrawUniforms>() == 48);
 
 /// One vertex as the shaders read it.
 #[repr(C)]

@@ -123,6 +123,10 @@ pub struct Material {
     /// faces (glTF's `doubleSided: false`: counter-clockwise triangles face the viewer), for
     /// opaque and transparent meshes alike, in every technique.
     pub double_sided: bool,
+    /// Linear RGB radiance the surface emits towards the camera (glTF `emissiveFactor` ×
+    /// `KHR_materials_emissive_strength`, MTL `Ke`), added to its shaded colour. It lights
+    /// nothing else: emissive surfaces are not light sources for direct or indirect light.
+    pub emissive: [f32; 3],
 }
 
 impl Default for Material {
@@ -135,6 +139,7 @@ impl Default for Material {
             blend: BlendMode::Over,
             stencil: None,
             double_sided: true,
+            emissive: [0.0; 3],
         }
     }
 }
@@ -258,6 +263,12 @@ impl Mesh {
         }
         if !finite(&self.material.base_color) {
             return Err(fail("the base colour is not finite".into()));
+        }
+        if !finite(&self.material.emissive) || self.material.emissive.iter().any(|&e| e < 0.0) {
+            return Err(fail(format!(
+                "the emissive colour {:?} is not finite and non-negative",
+                self.material.emissive
+            )));
         }
         if let Some(Stencil::Write {
             invisible: false, ..

@@ -122,9 +122,10 @@ fn fs_opaque_gi(in: VertexOut) -> @location(0) vec4<f32> {
     }
     let unshadowed = c.rgb * gathered;
     let indirect = unshadowed * (1.0 - fraction);
-    var out = c.rgb * direct + indirect;
+    // Emission is light the surface sends the camera, shown with the direct light.
+    var out = c.rgb * direct + draw.emissive.rgb + indirect;
     if view == VIEW_DIRECT {
-        out = c.rgb * direct;
+        out = c.rgb * direct + draw.emissive.rgb;
     } else if view == VIEW_INDIRECT {
         out = indirect;
     } else if view == VIEW_BLOCKED {

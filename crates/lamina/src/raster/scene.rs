@@ -301,6 +301,12 @@ fn upload_mesh(
             f32::from(textured | (coloured << 1)),
             material.blend.bits() as f32,
         ],
+        emissive: [
+            material.emissive[0],
+            material.emissive[1],
+            material.emissive[2],
+            0.0,
+        ],
     };
     let uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(&label("draw")),

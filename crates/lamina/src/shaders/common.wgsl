@@ -25,6 +25,8 @@ struct DrawUniforms {
     // x: unlit; y: alpha cutoff (0 = none); z: textured; w: blend mode (0 over, 1 additive,
     // 2 multiply; lamina_core::scene::BlendMode::bits).
     flags: vec4<f32>,
+    // Linear RGB emission added to the shaded colour (lamina_core::scene::Material::emissive).
+    emissive: vec4<f32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
@@ -125,7 +127,7 @@ fn shade(albedo: vec3<f32>, world: vec3<f32>, normal_in: vec3<f32>) -> vec3<f32>
 // The shaded, straight-alpha colour of a surface fragment.
 fn surface_color(in: VertexOut) -> vec4<f32> {
     let base = base_color(in);
-    return vec4<f32>(shade(base.rgb, in.world, in.normal), base.a);
+    return vec4<f32>(shade(base.rgb, in.world, in.normal) + draw.emissive.rgb, base.a);
 }
 
 // The draw's blend mode: 0 over, 1 additive, 2 multiply (lamina_core::scene::BlendMode::bits).

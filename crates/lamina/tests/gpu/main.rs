@@ -31,5 +31,5 @@ mod peers_dual_bucket;
 mod ppll_lists;
 mod sort;
 mod stencil;
-mod vertex_colors;
+mod surface_inputs;
 mod weighted_blended;

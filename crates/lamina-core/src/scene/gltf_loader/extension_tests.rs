@@ -85,7 +85,7 @@ fn an_unsupported_required_extension_is_an_error_naming_it_and_the_supported_one
     let e = meshes.unwrap_err().to_string();
     assert!(
         e.contains("requires extension KHR_draco_mesh_compression (extensionsRequired)")
-            && e.contains("Lamina supports KHR_materials_unlit, KHR_materials_pbrSpecularGlossiness, KHR_materials_transmission, KHR_materials_volume, KHR_texture_transform"),
+            && e.contains("Lamina supports KHR_materials_emissive_strength, KHR_materials_unlit, KHR_materials_pbrSpecularGlossiness, KHR_materials_transmission, KHR_materials_volume, KHR_texture_transform"),
         "{e}"
     );
     // A supported one may be required.
@@ -245,18 +245,25 @@ fn images_that_cannot_be_decoded_warn_and_fall_back_to_the_factor() {
 }
 
 #[test]
-fn emission_is_named_and_vertex_colours_are_read() {
-    let material = r#"{"name": "lamp", "emissiveFactor": [1, 0.5, 0]}"#;
+fn emission_and_vertex_colours_are_read() {
+    let lamp = r#"{"name": "lamp", "emissiveFactor": [1, 0.5, 0],
+        "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 4}}}"#;
+    let plain = r#"{"name": "plain", "emissiveFactor": [0.25, 0, 0.5]}"#;
     // COLOR_0 points at the POSITION accessor (VEC3 float): each colour is its position, alpha 1.
-    let json = document("", &[material, material], &[])
+    let json = document("", &[lamp, plain], &[])
         .replace(r#""TEXCOORD_0": 2}"#, r#""TEXCOORD_0": 2, "COLOR_0": 0}"#);
     let (meshes, warnings) = load_json(&json);
     let meshes = meshes.unwrap();
-    assert_eq!(meshes.len(), 2);
-    assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert!(
-        warnings[0].contains("material 'lamp': emission (emissiveFactor [1.0, 0.5, 0.0])"),
-        "{warnings:?}"
+    assert!(warnings.is_empty(), "{warnings:?}");
+    assert_eq!(
+        meshes[0].material.emissive,
+        [4.0, 2.0, 0.0],
+        "factor × strength"
+    );
+    assert_eq!(
+        meshes[1].material.emissive,
+        [0.25, 0.0, 0.5],
+        "strength 1 without the extension"
     );
     for mesh in &meshes {
         let expected: Vec<[f32; 4]> = mesh
@@ -266,6 +273,20 @@ fn emission_is_named_and_vertex_colours_are_read() {
             .collect();
         assert_eq!(mesh.colors, expected, "COLOR_0 read as RGBA");
     }
+}
+
+#[test]
+fn a_textured_emission_is_left_out_and_named() {
+    let material =
+        r#"{"name": "screen", "emissiveFactor": [1, 1, 1], "emissiveTexture": {"index": 0}}"#;
+    let (meshes, warnings) = load_json(&document("", &[material], &[png_image()]));
+    let meshes = meshes.unwrap();
+    assert_eq!(meshes[0].material.emissive, [0.0; 3]);
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("screen") && warnings[0].contains("emissiveTexture is not supported"),
+        "{warnings:?}"
+    );
 }
 
 #[test]

@@ -6,6 +6,7 @@ use crate::scene::warnings::Once;
 /// The extensions Lamina reads (see the module documentation of `gltf_loader` and
 /// `docs/scene-format.md` for what it takes from each).
 pub(super) const SUPPORTED: &[&str] = &[
+    "KHR_materials_emissive_strength",
     "KHR_materials_unlit",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_materials_transmission",

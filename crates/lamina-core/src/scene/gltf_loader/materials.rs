@@ -170,22 +170,30 @@ impl Loader<'_> {
             }
         }
 
-        // Emissive needs renderer support Lamina does not have yet.
-        let emissive = m.emissive_factor();
-        if emissive.iter().any(|&e| e != 0.0) || m.emissive_texture().is_some() {
-            self.warnings.warn(format!(
-                "{source}: {name}: emission (emissiveFactor {emissive:?}{}) is not supported; \
-                 the surface gives no light of its own",
-                if m.emissive_texture().is_some() {
-                    ", emissiveTexture"
-                } else {
-                    ""
-                }
+        // Emission: emissiveFactor × KHR_materials_emissive_strength (glTF 2.0 §3.9.5). An
+        // emissiveTexture is not sampled; since the factor alone would light the whole surface
+        // where the texture may light only part of it, a textured emission is left out.
+        let strength = m.emissive_strength().unwrap_or(1.0);
+        let factor = m.emissive_factor().map(|e| e * strength);
+        let emissive = if m.emissive_texture().is_some() {
+            if factor.iter().any(|&e| e != 0.0) {
+                self.warnings.warn(format!(
+                    "{source}: {name}: emissiveTexture is not supported; the surface emits no \
+                     light (its emissiveFactor {factor:?} alone would light all of it)"
+                ));
+            }
+            [0.0; 3]
+        } else if factor.iter().all(|e| e.is_finite() && *e >= 0.0) {
+            factor
+        } else {
+            return Err(format!(
+                "{name}: emissive {factor:?} is not finite and non-negative"
             ));
-        }
+        };
 
         Ok(Converted {
             material: Material {
+                emissive,
                 base_color,
                 unlit: m.unlit(),
                 alpha_mode,

@@ -21,8 +21,9 @@
 //! base colour texture (baked into the texture coordinates at load). A required extension not in
 //! that list is an error naming it; an optional one is one [warning](crate::scene::collect_warnings).
 //! An image that cannot be used (not PNG or JPEG, e.g. KTX2; corrupt; a missing file) is a
-//! warning and the material keeps its factor; `COLOR_0` multiplies the base colour; emission is warned
-//! about. Everything
+//! warning and the material keeps its factor; `COLOR_0` multiplies the base colour; the emissive
+//! factor (times `KHR_materials_emissive_strength`) is added to the shaded colour, and an
+//! `emissiveTexture` is warned about and leaves the emission out. Everything
 //! else (metallic-roughness, normal/occlusion maps, samplers, skins, morph targets, sparse
 //! accessors, `KHR_mesh_quantization`, cameras, lights) is ignored or, where it would change the
 //! geometry, refused.

@@ -318,8 +318,9 @@ fn statements_lamina_does_not_draw_are_named() {
     let dir = tempfile::tempdir().unwrap();
     let mtl = "newmtl m\nKe 1 0.5 0\nmap_Ks s.png\nmap_Bump -bm 2 n.png\nrefl -type sphere r.png\nillum 3\n";
     let (meshes, warnings) = load_with(dir.path(), &obj_using("m.mtl", &["m"]), mtl);
-    meshes.unwrap();
-    assert_eq!(warnings.len(), 3, "{warnings:?}");
+    // Ke is drawn: the emitted colour.
+    assert_eq!(meshes.unwrap()[0].material.emissive, [1.0, 0.5, 0.0]);
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
     assert!(
         warnings[0].contains("illum 3 asks for reflections"),
         "{warnings:?}"
@@ -328,8 +329,22 @@ fn statements_lamina_does_not_draw_are_named() {
         warnings[1].contains("material 'm': map_Ks, bump, refl are not supported; ignored"),
         "{warnings:?}"
     );
-    assert!(
-        warnings[2].contains("emission (Ke [1.0, 0.5, 0.0])"),
-        "{warnings:?}"
-    );
+}
+
+#[test]
+fn vertex_colours_are_read_as_srgb() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = "v 0 0 0 1 0.5 0\nv 1 0 0 1 0.5 0\nv 0 1 0 0 0 1\nf 1 2 3\n";
+    std::fs::write(dir.path().join("c.obj"), obj).unwrap();
+    let (meshes, warnings) =
+        crate::scene::collect_warnings(|| crate::scene::load(&dir.path().join("c.obj")));
+    let meshes = meshes.unwrap().meshes;
+    assert!(warnings.is_empty(), "{warnings:?}");
+    // sRGB 0.5 is linear 0.2140 (the sRGB curve), 0 and 1 are themselves.
+    let half = crate::color::srgb_to_linear(0.5);
+    assert!((half - 0.2140).abs() < 1e-3);
+    let colors = &meshes[0].colors;
+    assert_eq!(colors.len(), meshes[0].positions.len());
+    assert!(colors.contains(&[1.0, half, 0.0, 1.0]), "{colors:?}");
+    assert!(colors.contains(&[0.0, 0.0, 1.0, 1.0]), "{colors:?}");
 }

@@ -31,6 +31,19 @@ pub(super) fn convert_mesh(name: String, m: tobj::Mesh, material: Material) -> M
     } else {
         vec![[0.0, 0.0]; count]
     };
+    // `v x y z r g b` (MeshLab and others): display colours in 0..1, read as sRGB.
+    let colors = if m.vertex_color.len() == count * 3 {
+        m.vertex_color
+            .chunks_exact(3)
+            .map(|c| {
+                let [r, g, b] =
+                    [c[0], c[1], c[2]].map(|x| crate::color::srgb_to_linear(x.clamp(0.0, 1.0)));
+                [r, g, b, 1.0]
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     Mesh {
         name,
         positions,
@@ -38,6 +51,6 @@ pub(super) fn convert_mesh(name: String, m: tobj::Mesh, material: Material) -> M
         uvs,
         indices: m.indices,
         material,
-        colors: Vec::new(),
+        colors,
     }
 }

@@ -21,8 +21,9 @@
 //! ([`AlphaMode::Blend`](crate::scene::AlphaMode::Blend)). Missing normals are computed
 //! ([`smooth_normals`](crate::scene::mesh::smooth_normals)); missing texture coordinates are
 //! zeros. OBJ's `v` axis points up, so `v` is flipped to Lamina's top-row-first convention.
-//! Vertex colours are ignored. What a material asks for and Lamina does not draw (a texture that
-//! cannot be read, texture options, `map_Ks`, `bump`, `Ke`, reflective `illum`s, the reflection
+//! Vertex colours (`v x y z r g b`) are read as sRGB and multiply the base colour; `Ke` is the
+//! emitted colour. What a material asks for and Lamina does not draw (a texture that
+//! cannot be read, texture options, `map_Ks`, `bump`, reflective `illum`s, the reflection
 //! of glass) is a [warning](crate::scene::collect_warnings) naming it; the full table is in
 //! `docs/scene-format.md`.
 //!

@@ -251,11 +251,9 @@ pub(super) fn convert_material(
             }
         ));
     }
-    if let Some(ke) = m.emissive.filter(|ke| ke.iter().any(|&e| e != 0.0)) {
-        warn(format!(
-            "{source}: material '{name}': emission (Ke {ke:?}) is not supported; the surface \
-             gives no light of its own"
-        ));
+    // `Ke`: the emitted colour, added to the shaded colour (negative values are clamped to 0).
+    if let Some(ke) = m.emissive {
+        material.emissive = ke.map(|e| e.max(0.0));
     }
     Ok(material)
 }

@@ -1,6 +1,9 @@
-//! Vertex colours (glTF `COLOR_0`) multiply the base colour: an unlit quad whose four corners
-//! carry one colour shows base × that colour, opaque and through every transparency technique,
-//! and a quad whose left and right corners differ shows their linear interpolation.
+//! What a mesh brings to its own colour besides the base colour and the lights:
+//! - vertex colours (glTF `COLOR_0`) multiply the base colour: an unlit quad whose four corners
+//!   carry one colour shows base × that colour, opaque and through every transparency technique,
+//!   and a quad whose left and right corners differ shows their linear interpolation;
+//! - emission (glTF `emissiveFactor`, MTL `Ke`) is added to the shaded colour: a black lit quad
+//!   shows exactly its emission, with GI off and on, and half of it at alpha 0.5 over black.
 
 use crate::common;
 
@@ -19,21 +22,33 @@ const HALF: f32 = 4.0;
 /// A camera-filling unlit quad of `alpha` (opaque when 1) with corner colours `colors`
 /// (quad's corner order: bottom-left, bottom-right, top-right, top-left).
 fn scene(alpha: f32, colors: [[f32; 4]; 4]) -> Scene {
-    let mut mesh = quad(
+    let material = Material {
+        base_color: [BASE[0], BASE[1], BASE[2], 1.0],
+        unlit: true,
+        ..Material::default()
+    };
+    let mut scene = scene_of(alpha, material);
+    scene.meshes[0].colors = colors.to_vec();
+    scene
+}
+
+/// A camera-filling quad of `material` with opacity `alpha` (opaque when 1), lit head-on by a
+/// white directional light.
+fn scene_of(alpha: f32, material: Material) -> Scene {
+    let [r, g, b, _] = material.base_color;
+    let mesh = quad(
         [0.0; 3],
         HALF,
         Material {
-            base_color: [BASE[0], BASE[1], BASE[2], alpha],
-            unlit: true,
+            base_color: [r, g, b, alpha],
             alpha_mode: if alpha < 1.0 {
                 AlphaMode::Blend
             } else {
                 AlphaMode::Opaque
             },
-            ..Material::default()
+            ..material
         },
     );
-    mesh.colors = colors.to_vec();
     Scene {
         camera: Camera {
             eye: [0.0, 0.0, 2.0],
@@ -41,7 +56,11 @@ fn scene(alpha: f32, colors: [[f32; 4]; 4]) -> Scene {
             ..Camera::default()
         },
         meshes: vec![mesh],
-        lights: Vec::new(),
+        lights: vec![lamina_core::scene::Light::Directional {
+            direction: [0.0, 0.0, -1.0],
+            color: [1.0; 3],
+            intensity: 1.0,
+        }],
         background: BACKGROUND,
         gi: None,
     }
@@ -104,5 +123,68 @@ fn vertex_colours_interpolate_across_the_quad() {
         let t = (x + HALF) / (2.0 * HALF);
         let want = encode_one([BASE[0] * (1.0 - t), 0.0, BASE[2] * t]);
         assert_within_one(pixel(&out.rgba8, px, 16), want, &format!("column {px}"));
+    }
+}
+
+const EMISSION: [f32; 3] = [0.6, 0.3, 0.1];
+
+/// A black quad lit head-on that emits [`EMISSION`].
+fn glowing(alpha: f32) -> Scene {
+    scene_of(
+        alpha,
+        Material {
+            base_color: [0.0, 0.0, 0.0, 1.0],
+            emissive: EMISSION,
+            ..Material::default()
+        },
+    )
+}
+
+#[test]
+fn emission_is_added_to_the_shaded_colour() {
+    let ctx = context();
+    let plain = render(&ctx, &glowing(1.0), settings(SIZE, SIZE));
+    assert_within_one(pixel(&plain.rgba8, 16, 16), encode_one(EMISSION), "GI off");
+    for gi in [
+        lamina_core::gi::GiMode::Indirect,
+        lamina_core::gi::GiMode::Shadowed,
+    ] {
+        let mut scene = glowing(1.0);
+        scene.gi = Some(lamina_core::gi::GiSettings {
+            mode: gi,
+            ..Default::default()
+        });
+        let mut s = settings(SIZE, SIZE);
+        s.gi = scene.gi.clone().unwrap_or_default();
+        match lamina::Renderer::new(&ctx, s.clone()) {
+            Ok(_) => {
+                let out = render(&ctx, &scene, s);
+                assert_within_one(
+                    pixel(&out.rgba8, 16, 16),
+                    encode_one(EMISSION),
+                    &format!("GI {gi}"),
+                );
+            }
+            Err(e) => println!("skipped: GI {gi} on this adapter: {e}"),
+        }
+    }
+    let half: [f32; 3] = EMISSION.map(|c| 0.5 * c);
+    for &technique in TechniqueKind::ALL {
+        if !runs_or_says_why(&ctx, "emission", technique) {
+            continue;
+        }
+        let out = render(
+            &ctx,
+            &glowing(0.5),
+            Settings {
+                technique,
+                ..settings(SIZE, SIZE)
+            },
+        );
+        assert_within_one(
+            pixel(&out.rgba8, 16, 16),
+            encode_one(half),
+            technique.name(),
+        );
     }
 }
