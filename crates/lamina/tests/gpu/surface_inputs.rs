@@ -155,7 +155,7 @@ fn emission_is_added_to_the_shaded_colour() {
             ..Default::default()
         });
         let mut s = settings(SIZE, SIZE);
-        s.gi = scene.gi.clone().unwrap_or_default();
+        s.gi = scene.gi.unwrap_or_default();
         match lamina::Renderer::new(&ctx, s.clone()) {
             Ok(_) => {
                 let out = render(&ctx, &scene, s);
