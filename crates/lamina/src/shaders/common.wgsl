@@ -22,8 +22,8 @@ struct FrameUniforms {
 
 struct DrawUniforms {
     base_color: vec4<f32>,
-    // x: unlit; y: alpha cutoff (0 = none); z: textured; w: blend mode (0 over, 1 additive,
-    // 2 multiply; lamina_core::scene::BlendMode::bits).
+    // x: unlit; y: alpha cutoff (0 = none); z: bit 0 textured, bit 1 vertex colours; w: blend
+    // mode (0 over, 1 additive, 2 multiply; lamina_core::scene::BlendMode::bits).
     flags: vec4<f32>,
     // Linear RGB emission added to the shaded colour (lamina_core::scene::Material::emissive).
     emissive: vec4<f32>,

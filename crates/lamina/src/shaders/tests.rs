@@ -117,6 +117,65 @@ fn struct_size(module: &naga::Module, name: &str) -> u32 {
     layouter[handle].size
 }
 
+/// Each member of the WGSL struct `name` in `module` with its byte offset, in order.
+fn struct_members(module: &naga::Module, name: &str) -> Vec<(String, u32)> {
+    let (_, ty) = module
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no struct {name}"));
+    let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+        panic!("{name} is not a struct")
+    };
+    members
+        .iter()
+        .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+        .collect()
+}
+
+/// The host struct's fields, each with its `offset_of!`, as `(name, offset)` pairs.
+macro_rules! host_members {
+    ($ty:ty: $($field:ident),+) => {
+        vec![$((stringify!($field).to_owned(), std::mem::offset_of!($ty, $field) as u32)),+]
+    };
+}
+
+#[test]
+fn host_field_offsets_match_the_shaders() {
+    let store = store_program(Alloc::Atomic, false, false, NodeLayout::Full16).unwrap();
+    let module = parse(store.label, store.source);
+    assert_eq!(
+        struct_members(&module, "Node"),
+        host_members!(Node: color_rg, color_ba, depth_coverage, next)
+    );
+    let stats = struct_members(&module, "Stats");
+    let host_stats = host_members!(ListStats: requested, pixels_over_limit, max_list_length, _pad);
+    // The padding word is `_pad` on the host (unused) and `pad` in WGSL.
+    let offsets = |m: &[(String, u32)]| m.iter().map(|(_, o)| *o).collect::<Vec<_>>();
+    assert_eq!(offsets(&stats), offsets(&host_stats));
+    assert_eq!(stats[..3], host_stats[..3]);
+    assert_eq!(
+        struct_members(&module, "FrameUniforms"),
+        host_members!(FrameUniforms: view_proj, eye, viewport, ambient, lights)
+    );
+    assert_eq!(
+        struct_members(&module, "DrawUniforms"),
+        host_members!(DrawUniforms: base_color, flags, emissive)
+    );
+    assert_eq!(
+        struct_members(&module, "Light"),
+        host_members!(GpuLight: position_kind, direction_cos, radiance)
+    );
+    let composite = parse(
+        "gi.composite",
+        crate::shaders::program("gi.composite", &[]).unwrap().source,
+    );
+    assert_eq!(
+        struct_members(&composite, "GiShade"),
+        host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view)
+    );
+}
+
 #[test]
 fn sample_rate_programs_declare_their_need() {
     for program in [
