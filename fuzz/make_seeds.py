@@ -144,6 +144,19 @@ def with_material(material, images=(), **extra):
     return d
 
 
+def vertex_colors():
+    """COLOR_0 as normalised u16 RGBA on one primitive and float RGB on another."""
+    b = TRI + u16(65535, 0, 0, 65535, 0, 65535, 0, 32768, 0, 0, 65535, 65535) + f32(1, 0, 0, 0, 1, 0, 0, 0, 1)
+    views = [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+             {"buffer": 0, "byteOffset": 60, "byteLength": 36}]
+    acc = [POS, {"bufferView": 1, "componentType": 5123, "normalized": True, "count": 3,
+                 "type": "VEC4"},
+           {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3"}]
+    meshes = [{"primitives": [{"attributes": {"POSITION": 0, "COLOR_0": 1}},
+                              {"attributes": {"POSITION": 0, "COLOR_0": 2}}]}]
+    return doc(b, acc, views, meshes)
+
+
 def extension_seeds():
     """The material and texture extensions Lamina reads or warns about (scene::gltf_loader)."""
     tex = {"index": 0, "texCoord": 1}
@@ -168,6 +181,14 @@ def extension_seeds():
             "KHR_texture_transform": {"offset": [0.5, 0], "scale": [2, 1], "rotation": 0.4,
                                       "texCoord": 1}}}}},
         extensionsUsed=["KHR_texture_transform"], extensionsRequired=["KHR_texture_transform"]))
+    write("gltf", "ok-emissive-strength.gltf", with_material(
+        {"emissiveFactor": [1, 0.5, 0],
+         "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 5}}},
+        extensionsUsed=["KHR_materials_emissive_strength"],
+        extensionsRequired=["KHR_materials_emissive_strength"]))
+    write("gltf", "ok-emissive-texture.gltf", with_material(
+        {"emissiveFactor": [1, 1, 1], "emissiveTexture": tex}))
+    write("gltf", "ok-vertex-colors.gltf", vertex_colors())
     ktx2 = bytes([0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A]) + bytes(16)
     write("gltf", "ok-ktx2-fallback.gltf", with_material(
         {"pbrMetallicRoughness": {"baseColorTexture": tex}},
