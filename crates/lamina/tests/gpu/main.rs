@@ -29,6 +29,7 @@ mod overflow;
 mod peers;
 mod peers_dual_bucket;
 mod ppll_lists;
+mod regression;
 mod sort;
 mod stencil;
 mod surface_inputs;
