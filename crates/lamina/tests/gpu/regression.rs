@@ -85,15 +85,22 @@ fn built_in_scenes_look_as_committed() {
             if exact {
                 assert_close(&what, WIDTH, HEIGHT, &out.rgba8, &expected, 0);
             } else {
-                let err = lamina_core::metrics::compare_rgba8(&out.rgba8, &expected)
-                    .expect("same size");
+                let err =
+                    lamina_core::metrics::compare_rgba8(&out.rgba8, &expected).expect("same size");
                 println!("{what}: RMSE {:.3}, max {}", err.rmse, err.max_abs);
-                assert!(err.rmse <= OTHER_ADAPTER_RMSE, "{what}: RMSE {:.3}", err.rmse);
+                assert!(
+                    err.rmse <= OTHER_ADAPTER_RMSE,
+                    "{what}: RMSE {:.3}",
+                    err.rmse
+                );
             }
             checked += 1;
         }
     }
     if !update {
-        assert!(checked >= BUILTIN_SCENES.len() * 5, "only {checked} images compared");
+        assert!(
+            checked >= BUILTIN_SCENES.len() * 5,
+            "only {checked} images compared"
+        );
     }
 }

@@ -1,4 +1,4 @@
-//! A short soak: frames at changing sizes, techniques and MSAA leave memory flat.
+//! A short soak: frames at changing sizes, all seven techniques and MSAA leave memory flat.
 
 use crate::common;
 
@@ -6,38 +6,68 @@ use lamina::soak::{soak, SoakPlan};
 use lamina::TechniqueKind;
 use lamina_core::scene::procedural;
 
+/// Most the host's resident memory may grow over the second cycle: one leak's size (below).
+const HOST_GROWTH_BOUND: i64 = 1 << 20;
+
+fn lcm(a: usize, b: usize) -> usize {
+    let gcd = |mut a: usize, mut b: usize| {
+        while b != 0 {
+            (a, b) = (b, a % b);
+        }
+        a
+    };
+    a / gcd(a, b) * b
+}
+
 #[test]
 fn a_short_soak_keeps_memory_flat() {
     let _alone = crate::one_at_a_time();
     let ctx = common::context();
     let scene = procedural::builtin("teapot").expect("teapot");
+    // Every technique the adapter runs, the peelers too (bucket depth peeling is where a real
+    // leak of 1.4 MiB a frame was).
+    let techniques: Vec<TechniqueKind> = TechniqueKind::ALL
+        .iter()
+        .copied()
+        .filter(|&t| common::runs_or_says_why(&ctx, "soak", t))
+        .collect();
+    let sizes = vec![(48, 32), (64, 40), (40, 40)];
+    // Two cycles of lcm(sizes, techniques, sample counts) segments: the first warms every path,
+    // the second must leave memory where the first left it.
+    let cycle = [sizes.len(), techniques.len(), 2].into_iter().fold(1, lcm);
+    let change_every = 3;
+    let frames = (2 * cycle * change_every) as u64;
     let plan = SoakPlan {
-        frames: 240,
-        change_every: 10,
-        sizes: vec![(48, 32), (64, 40), (40, 40)],
-        techniques: vec![
-            TechniqueKind::LinkedList,
-            TechniqueKind::Precalc,
-            TechniqueKind::WeightedBlended,
-            TechniqueKind::Unsorted,
-        ],
+        frames,
+        change_every: change_every as u64,
+        sizes,
+        techniques,
         msaa: vec![1, 4],
     };
     let mut last = 0;
     let report = soak(&ctx, &scene, &plan, |done| last = done).expect("soak");
-    assert_eq!((report.frames, last, report.segments), (240, 240, 24));
-    // A cycle of lcm(3, 4, 2) = 12 segments; a sample per segment plus the end.
-    assert_eq!((report.cycle, report.samples.len()), (12, 25));
+    assert_eq!(
+        (report.frames, last, report.segments),
+        (frames, frames, 2 * cycle as u64)
+    );
+    // A sample per segment plus the end.
+    assert_eq!(
+        (report.cycle, report.samples.len()),
+        (cycle as u64, 2 * cycle + 1)
+    );
     let host = report.host_growth_bytes().expect("RSS on Linux");
     eprintln!(
         "soak: {:?}; host growth {host} B, GPU growth {:?}",
         report.samples,
         report.gpu_growth_bytes()
     );
-    // A leak of one frame's targets per segment would be ≥ 12 × 40 kB; allow allocator noise.
+    // One leak: a frame's smallest targets (40×40: HDR 8, depth-stencil 8, output 4 bytes a
+    // pixel, 32 kB) left behind by every segment of a cycle is ≥ 42 × 32 kB = 1.3 MB with all
+    // seven techniques. Measured on lavapipe: 0 B (three runs); a renderer forgotten every
+    // segment grows it by 17 MB.
     assert!(
-        host < 8 << 20,
-        "host memory grew by {host} bytes over one cycle"
+        host < HOST_GROWTH_BOUND,
+        "host memory grew by {host} bytes over one cycle (bound {HOST_GROWTH_BOUND})"
     );
     match report.gpu_growth_bytes() {
         Some(gpu) => assert!(
