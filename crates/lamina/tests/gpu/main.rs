@@ -5,6 +5,7 @@
 mod alloc;
 mod async_stats;
 mod blending;
+mod claims_table;
 mod common;
 mod compact;
 mod double_sided;
