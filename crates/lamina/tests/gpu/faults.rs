@@ -1,5 +1,5 @@
 //! Device faults come back as errors: a device destroyed mid-run fails the next frame with
-//! `Error::DeviceLost` (or a GPU error naming the operation) instead of panicking or hanging.
+//! `Error::DeviceLost("Destroyed")` (`docs/reliability.md`) instead of panicking or hanging.
 
 use crate::common;
 
@@ -18,14 +18,11 @@ fn a_device_destroyed_mid_run_fails_the_next_frame_cleanly() {
     ctx.device.destroy();
     let started = Instant::now();
     match renderer.render(&ctx, &gpu_scene, &scene.camera) {
-        Err(
-            e @ (lamina::Error::DeviceLost(_)
-            | lamina::Error::Gpu { .. }
-            | lamina::Error::Readback(_)),
-        ) => {
-            eprintln!("after Device::destroy: {e}");
+        // wgpu reports the reason as `Destroyed` (lavapipe: measured, within a few ms).
+        Err(lamina::Error::DeviceLost(reason)) => {
+            assert!(reason.starts_with("Destroyed"), "lost for another reason: {reason}");
         }
-        Err(e) => panic!("unexpected error kind: {e}"),
+        Err(e) => panic!("not Error::DeviceLost: {e}"),
         Ok(_) => panic!("a frame rendered on a destroyed device"),
     }
     assert!(
