@@ -20,7 +20,10 @@ fn a_device_destroyed_mid_run_fails_the_next_frame_cleanly() {
     match renderer.render(&ctx, &gpu_scene, &scene.camera) {
         // wgpu reports the reason as `Destroyed` (lavapipe: measured, within a few ms).
         Err(lamina::Error::DeviceLost(reason)) => {
-            assert!(reason.starts_with("Destroyed"), "lost for another reason: {reason}");
+            assert!(
+                reason.starts_with("Destroyed"),
+                "lost for another reason: {reason}"
+            );
         }
         Err(e) => panic!("not Error::DeviceLost: {e}"),
         Ok(_) => panic!("a frame rendered on a destroyed device"),

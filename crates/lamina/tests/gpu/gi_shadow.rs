@@ -549,3 +549,34 @@ fn an_overflowing_blocker_grid_grows() {
         "submit's statistics grew the grid alike"
     );
 }
+
+/// The views split the indirect light exactly (`docs/indirect-illumination.md`, output views):
+/// in mode `shadowed`, the `indirect` view (what is kept) plus the `blocked` view (what the
+/// shadow takes away) is mode `indirect`'s unshadowed light, pixel by pixel. Each view is
+/// encoded to sRGB8 on its own, so the sum in linear light holds within the encoding's half
+/// steps (up to about 0.0045 linear each near white): measured on lavapipe (thin-wall, 64²):
+/// max 0.0053 linear, mean 0.00007, with 99.9 of blocked light in total.
+#[test]
+fn shadowed_plus_blocked_is_the_unshadowed_indirect_light() {
+    let ctx = context();
+    let scene = thin_wall();
+    let kept = linear(&frame(&ctx, &scene, gi(GiMode::Shadowed), OutputView::Indirect).rgba8);
+    let blocked = linear(&frame(&ctx, &scene, gi(GiMode::Shadowed), OutputView::Blocked).rgba8);
+    let whole = linear(&frame(&ctx, &scene, gi(GiMode::Indirect), OutputView::Indirect).rgba8);
+    let (mut worst, mut sum, mut blocked_sum) = (0.0f32, 0.0f64, 0.0f64);
+    for ((k, b), w) in kept.iter().zip(&blocked).zip(&whole) {
+        for c in 0..3 {
+            let e = (k[c] + b[c] - w[c]).abs();
+            worst = worst.max(e);
+            sum += f64::from(e);
+            blocked_sum += f64::from(b[c]);
+        }
+    }
+    let mean = sum / (3 * kept.len()) as f64;
+    eprintln!("shadowed + blocked vs indirect: max {worst:.5}, mean {mean:.6}, blocked total {blocked_sum:.2}");
+    assert!(
+        blocked_sum > 1.0,
+        "the plate blocks light: the split is not trivial"
+    );
+    assert!(worst <= 0.006 && mean <= 0.0002, "max {worst}, mean {mean}");
+}
