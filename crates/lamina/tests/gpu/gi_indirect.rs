@@ -107,7 +107,9 @@ fn indirect_view_matches_r1_unshadowed() {
 }
 
 /// Moving the wall between two frames of one renderer changes the indirect light on the floor
-/// the way R1 says it does (no state left from the first frame).
+/// the way R1 says it does (no state left from the first frame): the frame after the move is
+/// as close to R1 of the moved scene as a fresh renderer's (RMSE ≤ 8 steps, as above; measured
+/// on lavapipe: 2.73), and much farther from R1 of the scene before the move (34.3).
 #[test]
 fn moving_the_wall_changes_the_indirect_light() {
     let ctx = context();
@@ -116,23 +118,46 @@ fn moving_the_wall_changes_the_indirect_light() {
         output: OutputView::Indirect,
         ..settings(SIZE, SIZE)
     };
-    let mut renderer = Renderer::new(&ctx, s).expect("renderer");
+    let mut renderer = Renderer::new(&ctx, s.clone()).expect("renderer");
     let near = corner();
     let mut far = corner();
     far.meshes[1].transform([0.0, 0.0, -0.6], [1.0, 1.0, 1.0], 0.0);
     let mut frame = |scene: &Scene| {
         let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
-        renderer
+        let image = renderer
             .render(&ctx, &gpu_scene, &scene.camera)
             .expect("render")
-            .rgba8
+            .rgba8;
+        let r1 = encode(&r1_indirect(
+            scene,
+            &gpu_scene,
+            &scene.camera,
+            SIZE,
+            SIZE,
+            &s.gi,
+            false,
+        ));
+        (image, r1)
     };
-    let (a, b, again) = (frame(&near), frame(&far), frame(&near));
-    let moved = lamina_core::metrics::compare_rgba8(&a, &b).expect("same size");
-    assert!(
-        moved.max_abs > 20,
-        "moving the wall changed nothing: {moved:?}"
+    let ((a, r1_near), (b, r1_far), (again, _)) = (frame(&near), frame(&far), frame(&near));
+    let rmse = |x: &[u8], y: &[u8]| {
+        lamina_core::metrics::compare_rgba8(x, y)
+            .expect("same size")
+            .rmse
+    };
+    let (to_far, to_near) = (rmse(&b, &r1_far), rmse(&b, &r1_near));
+    eprintln!(
+        "after the move: RMSE {to_far:.2} to R1 of the moved wall, {to_near:.2} to R1 before"
     );
+    assert!(
+        to_far <= 8.0,
+        "RMSE {to_far} > 8 against R1 of the moved scene"
+    );
+    assert!(
+        to_far < to_near && rmse(&r1_far, &r1_near) > 2.0,
+        "the frame did not follow the move the way R1 does: {to_far} vs {to_near}"
+    );
+    assert!(rmse(&a, &r1_near) <= 8.0);
     assert_eq!(
         a, again,
         "the first scene rendered again differs: stale state"
