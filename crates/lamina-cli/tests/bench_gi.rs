@@ -1,6 +1,7 @@
 //! `lamina bench --gi` as a user runs it, at tiny sizes: the per-pass table, the JSON, the
 //! quality-against-cost chart, and clear errors for bad input. Timings are never asserted; the
-//! quality is only checked to be a measured, finite number.
+//! quality is checked against the documented claim that on Cornell the pyramid gather is much
+//! closer to R2 than the local kernel.
 
 mod common;
 
@@ -16,7 +17,7 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         "--gi",
         "shadowed",
         "--scene",
-        "thin-wall",
+        "cornell",
         "--width",
         "48",
         "--height",
@@ -32,7 +33,7 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         "--gi-sweep",
         "rays=1,4",
         "--gi-quality-size",
-        "16x12",
+        "64x48",
         "--json",
         json.to_str().expect("utf-8 path"),
         "--chart",
@@ -68,9 +69,23 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         .map(|r| r["gather"].as_str().expect("gather"))
         .collect();
     assert_eq!(gathers, ["local", "pyramid", "local", "pyramid"]);
+    let rmse: Vec<f64> = rows
+        .iter()
+        .map(|r| r["rmse_vs_r2"].as_f64().expect("rmse"))
+        .collect();
+    eprintln!("cornell 64x48 RMSE vs R2 (local, pyramid per rays): {rmse:?}");
+    // The bench's claim (docs/indirect-illumination.md): on Cornell the pyramid gather is much
+    // closer to R2 than the local kernel, whose receivers outside the light's view get nothing.
+    // Measured on lavapipe (rays 1, 4): local 55.0, 54.6; pyramid 21.0, 17.0. At a 16×12
+    // quality size the quarter-resolution gather has 4×3 pixels and says nothing (pyramid 53).
+    for pair in rmse.chunks_exact(2) {
+        let (local, pyramid) = (pair[0], pair[1]);
+        assert!(
+            pyramid.is_finite() && pyramid < 0.5 * local,
+            "pyramid {pyramid} not well below local {local}"
+        );
+    }
     for row in rows {
-        let rmse = row["rmse_vs_r2"].as_f64().expect("rmse");
-        assert!(rmse.is_finite() && rmse >= 0.0, "{row}");
         assert!(row["wall_ms"].as_f64().expect("wall") > 0.0, "{row}");
         // Cornell's 32 triangles are under the default budget: binned exactly.
         assert_eq!(row["blockers"], row["blocker_source"], "{row}");
