@@ -160,6 +160,8 @@ pub struct App {
     glass_vertices: u32,
     /// The bind group index the app gave the component.
     group: u32,
+    /// Horizontal strips a frame is drawn in (1: one pass; see `ExactOit::render_tiled`).
+    pub tiles: u32,
 }
 
 impl App {
@@ -293,6 +295,7 @@ impl App {
             glass: buffer("app.glass", &glass),
             glass_vertices: glass.len() as u32,
             group: desc.group,
+            tiles: 1,
         })
     }
 
@@ -334,22 +337,46 @@ impl App {
             pass.set_vertex_buffer(0, self.floor.slice(..));
             pass.draw(0..6, 0..1);
         }
+        if self.tiles > 1 {
+            // Tiles: the component clears, calls back for each strip's pass and resolves it.
+            let transparent = &self.transparent;
+            let (glass, count, depth, group) = (
+                &self.glass,
+                self.glass_vertices,
+                &self.depth_view,
+                self.group,
+            );
+            return self.oit.render_tiled(
+                ctx,
+                encoder,
+                &self.color,
+                self.resolved_view.as_ref(),
+                self.tiles,
+                |encoder, strip| {
+                    let mut pass = transparent_pass(encoder, &strip.color_attachments, depth);
+                    let [x, y, w, h] = strip.scissor;
+                    pass.set_scissor_rect(x, y, w, h);
+                    draw_glass(
+                        &mut pass,
+                        transparent,
+                        (group, strip.bind_group),
+                        glass,
+                        count,
+                    );
+                },
+            );
+        }
         self.oit.begin(encoder);
         {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("app.transparent"),
-                color_attachments: &self.oit.store_attachments(),
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth_view,
-                    depth_ops: None, // read-only: tested, not written
-                    stencil_ops: None,
-                }),
-                ..Default::default()
-            });
-            pass.set_pipeline(&self.transparent);
-            pass.set_bind_group(self.group, self.oit.bind_group(), &[]);
-            pass.set_vertex_buffer(0, self.glass.slice(..));
-            pass.draw(0..self.glass_vertices, 0..1);
+            let mut pass =
+                transparent_pass(encoder, &self.oit.store_attachments(), &self.depth_view);
+            draw_glass(
+                &mut pass,
+                &self.transparent,
+                (self.group, self.oit.bind_group()),
+                &self.glass,
+                self.glass_vertices,
+            );
         }
         self.oit
             .resolve(ctx, encoder, &self.color, self.resolved_view.as_ref())
@@ -366,14 +393,51 @@ impl App {
     }
 }
 
+/// The app's transparent pass: Lamina's store targets, the app's depth buffer tested and not
+/// written.
+fn transparent_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    attachments: &[Option<wgpu::RenderPassColorAttachment<'_>>],
+    depth: &wgpu::TextureView,
+) -> wgpu::RenderPass<'e> {
+    encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("app.transparent"),
+            color_attachments: attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: None, // read-only: tested, not written
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        })
+        .forget_lifetime()
+}
+
+/// The app's transparent draws, with Lamina's bind group at its index.
+fn draw_glass(
+    pass: &mut wgpu::RenderPass<'_>,
+    pipeline: &wgpu::RenderPipeline,
+    (group, bind_group): (u32, &wgpu::BindGroup),
+    glass: &wgpu::Buffer,
+    vertices: u32,
+) {
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(group, bind_group, &[]);
+    pass.set_vertex_buffer(0, glass.slice(..));
+    pass.draw(0..vertices, 0..1);
+}
+
 /// `frames` frames of the app with a component made from `desc`. After each submit,
 /// `after_submit` runs and never waits; the frames are read back at the end.
 fn render(
     ctx: &Context,
     desc: &EmbedDescriptor,
     frames: usize,
+    tiles: u32,
 ) -> Result<Vec<Frame>, Box<dyn std::error::Error>> {
     let mut app = App::new(ctx, desc)?;
+    app.tiles = tiles;
     let mut copies: Vec<(TextureCopy, u64)> = Vec::new();
     for _ in 0..frames {
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
@@ -488,7 +552,7 @@ fn run(out_dir: &std::path::Path) -> Result<f32, Box<dyn std::error::Error>> {
     let ctx = context()?;
     let mut worst = 0.0f32;
     for samples in [1, 4] {
-        let (image, _) = render(&ctx, &descriptor(samples), 1)?.remove(0);
+        let (image, _) = render(&ctx, &descriptor(samples), 1, 1)?.remove(0);
         let path = out_dir.join(format!("oit_in_your_pass_msaa{samples}.png"));
         lamina::image::write_png(&path, SIZE, SIZE, &image)?;
         println!("{samples}× MSAA: wrote {}", path.display());
@@ -523,7 +587,7 @@ fn the_per_pixel_msaa_resolve_matches_the_exact_composite() {
         msaa_resolve: lamina::MsaaResolve::PerPixel,
         ..descriptor(4)
     };
-    let (image, _) = render(&ctx, &desc, 1).expect("renders").remove(0);
+    let (image, _) = render(&ctx, &desc, 1, 1).expect("renders").remove(0);
     let worst = error_from_exact(&image, desc.samples);
     assert!(worst <= 2.0, "{worst}/255 from the exact composite");
 }
@@ -535,7 +599,7 @@ fn a_starved_pool_grows_without_waiting_and_is_exact_after() {
         pool_fragments: Some(64),
         ..descriptor(1)
     };
-    let frames = render(&ctx, &starved, 30).expect("renders");
+    let frames = render(&ctx, &starved, 30, 1).expect("renders");
     let grown = frames
         .iter()
         .position(|(_, capacity)| *capacity > 64)
@@ -561,5 +625,44 @@ fn a_starved_pool_grows_without_waiting_and_is_exact_after() {
                 "frame {frame} with {capacity} nodes: {worst}/255"
             );
         }
+    }
+}
+
+#[test]
+fn sixteen_tiles_make_a_pool_a_quarter_of_the_frame_exact() {
+    let ctx = context().expect("an adapter for exact OIT");
+    let needed: u64 = (0..SIZE * SIZE)
+        .map(|i| layers_at(i % SIZE, i / SIZE).1.len() as u64)
+        .sum();
+    for (samples, msaa_resolve) in [
+        (1, lamina::MsaaResolve::PerSample),
+        (4, lamina::MsaaResolve::PerSample),
+        (4, lamina::MsaaResolve::PerPixel),
+    ] {
+        // A quarter of what the frame needs (one node per fragment, with its coverage, under
+        // MSAA too), never grown: one pass overflows it (approximate), sixteen strips of six
+        // rows fit (under MSAA lavapipe also shades the row above each strip, which the
+        // component's single opaque copy absorbs).
+        let desc = EmbedDescriptor {
+            pool_fragments: Some(needed / 4),
+            pool_growth: false,
+            msaa_resolve,
+            ..descriptor(samples)
+        };
+        let (one_pass, _) = render(&ctx, &desc, 1, 1).expect("renders").remove(0);
+        let (tiled, _) = render(&ctx, &desc, 1, 16).expect("renders").remove(0);
+        let (untiled, tiled) = (
+            error_from_exact(&one_pass, samples),
+            error_from_exact(&tiled, samples),
+        );
+        println!(
+            "{samples}× {msaa_resolve:?}, pool {}: one pass {untiled}/255, 16 tiles {tiled}/255",
+            needed / 4
+        );
+        assert!(untiled > 2.0, "the pool was meant to overflow in one pass");
+        assert!(
+            tiled <= 2.0,
+            "{samples}× {msaa_resolve:?} in 16 tiles: {tiled}/255 from the exact composite"
+        );
     }
 }

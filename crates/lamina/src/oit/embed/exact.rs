@@ -56,8 +56,11 @@ const STATS_IN_FLIGHT: usize = 4;
 pub struct EmbedStats {
     /// The frame number ([`ExactOit::frames`] when it was resolved).
     pub frame: u64,
-    /// Fragments the frame's store asked to keep.
+    /// Fragments the frame's store asked to keep (over all its tiles).
     pub fragments_requested: u64,
+    /// The most any one tile asked for: what the pool must hold ([`ExactOit::render_tiled`];
+    /// the frame's count without tiles).
+    pub largest_tile: u64,
     /// The pool's capacity that frame.
     pub capacity: u64,
     /// Fragments that found no node and were blended into the overflow (none is lost).
@@ -66,6 +69,16 @@ pub struct EmbedStats {
     pub max_list_length: u32,
     /// Pixels with more fragments than the resolve sorts exactly.
     pub pixels_over_limit: u32,
+}
+
+/// One strip's transparent pass of [`ExactOit::render_tiled`], for the app to record.
+pub struct StorePass<'a> {
+    /// `[x, y, width, height]`: the strip; the app's pass sets it as its scissor rectangle.
+    pub scissor: [u32; 4],
+    /// The component's bind group, at [`EmbedDescriptor::group`].
+    pub bind_group: &'a wgpu::BindGroup,
+    /// The pass's colour attachments ([`ExactOit::store_attachments`]).
+    pub color_attachments: [Option<wgpu::RenderPassColorAttachment<'a>>; 2],
 }
 
 /// Exact OIT for an app's own frame: see the module documentation and [`crate::oit::embed`].
@@ -113,6 +126,8 @@ pub struct ExactOit {
     resolve_bind_group: Option<wgpu::BindGroup>,
     resolve_pipeline: wgpu::RenderPipeline,
     stats_ring: ReadbackRing<(u64, u64)>,
+    /// The per-tile statistics of [`Self::render_tiled`], for its last tile count.
+    tile_stats: Option<(u32, wgpu::Buffer)>,
     frames: u64,
     latest: Option<EmbedStats>,
     growths: u32,
@@ -238,6 +253,7 @@ impl ExactOit {
                 resolve_bind_group: None,
                 resolve_pipeline,
                 stats_ring: ReadbackRing::new("oit.embed.stats", STATS_IN_FLIGHT),
+                tile_stats: None,
                 frames: 0,
                 latest: None,
                 growths: 0,
@@ -328,6 +344,72 @@ impl ExactOit {
         color: &wgpu::Texture,
         resolve_target: Option<&wgpu::TextureView>,
     ) -> Result<()> {
+        self.check_target(color)?;
+        let whole = [0, 0, self.desc.width, self.desc.height];
+        self.resolve_rect(ctx, encoder, color, resolve_target, whole, true)?;
+        let stats = self.lists.stats.clone();
+        self.record_stats(&ctx.device, encoder, &[&stats]);
+        Ok(())
+    }
+
+    /// A whole frame in `tiles` horizontal strips, for scenes whose fragments do not fit the
+    /// pool at once (Lamina's renderer does the same when its pool is at the adapter's limit):
+    /// for each strip, the lists are cleared, `draw(encoder, pass)` records the app's
+    /// transparent pass on `pass.color_attachments` with `pass.bind_group`, scissored to
+    /// `pass.scissor`, and the strip is resolved. Call it instead of `begin`, the app's pass and
+    /// [`Self::resolve`]. `tiles` is 1 to [`MAX_TILES`](crate::oit::MAX_TILES) (and at most one
+    /// per row).
+    pub fn render_tiled(
+        &mut self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::Texture,
+        resolve_target: Option<&wgpu::TextureView>,
+        tiles: u32,
+        mut draw: impl FnMut(&mut wgpu::CommandEncoder, StorePass<'_>),
+    ) -> Result<()> {
+        self.check_target(color)?;
+        let (width, height) = (self.desc.width, self.desc.height);
+        let most = crate::oit::MAX_TILES.min(height);
+        if tiles == 0 || tiles > most {
+            return Err(Error::invalid(
+                crate::error::Setting::Tiles,
+                format!("{tiles} tiles: 1 to {most} (at most one per row)"),
+            ));
+        }
+        let strip = height.div_ceil(tiles);
+        let snapshots = self.tile_snapshots(&ctx.device, tiles);
+        let stats_bytes = self.lists.stats.size();
+        for tile in 0..tiles {
+            let top = tile * strip;
+            let rect = [0, top, width, strip.min(height.saturating_sub(top))];
+            if rect[3] == 0 {
+                continue;
+            }
+            self.begin(encoder);
+            draw(
+                encoder,
+                StorePass {
+                    scissor: rect,
+                    bind_group: &self.store_bind_group,
+                    color_attachments: self.overflow.attachments(),
+                },
+            );
+            self.resolve_rect(ctx, encoder, color, resolve_target, rect, tile == 0)?;
+            encoder.copy_buffer_to_buffer(
+                &self.lists.stats,
+                0,
+                &snapshots,
+                u64::from(tile) * stats_bytes,
+                stats_bytes,
+            );
+        }
+        self.record_stats(&ctx.device, encoder, &[&snapshots]);
+        Ok(())
+    }
+
+    /// Refuses a target of another size, sample count or format than the descriptor's.
+    fn check_target(&self, color: &wgpu::Texture) -> Result<()> {
         let size = color.size();
         if (size.width, size.height) != (self.desc.width, self.desc.height)
             || color.sample_count() != self.desc.samples
@@ -342,6 +424,54 @@ impl ExactOit {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    /// A buffer for `tiles` tiles' [`ListStats`], kept for the next frame with as many.
+    fn tile_snapshots(&mut self, device: &wgpu::Device, tiles: u32) -> wgpu::Buffer {
+        match &self.tile_stats {
+            Some((n, buffer)) if *n == tiles => buffer.clone(),
+            _ => {
+                let buffer = crate::gpu::readback::snapshot_buffer(
+                    device,
+                    "oit.embed.tile_stats",
+                    u64::from(tiles) * self.lists.stats.size(),
+                );
+                self.tile_stats = Some((tiles, buffer.clone()));
+                buffer
+            }
+        }
+    }
+
+    /// Queues this frame's statistics (`sources`: one [`ListStats`] per tile) for
+    /// [`Self::after_submit`].
+    fn record_stats(
+        &mut self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        sources: &[&wgpu::Buffer],
+    ) {
+        let sources: Vec<(&wgpu::Buffer, u64)> = sources.iter().map(|b| (*b, b.size())).collect();
+        self.stats_ring.record(
+            device,
+            encoder,
+            &sources,
+            (self.frames, self.lists.capacity),
+        );
+        self.frames += 1;
+    }
+
+    /// The resolve of `rect` (`[x, y, w, h]`); `first`: the frame's first resolve, which, for
+    /// the per-pixel MSAA resolve, first resolves the opaque samples into `resolve_target`.
+    fn resolve_rect(
+        &self,
+        ctx: &Context,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::Texture,
+        resolve_target: Option<&wgpu::TextureView>,
+        rect: [u32; 4],
+        first: bool,
+    ) -> Result<()> {
         let view = color.create_view(&Default::default());
         let per_pixel_group;
         let (group, attachment_view, resolve_into) = match (
@@ -349,7 +479,13 @@ impl ExactOit {
             &self.opaque_copy,
         ) {
             (Some(group), Some(copy)) => {
-                copy.copy_from(encoder, color, [0, 0, size.width, size.height]);
+                // Without MSAA each strip copies its own rows. A multisampled copy is whole, so
+                // it is taken once, before any strip is composited: lavapipe also shades the
+                // row above a scissored strip under MSAA, and must find the opaque colour
+                // there, not the strip above's composite.
+                if first || self.desc.samples == 1 {
+                    copy.copy_from(encoder, color, rect);
+                }
                 (group, &view, resolve_target)
             }
             _ => {
@@ -362,48 +498,44 @@ impl ExactOit {
                 per_pixel_group = ctx.scoped("binding the app's colour target", || {
                     self.resolve_group(&ctx.device, &view)
                 })?;
-                // Pixels without fragments keep the opaque samples' average: resolve them first.
-                encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("oit.embed.resolve_opaque_samples"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
-                        depth_slice: None,
-                        resolve_target: Some(target),
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Load,
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                });
+                if first {
+                    // Pixels without fragments keep the opaque samples' average: resolve them
+                    // first (once: later tiles must not overwrite earlier tiles' composites).
+                    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("oit.embed.resolve_opaque_samples"),
+                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                            view: &view,
+                            depth_slice: None,
+                            resolve_target: Some(target),
+                            ops: wgpu::Operations {
+                                load: wgpu::LoadOp::Load,
+                                store: wgpu::StoreOp::Store,
+                            },
+                        })],
+                        ..Default::default()
+                    });
+                }
                 (&per_pixel_group, target, None)
             }
         };
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("oit.embed.resolve"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: attachment_view,
-                    depth_slice: None,
-                    resolve_target: resolve_into,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
-            pass.set_pipeline(&self.resolve_pipeline);
-            pass.set_bind_group(0, group, &[]);
-            pass.draw(0..3, 0..1);
-        }
-        self.stats_ring.record(
-            &ctx.device,
-            encoder,
-            &[(&self.lists.stats, self.lists.stats.size())],
-            (self.frames, self.lists.capacity),
-        );
-        self.frames += 1;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("oit.embed.resolve"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: attachment_view,
+                depth_slice: None,
+                resolve_target: resolve_into,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Load,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        });
+        let [x, y, w, h] = rect;
+        pass.set_scissor_rect(x, y, w, h);
+        pass.set_pipeline(&self.resolve_pipeline);
+        pass.set_bind_group(0, group, &[]);
+        pass.draw(0..3, 0..1);
         Ok(())
     }
 
@@ -419,19 +551,27 @@ impl ExactOit {
             let Some(bytes) = buffers.first() else {
                 continue;
             };
-            if bytes.len() < std::mem::size_of::<ListStats>() {
+            let size = std::mem::size_of::<ListStats>();
+            if bytes.len() < size {
                 return Err(Error::Readback("short statistics buffer".into()));
             }
-            let s: ListStats =
-                bytemuck::pod_read_unaligned(&bytes[..std::mem::size_of::<ListStats>()]);
-            let requested = u64::from(s.requested);
+            // One ListStats per tile (one tile for `resolve`); each tile refilled the pool.
+            let tiles: Vec<ListStats> = bytes
+                .chunks_exact(size)
+                .map(bytemuck::pod_read_unaligned)
+                .collect();
+            let requested = |t: &ListStats| u64::from(t.requested);
             let stats = EmbedStats {
                 frame,
-                fragments_requested: requested,
+                fragments_requested: tiles.iter().map(requested).sum(),
+                largest_tile: tiles.iter().map(requested).max().unwrap_or(0),
                 capacity,
-                fragments_overflowed: requested.saturating_sub(capacity),
-                max_list_length: s.max_list_length,
-                pixels_over_limit: s.pixels_over_limit,
+                fragments_overflowed: tiles
+                    .iter()
+                    .map(|t| requested(t).saturating_sub(capacity))
+                    .sum(),
+                max_list_length: tiles.iter().map(|t| t.max_list_length).max().unwrap_or(0),
+                pixels_over_limit: tiles.iter().map(|t| t.pixels_over_limit).sum(),
             };
             newest = Some(stats);
         }
@@ -439,7 +579,7 @@ impl ExactOit {
             self.latest = Some(stats);
             // A frame resolved before the last growth has nothing to say about the new pool.
             if self.desc.pool_growth && stats.capacity == self.lists.capacity {
-                self.grow_for(ctx, stats.fragments_requested)?;
+                self.grow_for(ctx, stats.largest_tile)?;
             }
         }
         Ok(newest)

@@ -26,7 +26,7 @@
 mod exact;
 mod weighted;
 
-pub use exact::{EmbedStats, ExactOit, EXACT_REQUIREMENTS};
+pub use exact::{EmbedStats, ExactOit, StorePass, EXACT_REQUIREMENTS};
 pub use weighted::WeightedOit;
 
 use crate::oit::config::MsaaResolve;
