@@ -79,6 +79,19 @@ impl Bvh {
         found
     }
 
+    /// Calls `hit` once with the index of every triangle that meets the open segment from `a`
+    /// to `b` (its end points excluded), in no particular order: the filters a segment crosses
+    /// ([`crate::reference::filters`]), where [`Self::segment_blocked`] stops at the first.
+    pub fn segment_hits(&self, a: Vec3, b: Vec3, mut hit: impl FnMut(u32)) {
+        let dir = b - a;
+        self.walk(a, dir, 1.0, |index, tri, limit| {
+            if ray_triangle(a, dir, tri, 0.0, 1.0).is_some() {
+                hit(index);
+            }
+            limit
+        });
+    }
+
     /// The nearest triangle the ray `origin + t·dir` meets for `0 < t < t_max`: its index and
     /// the hit. Equal `t` go to the lower index.
     pub fn closest_hit(&self, origin: Vec3, dir: Vec3, t_max: f32) -> Option<(u32, Hit)> {
@@ -262,6 +275,13 @@ mod tests {
                 .iter()
                 .any(|t| ray_triangle(a, b - a, t, 0.0, 1.0).is_some());
             assert_eq!(bvh.segment_blocked(a, b), brute_blocked, "{a} {b}");
+            let mut all = Vec::new();
+            bvh.segment_hits(a, b, |k| all.push(k));
+            all.sort_unstable();
+            let brute_all: Vec<u32> = (0..triangles.len() as u32)
+                .filter(|&k| ray_triangle(a, b - a, &triangles[k as usize], 0.0, 1.0).is_some())
+                .collect();
+            assert_eq!(all, brute_all, "{a} {b}");
             blocked += brute_blocked as usize;
             let dir = b - a;
             let brute_closest = triangles

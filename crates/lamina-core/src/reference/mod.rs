@@ -9,6 +9,7 @@
 //! computed exactly; [`one_bounce`] (R2) is the one-bounce diffuse light itself, by Monte Carlo
 //! integration over the surfaces with exact visibility, independent of the RSM shortcut.
 
+pub mod filters;
 pub mod indirect;
 pub mod one_bounce;
 #[cfg(test)]

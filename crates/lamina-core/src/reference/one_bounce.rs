@@ -51,15 +51,21 @@
 //!
 //! # Which surfaces take part
 //!
-//! As in R1 and the GPU: transparent meshes ([`crate::scene::Mesh::is_transparent`]) are in
-//! nothing (they neither reflect nor block; **transparency is left out for now**); invisible
-//! stencil writers block but do not reflect; unlit meshes reflect (albedo = base colour, lit by
+//! Transparent meshes ([`crate::scene::Mesh::is_transparent`]) neither reflect nor block; they
+//! **filter**: light crossing them keeps their transmittance ([`super::filters`]: over
+//! `1 − α`, multiply `1 − α + α·c` per channel, additive all), the product over every layer
+//! crossed, on both legs — light to surface (`E_dir(y)` and the direct irradiance) and surface
+//! to receiver (each sample of `E_ind(x)`). The GPU filters only the first leg
+//! (`docs/indirect-illumination.md`, "Light through transparent surfaces"), so GPU tests
+//! compare scenes whose second leg crosses no filter. Invisible stencil writers block but do
+//! not reflect; unlit meshes reflect (albedo = base colour, lit by
 //! the lights) but receive nothing. Surfaces are two-sided Lambertian: a side reflects the light
 //! that reaches that side. The albedo is the material's base colour: **textures and alpha masks
 //! are ignored**, so compare on untextured scenes. The ambient term is not light and is not
 //! reflected. The `cos θ_y` of the area measure uses the triangle's geometric normal; `E_dir`
 //! uses the interpolated vertex normal, as `shade()` does.
 
+use super::filters::Filters;
 use super::indirect::{
     cpu_receivers, is_surface, parallel_map, triangles_of, Receiver, RAY_OFFSET,
 };
@@ -222,6 +228,7 @@ struct Face {
 pub struct OneBounce<'a> {
     scene: &'a Scene,
     bvh: Bvh,
+    filters: Filters,
     faces: Vec<Face>,
     /// Surface triangles of positive area (indices into `faces`) and their running area.
     area_faces: Vec<u32>,
@@ -266,6 +273,7 @@ impl<'a> OneBounce<'a> {
         Self {
             scene,
             bvh: Bvh::new(triangles),
+            filters: Filters::new(scene),
             faces,
             area_faces,
             area_cdf,
@@ -290,7 +298,8 @@ impl<'a> OneBounce<'a> {
     /// The direct irradiance `E_dir = π Σ radiance_l max(0, n·ω_l) V` (physical units) at
     /// `point` on a surface of unit normal `normal`, from every light of the scene, each seen
     /// through an exact shadow segment from `point + normal × RAY_OFFSET` to the light (for a
-    /// directional light, out of the scene's bounds).
+    /// directional light, out of the scene's bounds) and filtered by the transparent layers
+    /// that segment crosses ([`Filters::along`]).
     pub fn direct_irradiance(&self, point: Vec3, normal: Vec3) -> Vec3 {
         self.direct_from(point, normal, normal)
     }
@@ -312,7 +321,7 @@ impl<'a> OneBounce<'a> {
                 Light::Directional { .. } => from + s.to_light * self.reach(from),
             };
             if !self.bvh.segment_blocked(from, to) {
-                e += s.radiance * cos;
+                e += s.radiance * cos * self.filters.along(from, to);
             }
         }
         e * PI
@@ -356,8 +365,8 @@ impl<'a> OneBounce<'a> {
         let y = origin + dir * hit.t;
         let weights = [1.0 - hit.u - hit.v, hit.u, hit.v];
         let (lo, _) = self.outgoing(index, y, weights, -dir);
-        // pdf cos θ_x / π: the sample is L_o cos θ_x / pdf = π L_o.
-        lo * PI
+        // pdf cos θ_x / π: the sample is L_o cos θ_x / pdf = π L_o, filtered on its way.
+        lo * PI * self.filters.along(origin, y)
     }
 
     /// One sample of `E_ind` at `x` (unit normal `n`) with the area estimator.
@@ -392,13 +401,11 @@ impl<'a> OneBounce<'a> {
         if cos_y <= 0.0 || lo == Vec3::ZERO {
             return Vec3::ZERO;
         }
-        if self
-            .bvh
-            .segment_blocked(x + n * RAY_OFFSET, y + side * RAY_OFFSET)
-        {
+        let (from, to) = (x + n * RAY_OFFSET, y + side * RAY_OFFSET);
+        if self.bvh.segment_blocked(from, to) {
             return Vec3::ZERO;
         }
-        lo * (cos_x * cos_y / d2 * total as f32)
+        lo * (cos_x * cos_y / d2 * total as f32) * self.filters.along(from, to)
     }
 
     /// R2 at one receiver, with random stream `stream` (the receiver's index in

@@ -85,6 +85,22 @@ impl BlendMode {
             BlendMode::Multiply => behind[k] * (1.0 - a + a * fragment[k]),
         })
     }
+
+    /// The fraction of the light behind a straight-alpha fragment `[r, g, b, α]` that passes
+    /// it, per channel: the slope `b` of [`Self::blend`]'s affine map `C = a + b·C_behind`
+    /// (`docs/linked-list-oit.md`, "Programmable blending"). Over passes `1 − α`, multiply
+    /// `1 − α + α·c`, additive all of it. What the camera sees through a layer is what light
+    /// crossing it keeps, so the GI passes filter light by it (`docs/indirect-illumination.md`,
+    /// "Light through transparent surfaces"). Alpha is clamped to `[0, 1]` and colours to
+    /// `≥ 0`, as the GPU clamps what it stores.
+    pub fn transmittance(self, fragment: [f32; 4]) -> [f32; 3] {
+        let a = fragment[3].clamp(0.0, 1.0);
+        [0, 1, 2].map(|k| match self {
+            BlendMode::Over => 1.0 - a,
+            BlendMode::Additive => 1.0,
+            BlendMode::Multiply => 1.0 - a + a * fragment[k].max(0.0),
+        })
+    }
 }
 
 impl std::fmt::Display for BlendMode {

@@ -32,6 +32,10 @@
 //!   offset point's direction from the light (`cube_face`, the rule of
 //!   [`lamina_core::gi::cube_face`]) and clamps the map coordinate to that face, so no
 //!   direction falls between faces. A directional or spot light reads its one layer as before.
+//! - Light through transparent surfaces: each light's direct light is multiplied by the
+//!   transmittance map ([`super::transmittance`]) at the shadow test's texel and layer (one
+//!   `textureLoad` of the texel the comparison sampler's nearest tap reads), so a pane tints
+//!   or dims the light behind it; outside a map it is 1, as the visibility is.
 //! - Unlit meshes show their base colour in the final and direct views and nothing in the
 //!   indirect and blocked views.
 //! - The grid view replaces the whole frame with the blocker heat map ([`GridBlit`]) after
@@ -138,6 +142,14 @@ impl Composite {
                     4,
                     wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                 ),
+                fragment(
+                    5,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                ),
             ],
         );
         let pipelines = ScenePipeline {
@@ -170,7 +182,7 @@ impl Composite {
     }
 
     /// Writes `shade` and returns the `@group(2)` bind group over the upsampled `indirect`
-    /// and `blocked` light and the RSM depth array.
+    /// and `blocked` light, the RSM depth array and the transmittance maps.
     pub fn bind_group(
         &self,
         ctx: &Context,
@@ -178,6 +190,7 @@ impl Composite {
         indirect: &wgpu::TextureView,
         blocked: &wgpu::TextureView,
         shadow_map: &wgpu::TextureView,
+        transmittance: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         ctx.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(shade));
@@ -192,6 +205,7 @@ impl Composite {
                 (2, R::TextureView(blocked)),
                 (3, R::TextureView(shadow_map)),
                 (4, R::Sampler(&self.sampler)),
+                (5, R::TextureView(transmittance)),
             ],
         )
     }

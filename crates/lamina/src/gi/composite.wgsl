@@ -31,6 +31,9 @@ struct GiShade {
 @group(2) @binding(2) var gi_blocked: texture_2d<f32>;
 @group(2) @binding(3) var gi_shadow_map: texture_depth_2d_array;
 @group(2) @binding(4) var gi_shadow_sampler: sampler_comparison;
+// Per RSM layer, the transmittance of the transparent layers in front of each texel's surface
+// (gi/transmittance.rs): 1 where nothing filters the light.
+@group(2) @binding(5) var gi_transmittance: texture_2d_array<f32>;
 
 const VIEW_FINAL: u32 = 0u;
 const VIEW_DIRECT: u32 = 1u;
@@ -62,10 +65,11 @@ fn cube_face(d: vec3<f32>) -> u32 {
     return select(5u, 4u, d.z >= 0.0);
 }
 
-// 1 where light `i` reaches `world` (offset along the normal by 1.5 shadow-map texels), 0 in
-// its shadow; 1 outside its map. A point light (six layers) reads the face of its cube map
-// that sees the offset point, clamped to that face.
-fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> f32 {
+// The fraction of light `i` that reaches `world` (offset along the normal by 1.5 shadow-map
+// texels), per channel: the transmittance map's texel where the light reaches it, 0 in its
+// shadow; 1 outside its map. A point light (six layers) reads the face of its cube map that
+// sees the offset point, clamped to that face.
+fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let shadow = gi.shadow[i];
     var texel = shadow.x;
     if shadow.y > 0.5 {
@@ -79,17 +83,20 @@ fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> f32 {
     }
     let clip = gi.light_view_proj[layer] * vec4<f32>(p, 1.0);
     if !(clip.w > 0.0) {
-        return 1.0;
+        return vec3<f32>(1.0);
     }
     let ndc = clip.xyz / clip.w;
     if (!cube && any(abs(ndc.xy) > vec2<f32>(1.0))) || ndc.z < 0.0 || ndc.z > 1.0 {
-        return 1.0;
+        return vec3<f32>(1.0);
     }
     var uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if cube {
         uv = clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0));
     }
-    return textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, ndc.z);
+    let visible = textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, ndc.z);
+    let size = vec2<i32>(textureDimensions(gi_transmittance));
+    let tap = clamp(vec2<i32>(uv * vec2<f32>(size)), vec2<i32>(0), size - vec2<i32>(1));
+    return visible * textureLoad(gi_transmittance, tap, i32(layer), 0).rgb;
 }
 
 @fragment

@@ -22,8 +22,10 @@
 //!
 //! # Conventions shared by the passes
 //!
-//! - Transparent meshes are in none of the GI passes; unlit meshes reflect (albedo = base
-//!   colour) and block but receive no light.
+//! - Transparent meshes neither reflect, block nor receive; they filter the light from the
+//!   lights: per RSM view a transmittance map multiplies each light's direct light and the
+//!   RSM flux ([`transmittance`]). Unlit meshes reflect (albedo = base colour) and block but
+//!   receive no light.
 //! - The gather and the blocked light carry the VPL sum **without the receiver's albedo**:
 //!   `(1/π) Σ Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)` (times `N²` for the dithered subset,
 //!   each ray weighted by its stratum's texel count). The composite multiplies by the
@@ -67,6 +69,7 @@ pub mod reference;
 pub mod rsm;
 pub mod support;
 pub mod trace;
+pub mod transmittance;
 pub mod upsample;
 pub mod vpl_map;
 
@@ -295,6 +298,7 @@ impl GiFrame {
             &self.indirect.view,
             &self.blocked.view,
             &self.rsm.array_views[3],
+            &self.rsm.transmittance.array_view,
         ));
         Ok(())
     }

@@ -17,6 +17,9 @@ pub const RSM_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32
 pub const RSM_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The RSM flux format.
 pub const RSM_FLUX_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The RSM transmittance format ([`crate::gi::transmittance`]): the product of the
+/// transparent layers' transmittances in front of each texel's surface.
+pub const RSM_TRANSMITTANCE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The RSM depth (direct shadow map) format.
 pub const RSM_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// The gather, blocked and upsampled indirect light format.

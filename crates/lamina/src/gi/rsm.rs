@@ -42,6 +42,7 @@ use crate::error::Setting;
 use crate::gi::resources::{
     opaque_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
 };
+use crate::gi::transmittance::{FilterLayer, TransmittanceMap};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::scene::{GpuScene, SceneLayouts};
@@ -85,6 +86,9 @@ pub struct Rsm {
     pub flux: wgpu::Texture,
     /// `rsm.depth`.
     pub depth: wgpu::Texture,
+    /// Per layer, the transmittance of the transparent layers in front of each texel's
+    /// surface, which has also filtered `flux` ([`crate::gi::transmittance`]).
+    pub transmittance: TransmittanceMap,
     /// `D2Array` views of position, normal, flux and depth.
     pub array_views: [wgpu::TextureView; 4],
     /// Per layer, the `D2` attachment views of position, normal, flux and depth, made once.
@@ -223,6 +227,7 @@ impl Rsm {
             normal,
             flux,
             depth,
+            transmittance: TransmittanceMap::new(ctx, layouts, size, layers)?,
             array_views,
             layer_views,
             lights,
@@ -293,46 +298,53 @@ impl Rsm {
     }
 
     /// Records one pass per layer in use (timestamp scope `gi.rsm`): clears the layer (w = 0,
-    /// depth 1) and draws the opaque meshes from the view.
+    /// depth 1) and draws the opaque meshes from the view; then the layer's transmittance
+    /// pass (`gi.rsm.filter`, [`TransmittanceMap::encode`]).
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, timer: &PassTimer) {
-        for ((info, (_, frame_group, _, params_group)), [position, normal, flux, depth]) in self
-            .views
-            .iter()
-            .zip(&self.per_layer)
-            .zip(&self.layer_views)
-        {
-            let color = |view| {
-                Some(binding::color_attachment(
-                    view,
-                    wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                ))
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("gi.rsm"),
-                timestamp_writes: timer.render_pass("gi.rsm"),
-                color_attachments: &[color(position), color(normal), color(flux)],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                ..Default::default()
-            });
-            if info.projection.is_none() {
-                continue;
-            }
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, frame_group, &[]);
-            pass.set_bind_group(2, params_group, &[]);
-            for mesh in scene
-                .opaque()
-                .filter(|m| crate::gi::resources::is_surface(m))
+        for (layer, info) in self.views.iter().enumerate() {
+            let (_, frame_group, _, params_group) = &self.per_layer[layer];
+            let [position, normal, flux, depth] = &self.layer_views[layer];
             {
-                mesh.draw(&mut pass);
+                let color = |view| {
+                    Some(binding::color_attachment(
+                        view,
+                        wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    ))
+                };
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("gi.rsm"),
+                    timestamp_writes: timer.render_pass("gi.rsm"),
+                    color_attachments: &[color(position), color(normal), color(flux)],
+                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                        view: depth,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Store,
+                        }),
+                        stencil_ops: None,
+                    }),
+                    ..Default::default()
+                });
+                if info.projection.is_some() {
+                    pass.set_pipeline(&self.pipeline);
+                    pass.set_bind_group(0, frame_group, &[]);
+                    pass.set_bind_group(2, params_group, &[]);
+                    for mesh in scene
+                        .opaque()
+                        .filter(|m| crate::gi::resources::is_surface(m))
+                    {
+                        mesh.draw(&mut pass);
+                    }
+                }
             }
+            let target = FilterLayer {
+                layer,
+                flux,
+                depth,
+                frame_group,
+            };
+            self.transmittance
+                .encode(encoder, scene, target, info.projection.is_some(), timer);
         }
     }
 }

@@ -39,6 +39,9 @@ pub const MAX: BlendComponent = component(F::One, F::One, Op::Max);
 /// `src + dst`.
 pub const ADD: BlendComponent = component(F::One, F::One, Op::Add);
 
+/// `dst · src`: a product of factors, exact in any order (the GI transmittance map).
+pub const MULTIPLY: BlendComponent = component(F::Zero, F::Src, Op::Add);
+
 /// `dst · (1 − src)`: weighted blended OIT's revealage product.
 pub const REVEAL: BlendComponent = component(F::Zero, F::OneMinusSrc, Op::Add);
 

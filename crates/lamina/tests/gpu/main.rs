@@ -13,6 +13,7 @@ mod errors;
 mod faint_deep_stacks;
 mod faults;
 mod gi_direct;
+mod gi_glass;
 mod gi_grid;
 mod gi_grid_trace;
 mod gi_indirect;

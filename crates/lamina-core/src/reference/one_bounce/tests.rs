@@ -724,3 +724,149 @@ fn inside_a_sphere_around_a_point_light_the_bounce_is_rho_squared_i_over_r_squar
         assert!(error <= 0.01, "{d}: {value} vs {expected}");
     }
 }
+
+/// A transparent square of half side `half` at height `y`, facing up, blending with `blend`.
+fn pane(y: f32, half: f32, blend: crate::scene::BlendMode, rgba: [f32; 4]) -> Mesh {
+    let mut material = Material::with_alpha([rgba[0], rgba[1], rgba[2]], rgba[3]);
+    material.blend = blend;
+    crate::scene::procedural::parallelogram(
+        "pane",
+        [-half, y, -half],
+        [0.0, 0.0, 2.0 * half],
+        [2.0 * half, 0.0, 0.0],
+        material,
+    )
+}
+
+/// The two panes of the GPU tests: `over` at α 0.5 (passes 0.5) and a red filter, `multiply`
+/// at α 0.9 with colour (1, 0.2, 0.2) (passes 1 − 0.9 + 0.9 c = (1, 0.28, 0.28)).
+const OVER: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
+    crate::scene::BlendMode::Over,
+    [0.3, 0.6, 0.9, 0.5],
+    [0.5, 0.5, 0.5],
+);
+const RED: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
+    crate::scene::BlendMode::Multiply,
+    [1.0, 0.2, 0.2, 0.9],
+    [1.0, 0.28, 0.28],
+);
+
+fn assert_ratio(name: &str, got: Vec3, open: Vec3, expected: Vec3) {
+    let ratio = got / open;
+    eprintln!("{name}: filtered / open = {ratio}, rule {expected}");
+    assert!(
+        (ratio - expected).abs().max_element() < 1e-5,
+        "{name}: {ratio} vs {expected}"
+    );
+}
+
+#[test]
+fn direct_light_through_panes_keeps_their_product_in_any_order() {
+    // A spot light 2 above the origin, panes between it and a floor point.
+    let light = Light::Spot {
+        position: [0.0, 2.0, 0.0],
+        direction: [0.0, -1.0, 0.0],
+        color: [1.0; 3],
+        intensity: 4.0,
+        cone_degrees: 40.0,
+    };
+    let floor = rect(
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        0.8,
+    );
+    let (point, n) = (Vec3::new(0.3, 0.0, -0.2), Vec3::Y);
+    let open = OneBounce::new(&scene_of(vec![floor.clone()], vec![light.clone()]))
+        .direct_irradiance(point, n);
+    // The closed form, π I cos θ / d² (no spot edge at this angle), as a check on `open`.
+    let d = Vec3::new(0.0, 2.0, 0.0) - point;
+    let lambert = PI * 4.0 * d.normalize().y / d.length_squared();
+    assert!(
+        (open.x - lambert).abs() < 1e-5 * lambert,
+        "{open} vs {lambert}"
+    );
+    let stacked = Vec3::from(OVER.2) * Vec3::from(RED.2);
+    let cases = [
+        (
+            "over",
+            vec![pane(1.0, 1.0, OVER.0, OVER.1)],
+            Vec3::from(OVER.2),
+        ),
+        (
+            "multiply",
+            vec![pane(1.0, 1.0, RED.0, RED.1)],
+            Vec3::from(RED.2),
+        ),
+        (
+            "over then multiply",
+            vec![pane(1.0, 1.0, OVER.0, OVER.1), pane(1.5, 1.0, RED.0, RED.1)],
+            stacked,
+        ),
+        (
+            "multiply then over",
+            vec![pane(1.5, 1.0, RED.0, RED.1), pane(1.0, 1.0, OVER.0, OVER.1)],
+            stacked,
+        ),
+        (
+            "additive",
+            vec![pane(
+                1.0,
+                1.0,
+                crate::scene::BlendMode::Additive,
+                [1.0, 0.5, 0.0, 0.5],
+            )],
+            Vec3::ONE,
+        ),
+        // Beside the segment: nothing filtered.
+        ("beside", vec![pane(1.0, 0.1, RED.0, RED.1)], Vec3::ONE),
+    ];
+    for (name, panes, expected) in cases {
+        let mut meshes = vec![floor.clone()];
+        meshes.extend(panes);
+        let got =
+            OneBounce::new(&scene_of(meshes, vec![light.clone()])).direct_irradiance(point, n);
+        assert_ratio(name, got, open, expected);
+    }
+}
+
+#[test]
+fn a_pane_filters_the_bounce_on_either_leg() {
+    let x = receiver(Vec3::ZERO, Vec3::Y, 0.5);
+    let run = |scene: &Scene, estimator| {
+        let r2 = OneBounce::new(scene);
+        Vec3::from(r2.estimate(&x, &settings(4_000, estimator), 3).radiance)
+    };
+    // First leg: `lit_patch`'s light comes from below at 30°; a pane at y = −0.5 lies across
+    // every path from the light to the patch and on none from the patch to the receiver.
+    // Second leg: a point light between the patch and a pane at y = 0.5 that hides all of the
+    // patch from the receiver (the patch seen from the origin spans |x|, |z| ≤ 0.4 there).
+    // Both: the first leg's scene with the pane at 0.5, crossed twice (on the way to the patch
+    // too: at y = 0.5 the light's paths from the patch lie within |x| ≤ 1.1).
+    let first = lit_patch(1.0);
+    let mut second = lit_patch(1.0);
+    second.lights = vec![Light::Point {
+        position: [0.0, 0.8, 0.0],
+        color: [1.0; 3],
+        intensity: 1.0,
+    }];
+    for estimator in [Estimator::Hemisphere, Estimator::Area] {
+        for (mode, rgba, t) in [OVER, RED] {
+            let t = Vec3::from(t);
+            for (name, scene, y, half, expected) in [
+                ("light to patch", &first, -0.5, 3.0, t),
+                ("patch to receiver", &second, 0.5, 0.5, t),
+                ("both legs", &first, 0.5, 2.0, t * t),
+            ] {
+                let open = run(scene, estimator);
+                assert!(open.min_element() > 0.0, "{open}");
+                let mut filtered = scene.clone();
+                filtered.meshes.push(pane(y, half, mode, rgba));
+                // The pane is in no opaque BVH, so the samples are the same ones, each
+                // filtered exactly once per crossing: the ratio is the rule to rounding.
+                let got = run(&filtered, estimator);
+                assert_ratio(&format!("{estimator:?} {mode} {name}"), got, open, expected);
+            }
+        }
+    }
+}
