@@ -62,7 +62,7 @@ fn pane(y: f32, (blend, rgba, _): Pane, half: Option<f32>) -> Mesh {
 
 /// A black opaque cap just above the light, which its map cannot see: it makes the opaque
 /// meshes' bounds enclose the light, so that the map's depth range (fitted to those bounds)
-/// reaches the panes between the light and the floor (see the docs' limits).
+/// reaches the panes between the light and the floor (`docs/indirect-illumination.md`, "Light through transparent surfaces").
 fn lamp_cap() -> Mesh {
     let down = Mat4::from_rotation_x(std::f32::consts::FRAC_PI_2);
     let mut cap = quad([0.0; 3], 0.05, Material::with_alpha([0.0; 3], 1.0));
