@@ -5,6 +5,32 @@ use clap::Args;
 use lamina_core::gi::{GatherMode, GiMode, GiSettings};
 use lamina_core::scene::Scene;
 
+/// `gi` with mode off, and a note on stderr saying why, when its mode is only the default for a
+/// lit scene (neither a `--gi` flag, `asked`, nor the scene asked for it) and `ctx`'s adapter
+/// cannot run GI (wgpu's GL backend, for one); else `gi`. A GI that was asked for is refused by
+/// the library with the capabilities it lacks. `lamina render` and `lamina view` both use it.
+pub fn without_unsupported_default(
+    asked: bool,
+    scene: &Scene,
+    ctx: &lamina::gpu::Context,
+    gi: GiSettings,
+) -> GiSettings {
+    let missing = lamina::gi::support::missing_on(&ctx.adapter);
+    if asked || scene.gi.is_some() || gi.mode == GiMode::Off || missing.is_empty() {
+        return gi;
+    }
+    eprintln!(
+        "note: GI off, not the default {} for a lit scene: '{}' cannot run GI: {}",
+        gi.mode,
+        ctx.info.name,
+        crate::errors::missing_text(&missing)
+    );
+    GiSettings {
+        mode: GiMode::Off,
+        ..gi
+    }
+}
+
 /// The GI settings a scene asks for: its own (a scene TOML's `[gi]` table, or a built-in GI
 /// scene's), else the defaults with mode `shadowed` when it has lights and `off` when it has
 /// none. `lamina render`, `lamina view` and `lamina bench --gi` start from these.

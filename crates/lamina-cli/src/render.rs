@@ -100,31 +100,6 @@ fn gi_settings(args: &RenderArgs, scene: &lamina_core::scene::Scene) -> Result<G
         .map_err(anyhow::Error::msg)
 }
 
-/// `gi` with mode off, and a note saying why, when its mode is only the default for a lit scene
-/// (neither `--gi` nor the scene asked for it) and the adapter cannot run GI; else `gi`. A GI
-/// that was asked for is refused by the library with the capabilities it lacks.
-fn without_unsupported_default_gi(
-    args: &RenderArgs,
-    scene: &lamina_core::scene::Scene,
-    ctx: &lamina::gpu::Context,
-    gi: GiSettings,
-) -> GiSettings {
-    let missing = lamina::gi::support::missing_on(&ctx.adapter);
-    if args.gi.is_some() || scene.gi.is_some() || gi.mode == GiMode::Off || missing.is_empty() {
-        return gi;
-    }
-    eprintln!(
-        "note: GI off, not the default {} for a lit scene: '{}' cannot run GI: {}",
-        gi.mode,
-        ctx.info.name,
-        crate::errors::missing_text(&missing)
-    );
-    GiSettings {
-        mode: GiMode::Off,
-        ..gi
-    }
-}
-
 /// Parses `--alloc`.
 pub(crate) fn parse_alloc(name: &str) -> Result<lamina::Alloc, String> {
     lamina::Alloc::parse(name).ok_or_else(|| {
@@ -217,7 +192,12 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
         .with_context(|| format!("loading scene '{}' at {} s", args.scene, args.time))?;
     let ctx = lamina::gpu::Context::new(adapter)?;
     check_linked_list_flags(args)?;
-    let gi = without_unsupported_default_gi(args, &scene, &ctx, gi_settings(args, &scene)?);
+    let gi = crate::gi_args::without_unsupported_default(
+        args.gi.is_some(),
+        &scene,
+        &ctx,
+        gi_settings(args, &scene)?,
+    );
     if gi.mode == GiMode::Off && args.output_view != OutputView::Final {
         bail!(
             "--output-view {} shows GI light: it needs --gi indirect or shadowed",

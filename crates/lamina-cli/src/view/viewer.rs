@@ -66,7 +66,13 @@ impl Viewer {
             Some(gpu.ctx.limits().max_texture_dimension_2d as usize),
         );
         let size = window.inner_size();
-        let controls = initial_controls(args, scene, (size.width, size.height));
+        let mut controls = initial_controls(args, scene, (size.width, size.height));
+        controls.choice.gi = crate::gi_args::without_unsupported_default(
+            args.gi.is_some(),
+            scene,
+            &gpu.ctx,
+            controls.choice.gi,
+        );
         let stats = Stats::new(&gpu, scene.triangle_count());
         eprintln!(
             "view: {} on {}; surface {}",
