@@ -125,14 +125,17 @@ fn quad_vertices(rect: [f32; 4], depth: f32, color: [f32; 4], mode: u32) -> [Ver
     ]
 }
 
-/// The app's device: opened by the app, with its own error handler, which Lamina leaves alone.
-fn open_device() -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), Box<dyn std::error::Error>> {
+/// The app's device: opened by the app with those of `features` the adapter has, and its own
+/// error handler, which Lamina leaves alone.
+fn open_device(
+    features: wgpu::Features,
+) -> Result<(wgpu::Adapter, wgpu::Device, wgpu::Queue), Box<dyn std::error::Error>> {
     let instance =
         wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     let adapter = pollster::block_on(instance.request_adapter(&Default::default()))?;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("app.device"),
-        required_features: adapter.features() & wgpu::Features::SHADER_EARLY_DEPTH_TEST,
+        required_features: adapter.features() & features,
         required_limits: adapter.limits(),
         ..Default::default()
     }))?;
@@ -170,8 +173,6 @@ impl App {
     pub fn new(ctx: &Context, desc: &EmbedDescriptor) -> Result<Self, Box<dyn std::error::Error>> {
         let device = &ctx.device;
         let samples = desc.samples;
-        // 1. The component, for the app's size, samples and colour format.
-        let oit = ExactOit::new(ctx, desc)?;
         let texture = |label, format, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -196,7 +197,17 @@ impl App {
         let color = texture("app.color", desc.color_format, samples, usage);
         let resolved = (samples > 1)
             .then(|| texture("app.resolved", desc.color_format, 1, attachment | copy_src));
-        let depth = texture("app.depth", DEPTH_FORMAT, samples, attachment);
+        // TEXTURE_BINDING: on a device without the early depth test, Lamina reads it.
+        let depth = texture(
+            "app.depth",
+            DEPTH_FORMAT,
+            samples,
+            attachment | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let depth_view = depth.create_view(&Default::default());
+        // 1. The component, for the app's size, samples and colour format (and its depth buffer,
+        //    which it reads only where the device has no early depth test).
+        let oit = ExactOit::with_depth(ctx, desc, &depth_view)?;
 
         let vertex_layout = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<Vertex>() as u64,
@@ -257,7 +268,12 @@ impl App {
         );
         // 2. The app's transparent pipeline: Lamina's bind group at its group, Lamina's store
         //    targets, the app's depth tested and not written, Lamina's WGSL before the app's.
-        let transparent_source = oit.wgsl()? + APP_SHADER;
+        let app_shader = if oit.uses_early_depth_test() {
+            APP_SHADER.to_owned()
+        } else {
+            APP_SHADER.replace("@early_depth_test(force)", "")
+        };
+        let transparent_source = oit.wgsl()? + &app_shader;
         let mut layouts = vec![None; desc.group as usize + 1];
         layouts[desc.group as usize] = Some(oit.bind_group_layout());
         let transparent = pipeline(
@@ -285,7 +301,7 @@ impl App {
             resolved_view: resolved
                 .as_ref()
                 .map(|t| t.create_view(&Default::default())),
-            depth_view: depth.create_view(&Default::default()),
+            depth_view,
             color,
             resolved,
             oit,
@@ -528,9 +544,14 @@ fn error_from_exact(image: &[u8], samples: u32) -> f32 {
 
 /// The app's device and Lamina's context on it, or why the adapter cannot run exact OIT.
 fn context() -> Result<Context, Box<dyn std::error::Error>> {
-    let (adapter, device, queue) = open_device()?;
+    context_with(wgpu::Features::SHADER_EARLY_DEPTH_TEST)
+}
+
+/// [`context`] on a device opened with `features` only.
+fn context_with(features: wgpu::Features) -> Result<Context, Box<dyn std::error::Error>> {
+    let (adapter, device, queue) = open_device(features)?;
     let ctx = Context::from_device(&adapter, &device, &queue);
-    let missing = ExactOit::missing(&ctx);
+    let missing = ExactOit::missing_with_depth(&ctx);
     if !missing.is_empty() {
         return Err(format!("this adapter cannot run exact OIT: {missing:?}").into());
     }
@@ -665,4 +686,38 @@ fn sixteen_tiles_make_a_pool_a_quarter_of_the_frame_exact() {
             "{samples}× {msaa_resolve:?} in 16 tiles: {tiled}/255 from the exact composite"
         );
     }
+}
+
+#[test]
+fn without_the_early_depth_test_the_store_compares_depths_itself() {
+    // A device opened without SHADER_EARLY_DEPTH_TEST, as on Metal: the app's entry point
+    // has no @early_depth_test, and the library tests the app's depth buffer.
+    let ctx = context_with(wgpu::Features::empty()).expect("an adapter for exact OIT");
+    assert!(!ctx.has(wgpu::Features::SHADER_EARLY_DEPTH_TEST));
+    let (image, _) = render(&ctx, &descriptor(1), 1, 1)
+        .expect("renders")
+        .remove(0);
+    let worst = error_from_exact(&image, 1);
+    assert!(worst <= 2.0, "{worst}/255 from the exact composite");
+    // Under MSAA it needs the early test, and says so.
+    let desc = descriptor(4);
+    let view = wgpu::TextureViewDescriptor::default();
+    let depth = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("app.depth"),
+        size: wgpu::Extent3d {
+            width: SIZE,
+            height: SIZE,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 4,
+        dimension: wgpu::TextureDimension::D2,
+        format: DEPTH_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    assert!(matches!(
+        ExactOit::with_depth(&ctx, &desc, &depth.create_view(&view)),
+        Err(lamina::Error::Unsupported { .. })
+    ));
 }

@@ -34,19 +34,28 @@ use crate::{Error, Result};
 use lamina_core::layout::ListStats;
 use wgpu::util::DeviceExt;
 
-/// What a device needs for [`ExactOit`]: what linked-list OIT needs, and the forced early
-/// depth test, since the app's own depth buffer keeps hidden fragments out of the lists.
+/// What a device needs for [`ExactOit`], whichever depth test it uses.
 pub const EXACT_REQUIREMENTS: &[Requirement] = &[
     requirements::FRAGMENT_STORAGE,
     Requirement::downlevel(
         wgpu::DownlevelFlags::SHADER_F16_IN_F32,
         "shaders cannot pack half floats",
     ),
-    Requirement::feature(
-        wgpu::Features::SHADER_EARLY_DEPTH_TEST,
-        "the app's store entry point needs @early_depth_test(force) so that hidden fragments take no node",
-    ),
 ];
+
+/// What the early depth test needs: the app's store entry point carries
+/// `@early_depth_test(force)`, so that fragments hidden by its depth buffer take no node.
+pub const EARLY_DEPTH_REQUIREMENTS: &[Requirement] = &[Requirement::feature(
+    wgpu::Features::SHADER_EARLY_DEPTH_TEST,
+    "the app's store entry point needs @early_depth_test(force) so that hidden fragments take no node",
+)];
+
+/// What the explicit depth test needs ([`ExactOit::with_depth`] on a device without the early
+/// one): the store reads the depth buffer its pass has attached read-only.
+pub const EXPLICIT_DEPTH_REQUIREMENTS: &[Requirement] = &[Requirement::downlevel(
+    wgpu::DownlevelFlags::READ_ONLY_DEPTH_STENCIL,
+    "the explicit depth test samples the depth buffer that its pass has attached read-only",
+)];
 
 /// How many frames of statistics may be in flight before a frame's are skipped.
 const STATS_IN_FLIGHT: usize = 4;
@@ -128,6 +137,8 @@ pub struct ExactOit {
     stats_ring: ReadbackRing<(u64, u64)>,
     /// The per-tile statistics of [`Self::render_tiled`], for its last tile count.
     tile_stats: Option<(u32, wgpu::Buffer)>,
+    /// The app's depth buffer, for the explicit depth test; `None` with the early one.
+    opaque_depth: Option<wgpu::TextureView>,
     frames: u64,
     latest: Option<EmbedStats>,
     growths: u32,
@@ -142,27 +153,86 @@ struct StoreParams {
 }
 
 impl ExactOit {
-    /// What `ctx`'s adapter and device lack for the component (empty: it can be created).
+    /// What `ctx`'s adapter and device lack for [`Self::new`] (empty: it can be created).
     pub fn missing(ctx: &Context) -> Vec<Missing> {
-        let mut missing = requirements::missing(&ctx.adapter, EXACT_REQUIREMENTS);
+        let mut missing = Self::missing_base(ctx);
         if missing.is_empty() {
-            missing = requirements::missing_on_device(ctx.device.features(), EXACT_REQUIREMENTS);
+            missing =
+                requirements::missing_on_device(ctx.device.features(), EARLY_DEPTH_REQUIREMENTS);
         }
         missing
     }
 
+    /// What `ctx` lacks for [`Self::with_depth`]: the early depth test, or else the explicit one.
+    pub fn missing_with_depth(ctx: &Context) -> Vec<Missing> {
+        let base = Self::missing_base(ctx);
+        if !base.is_empty() || ctx.has(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
+            return base;
+        }
+        requirements::missing(&ctx.adapter, EXPLICIT_DEPTH_REQUIREMENTS)
+    }
+
+    fn missing_base(ctx: &Context) -> Vec<Missing> {
+        requirements::missing(&ctx.adapter, EXACT_REQUIREMENTS)
+    }
+
     /// Creates the lists, the overflow targets and the resolve for `desc`, or says what is
     /// missing ([`Error::Unsupported`]) or wrong ([`Error::InvalidSetting`], [`Error::InvalidSize`],
-    /// [`Error::PoolTooLarge`]) before any GPU work.
+    /// [`Error::PoolTooLarge`]) before any GPU work. The app's store entry point carries
+    /// `@early_depth_test(force)`, which needs `SHADER_EARLY_DEPTH_TEST` on the device; without
+    /// it, use [`Self::with_depth`].
     pub fn new(ctx: &Context, desc: &EmbedDescriptor) -> Result<Self> {
-        let missing = Self::missing(ctx);
-        if !missing.is_empty() {
-            return Err(Error::Unsupported {
-                adapter: ctx.info.name.clone(),
-                technique: "embedded linked-list OIT".into(),
-                missing,
-            });
+        Self::refuse_unless_empty(ctx, Self::missing(ctx))?;
+        Self::build(ctx, desc, None)
+    }
+
+    /// [`Self::new`] that also works without `SHADER_EARLY_DEPTH_TEST` (Metal, for one): there
+    /// the store compares each fragment's depth with `depth` (the app's single-sample opaque
+    /// depth buffer, bound with `TEXTURE_BINDING` usage, the transparent pass attaching it
+    /// read-only) instead, and the app's entry point has no `@early_depth_test` (see
+    /// [`Self::uses_early_depth_test`]). MSAA needs the early test.
+    pub fn with_depth(
+        ctx: &Context,
+        desc: &EmbedDescriptor,
+        depth: &wgpu::TextureView,
+    ) -> Result<Self> {
+        Self::refuse_unless_empty(ctx, Self::missing_with_depth(ctx))?;
+        if ctx.has(wgpu::Features::SHADER_EARLY_DEPTH_TEST) {
+            return Self::build(ctx, desc, None);
         }
+        if desc.samples > 1 {
+            return Err(Error::unsupported(
+                &ctx.info.name,
+                format!("embedded linked-list OIT with {} samples", desc.samples),
+                "feature SHADER_EARLY_DEPTH_TEST",
+                "without it the store compares one depth per pixel, not per sample",
+            ));
+        }
+        Self::build(ctx, desc, Some(depth.clone()))
+    }
+
+    fn refuse_unless_empty(ctx: &Context, missing: Vec<Missing>) -> Result<()> {
+        if missing.is_empty() {
+            return Ok(());
+        }
+        Err(Error::Unsupported {
+            adapter: ctx.info.name.clone(),
+            technique: "embedded linked-list OIT".into(),
+            missing,
+        })
+    }
+
+    /// True when the app's store entry point must carry `@early_depth_test(force)`; false when
+    /// the library compares depths itself ([`Self::with_depth`] without the feature).
+    pub fn uses_early_depth_test(&self) -> bool {
+        self.opaque_depth.is_none()
+    }
+
+    fn build(
+        ctx: &Context,
+        desc: &EmbedDescriptor,
+        opaque_depth: Option<wgpu::TextureView>,
+    ) -> Result<Self> {
         check_descriptor(ctx, desc)?;
         // Under MSAA the app's shader passes `@builtin(sample_mask)` as the coverage.
         if desc.samples > 1 {
@@ -189,14 +259,18 @@ impl ExactOit {
             let size = (desc.width, desc.height);
             let lists = ListBuffers::with_layout(device, pixels, capacity, desc.node_layout);
             let overflow = OverflowTargets::new(device, size, desc.samples, "oit.embed.overflow");
+            let mut entries = vec![
+                storage_entry(0, false),
+                storage_entry(1, false),
+                storage_entry(2, false),
+                crate::gpu::binding::uniform(3, wgpu::ShaderStages::FRAGMENT),
+            ];
+            if opaque_depth.is_some() {
+                entries.push(crate::gpu::binding::depth_texture(4));
+            }
             let store_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.embed.store.layout"),
-                entries: &[
-                    storage_entry(0, false),
-                    storage_entry(1, false),
-                    storage_entry(2, false),
-                    crate::gpu::binding::uniform(3, wgpu::ShaderStages::FRAGMENT),
-                ],
+                entries: &entries,
             });
             let store_params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("oit.embed.store.params"),
@@ -206,7 +280,13 @@ impl ExactOit {
                 }),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
-            let store_bind_group = store_group(device, &store_layout, &lists, &store_params);
+            let store_bind_group = store_group(
+                device,
+                &store_layout,
+                &lists,
+                &store_params,
+                opaque_depth.as_ref(),
+            );
             let per_pixel = desc.samples > 1 && !per_sample;
             let opaque_copy = (!per_pixel).then(|| {
                 OpaqueCopy::with_format(
@@ -254,6 +334,7 @@ impl ExactOit {
                 resolve_pipeline,
                 stats_ring: ReadbackRing::new("oit.embed.stats", STATS_IN_FLIGHT),
                 tile_stats: None,
+                opaque_depth,
                 frames: 0,
                 latest: None,
                 growths: 0,
@@ -289,12 +370,21 @@ impl ExactOit {
     /// module must not reuse (the naga_oil module, [`Self::composable_module`], has no such
     /// limit).
     pub fn wgsl(&self) -> Result<String> {
-        Self::library(self.desc.node_layout, self.desc.group)
+        Self::library(
+            self.desc.node_layout,
+            self.uses_early_depth_test(),
+            self.desc.group,
+        )
     }
 
-    /// [`Self::wgsl`] without a component: the library for `nodes` at bind group `group`.
-    pub fn library(nodes: ppll::NodeLayout, group: u32) -> Result<String> {
-        let program = crate::shaders::program("oit.embed.exact", &[("NODES", nodes.name())])?;
+    /// [`Self::wgsl`] without a component: the library for `nodes`, the early depth test
+    /// (`early`) or the explicit one, at bind group `group`.
+    pub fn library(nodes: ppll::NodeLayout, early: bool, group: u32) -> Result<String> {
+        let depth = if early { "early" } else { "explicit" };
+        let program = crate::shaders::program(
+            "oit.embed.exact",
+            &[("DEPTH", depth), ("NODES", nodes.name())],
+        )?;
         Ok(library_source(program, group))
     }
 
@@ -611,6 +701,7 @@ impl ExactOit {
             &self.store_layout,
             &self.lists,
             &self.store_params,
+            self.opaque_depth.as_ref(),
         );
         self.resolve_bind_group = self
             .opaque_copy
@@ -652,22 +743,23 @@ impl ExactOit {
     }
 }
 
-/// The store's bind group: the lists and the store's uniforms.
+/// The store's bind group: the lists, the store's uniforms and, for the explicit depth test,
+/// the app's depth buffer.
 fn store_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
     lists: &ListBuffers,
     params: &wgpu::Buffer,
+    opaque_depth: Option<&wgpu::TextureView>,
 ) -> wgpu::BindGroup {
-    crate::gpu::binding::group(
-        device,
-        "oit.embed.store.bind_group",
-        layout,
-        &[
-            (0, lists.heads.as_entire_binding()),
-            (1, lists.nodes.as_entire_binding()),
-            (2, lists.stats.as_entire_binding()),
-            (3, params.as_entire_binding()),
-        ],
-    )
+    let mut resources = vec![
+        (0, lists.heads.as_entire_binding()),
+        (1, lists.nodes.as_entire_binding()),
+        (2, lists.stats.as_entire_binding()),
+        (3, params.as_entire_binding()),
+    ];
+    if let Some(depth) = opaque_depth {
+        resources.push((4, wgpu::BindingResource::TextureView(depth)));
+    }
+    crate::gpu::binding::group(device, "oit.embed.store.bind_group", layout, &resources)
 }

@@ -26,7 +26,10 @@
 mod exact;
 mod weighted;
 
-pub use exact::{EmbedStats, ExactOit, StorePass, EXACT_REQUIREMENTS};
+pub use exact::{
+    EmbedStats, ExactOit, StorePass, EARLY_DEPTH_REQUIREMENTS, EXACT_REQUIREMENTS,
+    EXPLICIT_DEPTH_REQUIREMENTS,
+};
 pub use weighted::WeightedOit;
 
 use crate::oit::config::MsaaResolve;

@@ -39,7 +39,7 @@ fn group_of(module: &naga::Module, name: &str) -> u32 {
 fn the_exact_library_binds_at_the_apps_group() {
     for nodes in [NodeLayout::Full16, NodeLayout::Compact12] {
         for group in [0, 1, 5] {
-            let source = ExactOit::library(nodes, group).unwrap() + APP_SHADER;
+            let source = ExactOit::library(nodes, true, group).unwrap() + APP_SHADER;
             let module = validate(&source);
             for name in ["heads", "nodes", "stats", "oit_params"] {
                 assert_eq!(group_of(&module, name), group, "{name} ({nodes:?})");
@@ -62,7 +62,7 @@ fn the_weighted_library_takes_the_same_calls() {
 #[test]
 fn the_library_composes_as_a_naga_oil_module() {
     use naga_oil::compose::{Composer, NagaModuleDescriptor};
-    let source = ExactOit::library(NodeLayout::Full16, 3).unwrap();
+    let source = ExactOit::library(NodeLayout::Full16, true, 3).unwrap();
     let mut composer = Composer::default().with_capabilities(
         naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32
             | naga::valid::Capabilities::EARLY_DEPTH_TEST,
@@ -115,4 +115,29 @@ fn the_growth_path_never_waits_for_the_gpu() {
     }
     let ring = include_str!("../../gpu/readback_ring.rs");
     assert!(ring.contains("PollType::Poll") && !ring.contains("PollType::Wait"));
+}
+
+#[test]
+fn the_explicit_depth_library_needs_no_early_depth_test() {
+    let app = APP_SHADER.replace("@early_depth_test(force)", "");
+    let source = ExactOit::library(NodeLayout::Full16, false, 2).unwrap() + &app;
+    let module = naga::front::wgsl::parse_str(&source)
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&source)));
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::SHADER_FLOAT16_IN_FLOAT32,
+    )
+    .validate(&module)
+    .unwrap_or_else(|e| panic!("{e:?}"));
+    assert_eq!(
+        group_of(&module, "oit_opaque_depth"),
+        2,
+        "it reads the app's depth"
+    );
+    // The early library binds no depth texture.
+    let early = validate(&(ExactOit::library(NodeLayout::Full16, true, 2).unwrap() + APP_SHADER));
+    assert!(!early
+        .global_variables
+        .iter()
+        .any(|(_, g)| g.name.as_deref() == Some("oit_opaque_depth")));
 }
