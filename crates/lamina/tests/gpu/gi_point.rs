@@ -18,15 +18,13 @@
 
 use crate::common;
 use crate::gi_direct::{measure, Measured, Pixel};
+use common::Texels;
 
 use common::{assert_close, context, encode, settings};
 use glam::Vec3;
-use lamina::gi::rsm::Rsm;
-use lamina::gpu::profiler::PassTimer;
-use lamina::gpu::readback::TextureCopy;
 use lamina::gpu::Context;
 use lamina::Renderer;
-use lamina_core::color::{f16_to_f32, srgb_to_linear};
+use lamina_core::color::srgb_to_linear;
 use lamina_core::gi::{cube_face, GatherMode, GiMode, GiSettings, OutputView, CUBE_FACES};
 use lamina_core::reference::one_bounce::{one_bounce_image, Estimator, OneBounceSettings};
 use lamina_core::scene::{Camera, Light, Material, Mesh, Scene};
@@ -131,40 +129,9 @@ fn wall_of(n: Vec3) -> usize {
     2 * axis + usize::from(n[axis] < 0.0)
 }
 
-/// Every RSM layer of `scene` at `size²` (six: the point light's cube faces), read back:
-/// position (w = coverage), normal and flux per texel, layer after layer.
-type Texels = Vec<[f32; 4]>;
+/// Every RSM layer of `scene` at `size²` (6 of them), read back.
 fn gpu_cube_rsm(ctx: &Context, scene: &Scene, size: u32) -> (Texels, Texels, Texels) {
-    let renderer = Renderer::new(ctx, settings(64, 64)).expect("renderer");
-    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
-    let mut rsm = Rsm::new(ctx, renderer.layouts(), size, 6).expect("rsm");
-    rsm.prepare(ctx, &gpu_scene);
-    assert_eq!(rsm.views.len(), 6, "a point light has six views");
-    let timer = PassTimer::new(ctx);
-    let copies = ctx
-        .scoped("cube rsm", || {
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            rsm.encode(&mut encoder, &gpu_scene, &timer);
-            let copies = [(&rsm.position, 16), (&rsm.normal, 8), (&rsm.flux, 8)]
-                .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes));
-            ctx.queue.submit([encoder.finish()]);
-            copies
-        })
-        .expect("no GPU error");
-    let [position, normal, flux] = copies.map(|c| c.read(ctx).expect("read back"));
-    let f32s = |b: &[u8]| -> Texels {
-        bytemuck::pod_collect_to_vec::<u8, f32>(b)
-            .chunks_exact(4)
-            .map(|c| [c[0], c[1], c[2], c[3]])
-            .collect()
-    };
-    let f16s = |b: &[u8]| -> Texels {
-        bytemuck::pod_collect_to_vec::<u8, u16>(b)
-            .chunks_exact(4)
-            .map(|c| [c[0], c[1], c[2], c[3]].map(f16_to_f32))
-            .collect()
-    };
-    (f32s(&position), f16s(&normal), f16s(&flux))
+    common::gpu_rsm(ctx, scene, size, 6)
 }
 
 /// The closed form of texel `(x, y)` of cube face `face` at `size²`: the direction through

@@ -5,15 +5,14 @@
 //! beside its test.
 
 use crate::common;
+use common::Texels;
 
 use common::{assert_close, context, encode, settings};
 use lamina::gi::reference::r1_indirect;
-use lamina::gi::rsm::{rsm_views, Rsm};
-use lamina::gpu::profiler::PassTimer;
-use lamina::gpu::readback::TextureCopy;
+use lamina::gi::rsm::rsm_views;
 use lamina::gpu::Context;
 use lamina::{FrameOutput, Renderer};
-use lamina_core::color::{f16_to_f32, srgb_to_linear};
+use lamina_core::color::srgb_to_linear;
 use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::reference::indirect::{cpu_receivers, cpu_rsm};
 use lamina_core::scene::procedural::{quad, thin_wall, thin_wall_shadow_region};
@@ -144,38 +143,9 @@ fn thin_wall_leaks_at_most_five_percent_behind_the_plate() {
     assert!(s <= 0.05 * u, "shadowed {s} > 5 % of unshadowed {u}");
 }
 
-/// The RSM layer 0 of `scene` at `size²`, read back: position (w = coverage), normal, flux.
-type Texels = Vec<[f32; 4]>;
+/// Every RSM layer of `scene` at `size²` (1 of them), read back.
 fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32) -> (Texels, Texels, Texels) {
-    let renderer = Renderer::new(ctx, settings(SIZE, SIZE)).expect("renderer");
-    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
-    let mut rsm = Rsm::new(ctx, renderer.layouts(), size, 1).expect("rsm");
-    rsm.prepare(ctx, &gpu_scene);
-    let timer = PassTimer::new(ctx);
-    let copies = ctx
-        .scoped("rsm", || {
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            rsm.encode(&mut encoder, &gpu_scene, &timer);
-            let copies = [(&rsm.position, 16), (&rsm.normal, 8), (&rsm.flux, 8)]
-                .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes));
-            ctx.queue.submit([encoder.finish()]);
-            copies
-        })
-        .expect("no GPU error");
-    let [position, normal, flux] = copies.map(|c| c.read(ctx).expect("read back"));
-    let f32s = |b: &[u8]| -> Texels {
-        bytemuck::pod_collect_to_vec::<u8, f32>(b)
-            .chunks_exact(4)
-            .map(|c| [c[0], c[1], c[2], c[3]])
-            .collect()
-    };
-    let f16s = |b: &[u8]| -> Texels {
-        bytemuck::pod_collect_to_vec::<u8, u16>(b)
-            .chunks_exact(4)
-            .map(|c| [c[0], c[1], c[2], c[3]].map(f16_to_f32))
-            .collect()
-    };
-    (f32s(&position), f16s(&normal), f16s(&flux))
+    common::gpu_rsm(ctx, scene, size, 1)
 }
 
 /// Measured on lavapipe (thin-wall, 64²): of 4096 texels, 3584 away from silhouettes, all of

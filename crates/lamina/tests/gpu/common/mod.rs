@@ -246,3 +246,48 @@ pub fn sorted_resolves() -> Vec<(lamina::TechniqueKind, lamina::SortMethod)> {
     .flat_map(|t| lamina::SortMethod::ALL.iter().map(move |&s| (t, s)))
     .collect()
 }
+
+/// An RSM read back, texel after texel and layer after layer: position (w = coverage), normal
+/// or flux per texel.
+pub type Texels = Vec<[f32; 4]>;
+
+/// The `layers` RSM layers of `scene` at `size²` (one per spot or directional light, six per
+/// point light), rendered by `lamina::gi::rsm::Rsm` alone and read back: position, normal, flux.
+pub fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32, layers: u32) -> (Texels, Texels, Texels) {
+    use lamina::gpu::profiler::PassTimer;
+    use lamina::gpu::readback::TextureCopy;
+    let renderer = Renderer::new(ctx, settings(64, 64)).expect("renderer");
+    let gpu_scene = renderer.upload(ctx, scene).expect("upload");
+    let mut rsm = lamina::gi::rsm::Rsm::new(ctx, renderer.layouts(), size, layers).expect("rsm");
+    rsm.prepare(ctx, &gpu_scene);
+    assert_eq!(
+        rsm.views.len(),
+        layers as usize,
+        "the scene's lights have {layers} views"
+    );
+    let timer = PassTimer::new(ctx);
+    let copies = ctx
+        .scoped("rsm", || {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            rsm.encode(&mut encoder, &gpu_scene, &timer);
+            let copies = [(&rsm.position, 16), (&rsm.normal, 8), (&rsm.flux, 8)]
+                .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes));
+            ctx.queue.submit([encoder.finish()]);
+            copies
+        })
+        .expect("no GPU error");
+    let [position, normal, flux] = copies.map(|c| c.read(ctx).expect("read back"));
+    let f32s = |b: &[u8]| -> Texels {
+        bytemuck::pod_collect_to_vec::<u8, f32>(b)
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect()
+    };
+    let f16s = |b: &[u8]| -> Texels {
+        bytemuck::pod_collect_to_vec::<u8, u16>(b)
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]].map(lamina_core::color::f16_to_f32))
+            .collect()
+    };
+    (f32s(&position), f16s(&normal), f16s(&flux))
+}
