@@ -21,16 +21,14 @@ use crate::geometry::Bvh;
 use crate::scene::{Mesh, Scene};
 use glam::Vec3;
 
-/// True when `mesh` filters light: transparent, and passing less than all of it in some
-/// channel.
+/// True when `mesh` filters light ([`Mesh::filter_transmittance`]).
 fn filters_light(mesh: &Mesh) -> bool {
-    mesh.is_transparent() && transmittance(mesh) != Vec3::ONE
+    mesh.filter_transmittance().is_some()
 }
 
-/// The transmittance of one layer of `mesh`.
+/// The transmittance of one layer of a filtering `mesh`.
 fn transmittance(mesh: &Mesh) -> Vec3 {
-    let m = &mesh.material;
-    Vec3::from(m.blend.transmittance(m.base_color))
+    mesh.filter_transmittance().map_or(Vec3::ONE, Vec3::from)
 }
 
 /// The scene's light filters: its transparent triangles and their transmittances.

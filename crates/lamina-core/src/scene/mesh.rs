@@ -223,6 +223,22 @@ impl Mesh {
         self.material.alpha_mode == AlphaMode::Blend && !self.is_stencil_writer()
     }
 
+    /// The fraction of light, per channel, that one layer of this mesh passes when it is a
+    /// transparent mesh that filters light ([`Self::is_transparent`], and
+    /// [`BlendMode::transmittance`] of its base colour below 1 in some channel); `None` for
+    /// opaque meshes and for transparent ones that pass all light (additive, or α = 0).
+    /// Textures and vertex colours are not read. The GI references and the indirect
+    /// shadow's blocker triangles filter light through these (`docs/indirect-illumination.md`,
+    /// "Light through transparent surfaces").
+    pub fn filter_transmittance(&self) -> Option<[f32; 3]> {
+        if !self.is_transparent() {
+            return None;
+        }
+        let m = &self.material;
+        let t = m.blend.transmittance(m.base_color);
+        (t != [1.0; 3]).then_some(t)
+    }
+
     /// True when the mesh writes the stencil buffer ([`Stencil::Write`]).
     pub fn is_stencil_writer(&self) -> bool {
         matches!(self.material.stencil, Some(Stencil::Write { .. }))

@@ -22,6 +22,16 @@
 //! away. Luminance uses the Rec. 709 weights in both passes. Mode `indirect` and GI off do not
 //! read the blocked texture (`f = 0`) and shade exactly as before.
 //!
+//! Through transparent blockers a ray's blocked light is its term times `1 − T`, `T` the
+//! product of the crossed layers' transmittances per channel ([`super::trace`]), so `f` is
+//! the luminance-weighted blocked fraction of the rays. It stays one number per pixel, not one
+//! per channel: a per-channel fraction needs the rays' unshadowed light per channel, three more
+//! values through a second texture and upsample, and would change every opaque-only image (its
+//! fraction is the same in every channel only when the blocked and the unshadowed light have
+//! the same colour). The price: behind coloured glass the second leg's shadow takes away the
+//! right amount of light but in the gathered light's colour, not the glass's complement; a
+//! grey layer (`over`) is exact. The first leg's colour (the flux through glass) is kept.
+//!
 //! # Implementation details
 //!
 //! - No ambient term: the indirect light replaces it.

@@ -127,10 +127,14 @@ pub struct GridReadback {
 }
 
 /// What [`BlockerGrid::probe`] found for one segment.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Probe {
-    /// A blocker triangle crosses the open segment.
+    /// The blockers on the open segment keep no light (an opaque one crosses it, or the
+    /// transparent ones' product is 0 in every channel).
     pub blocked: bool,
+    /// The fraction of light per channel the segment keeps: the product of the
+    /// transmittances of the blocker triangles it crosses (the walk stops once it is 0).
+    pub transmittance: [f32; 3],
     /// Ray–triangle tests the walk made (mailboxed triangles are not tested again).
     pub tests: u32,
     /// Cells the blocked walk visited (it stops at the first hit).
@@ -416,7 +420,7 @@ impl BlockerGrid {
             .iter()
             .flat_map(|(a, b)| [[a[0], a[1], a[2], 1.0], [b[0], b[1], b[2], 1.0]])
             .collect();
-        let out_words = 4 + PROBE_CELLS;
+        let out_words = 8 + PROBE_CELLS;
         let out_bytes = (segments.len() * out_words * 4) as u64;
         let io_layout = binding::layout(
             device,
@@ -488,7 +492,8 @@ impl BlockerGrid {
                 blocked: w[0] != 0,
                 tests: w[1],
                 cells: w[2],
-                visited: w[4..4 + (w[3] as usize).min(PROBE_CELLS)].to_vec(),
+                transmittance: [w[4], w[5], w[6]].map(f32::from_bits),
+                visited: w[8..8 + (w[3] as usize).min(PROBE_CELLS)].to_vec(),
             })
             .collect())
     }

@@ -1,7 +1,8 @@
 #program gi.grid.probe
 #import gi/grid_walk.wgsl
 // A debugging kernel over grid_walk.wgsl: for each given segment, the cells the DDA visits in
-// order and what the blocker walk finds (blocked, triangle tests, cells), so tests can check the
+// order and what the blocker walk finds (blocked, triangle tests, cells, the transmittance it
+// keeps), so tests can check the
 // WGSL walk against a CPU traversal and count mailboxed tests.
 
 // Most cells recorded per segment (3 × the largest G).
@@ -12,6 +13,8 @@ struct ProbeOut {
     tests: u32,
     cells: u32,
     visited: u32,
+    // The fraction of light per channel the segment keeps (f32 bits), and padding.
+    transmittance: vec4<u32>,
     cell: array<u32, PROBE_CELLS>,
 }
 
@@ -30,10 +33,11 @@ fn probe(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let p0 = segments[2u * i].xyz;
     let p1 = segments[2u * i + 1u].xyz;
-    let r = grid_segment_blocked(p0, p1);
+    let r = grid_segment_walk(p0, p1);
     probes[i].blocked = u32(r.blocked);
     probes[i].tests = r.tests;
     probes[i].cells = r.cells;
+    probes[i].transmittance = vec4<u32>(bitcast<vec3<u32>>(r.transmittance), 0u);
     var w = dda_begin(p0, p1);
     var n = 0u;
     if w.live {

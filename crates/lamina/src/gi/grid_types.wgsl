@@ -25,7 +25,8 @@ struct GridParams {
     pad1: u32,
 }
 
-// `GpuTriangle` in gi/blockers.rs: three world-space corners, w unused.
+// `GpuTriangle` in raster/opaque_triangles.rs: three world-space corners; a.w, b.w, c.w the red,
+// green and blue fractions of light the triangle passes (0 for an opaque one).
 struct BlockerTriangle {
     a: vec4<f32>,
     b: vec4<f32>,

@@ -5,7 +5,9 @@
 // Voxel Traversal Algorithm for Ray Tracing", Eurographics 1987), Möller–Trumbore ray–triangle
 // tests ("Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997) on each cell's list, and a
 // mailbox: a ring of the last MAILBOX triangles tested, so a triangle listed in several cells
-// the segment crosses is tested once. Composed after grid_types.wgsl, lists_types.wgsl and
+// the segment crosses is tested once. A blocker triangle passes the fraction of light its
+// corners' w hold (0 for an opaque one): the walk multiplies the fractions of the triangles the
+// segment crosses and stops once nothing is left. Composed after grid_types.wgsl, lists_types.wgsl and
 // lists_read.wgsl.
 
 // Slots in the per-ray ring of recently tested triangles.
@@ -15,13 +17,15 @@ const NEVER: f32 = 3.0e38;
 
 // The state of a walk: the current cell, the step per axis, the segment parameter at which the
 // next boundary of each axis is crossed, the parameter one cell spans per axis, and where the
-// segment leaves the grid. `live` is false once the walk is over (or never entered the grid).
+// segment leaves the grid, and the parameter at which the walk entered the current cell
+// (−NEVER for the first). `live` is false once the walk is over (or never entered the grid).
 struct Dda {
     cell: vec3<i32>,
     step: vec3<i32>,
     t_max: vec3<f32>,
     t_delta: vec3<f32>,
     t_end: f32,
+    t_enter: f32,
     live: bool,
 }
 
@@ -57,13 +61,12 @@ fn dda_begin(p0: vec3<f32>, p1: vec3<f32>) -> Dda {
     w.t_max = select((boundary - p0) / safe, vec3<f32>(NEVER), still);
     w.t_delta = select(grid.cell.xyz / abs(safe), vec3<f32>(NEVER), still);
     w.t_end = t1;
+    w.t_enter = -NEVER;
     return w;
 }
 
-// Moves to the next cell along the segment (the axis whose boundary comes first; x before y
-// before z on ties); false, and the walk over, when the segment ends or leaves the grid first.
-fn dda_next(w: ptr<function, Dda>) -> bool {
-    let t = (*w).t_max;
+// The axis whose boundary the walk crosses next (x before y before z on ties).
+fn dda_axis(t: vec3<f32>) -> i32 {
     var axis = 0;
     if t.y < t[axis] {
         axis = 1;
@@ -71,6 +74,26 @@ fn dda_next(w: ptr<function, Dda>) -> bool {
     if t.z < t[axis] {
         axis = 2;
     }
+    return axis;
+}
+
+// The parameter at which the walk leaves the current cell for the next one; NEVER in the last
+// cell. The cells' [t_enter, exit) intervals partition the segment, so a crossing at t lies in
+// exactly one of them.
+fn dda_exit(w: Dda) -> f32 {
+    let axis = dda_axis(w.t_max);
+    let next = w.cell[axis] + w.step[axis];
+    if w.t_max[axis] > w.t_end || next < 0 || next >= i32(grid.res) {
+        return NEVER;
+    }
+    return w.t_max[axis];
+}
+
+// Moves to the next cell along the segment (the axis whose boundary comes first; x before y
+// before z on ties); false, and the walk over, when the segment ends or leaves the grid first.
+fn dda_next(w: ptr<function, Dda>) -> bool {
+    let t = (*w).t_max;
+    let axis = dda_axis(t);
     let g = i32(grid.res);
     let next = (*w).cell[axis] + (*w).step[axis];
     if t[axis] > (*w).t_end || next < 0 || next >= g {
@@ -78,6 +101,7 @@ fn dda_next(w: ptr<function, Dda>) -> bool {
         return false;
     }
     (*w).cell[axis] = next;
+    (*w).t_enter = t[axis];
     (*w).t_max[axis] = t[axis] + (*w).t_delta[axis];
     return true;
 }
@@ -88,44 +112,53 @@ fn dda_next(w: ptr<function, Dda>) -> bool {
 // lamina_core::geometry::EDGE_TOLERANCE.
 const EDGE_TOLERANCE: f32 = 1e-5;
 
-// True when the segment o + t d, 0 < t < 1, crosses triangle (a, b, c) (Möller–Trumbore; both
-// faces; edges, and EDGE_TOLERANCE beyond them, count; a triangle edge-on to the segment is
-// never hit), as lamina_core::geometry::ray_triangle decides it.
-fn segment_hits_triangle(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> bool {
+// Where the segment o + t d, 0 < t < 1, crosses triangle (a, b, c): its t, or −1 where it
+// does not (Möller–Trumbore; both faces; edges, and EDGE_TOLERANCE beyond them, count; a
+// triangle edge-on to the segment is never hit), as lamina_core::geometry::ray_triangle
+// decides it.
+fn segment_crossing(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> f32 {
     let e1 = b - a;
     let e2 = c - a;
     let p = cross(d, e2);
     let det = dot(e1, p);
     // Parallel or degenerate: the determinant vanishes relative to the lengths involved.
     if abs(det) <= 1e-9 * length(e1) * length(e2) * length(d) {
-        return false;
+        return -1.0;
     }
     let inv = 1.0 / det;
     let s = o - a;
     let u = dot(s, p) * inv;
     if u < -EDGE_TOLERANCE || u > 1.0 + EDGE_TOLERANCE {
-        return false;
+        return -1.0;
     }
     let q = cross(s, e1);
     let v = dot(d, q) * inv;
     if v < -EDGE_TOLERANCE || u + v > 1.0 + EDGE_TOLERANCE {
-        return false;
+        return -1.0;
     }
     let t = dot(e2, q) * inv;
-    return t > 0.0 && t < 1.0;
+    return select(-1.0, t, t > 0.0 && t < 1.0);
 }
 
-// What a walk found: whether a triangle blocks the segment, how many ray–triangle tests it
-// made and how many cells it visited.
+// What a walk found: the fraction of light per channel that the segment keeps (the product of
+// the crossed triangles' fractions), whether it keeps none (blocked), how many ray–triangle
+// tests it made and how many cells it visited.
 struct SegmentResult {
+    transmittance: vec3<f32>,
     blocked: bool,
     tests: u32,
     cells: u32,
 }
 
-// Walks the grid from p0 to p1 and stops at the first blocker triangle the segment crosses.
-fn grid_segment_blocked(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
-    var r = SegmentResult(false, 0u, 0u);
+// Walks the grid from p0 to p1, multiplying the fractions of light of the blocker triangles the
+// segment crosses, and stops once none is left (at the first opaque triangle it crosses).
+//
+// An opaque triangle counts wherever the segment crosses it. A transparent one counts once:
+// in the cell whose [t_enter, exit) holds the crossing (a triangle is listed in every cell it
+// overlaps, and the mailbox ring can forget it), and it enters the mailbox only once it cannot
+// count later (missed, counted, or crossed in a cell already left).
+fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
+    var r = SegmentResult(vec3<f32>(1.0), false, 0u, 0u);
     var w = dda_begin(p0, p1);
     if !w.live {
         return r;
@@ -140,6 +173,7 @@ fn grid_segment_blocked(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
     let most = 3u * grid.res + 3u;
     loop {
         r.cells += 1u;
+        let exit = dda_exit(w);
         var pointer = list_first(grid_cell_index(w.cell));
         while pointer != LIST_END {
             let node = list_node(pointer);
@@ -152,13 +186,22 @@ fn grid_segment_blocked(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
             if seen {
                 continue;
             }
-            mailbox[slot] = id;
-            slot = (slot + 1u) % MAILBOX;
             r.tests += 1u;
             let t = blockers[id];
-            if segment_hits_triangle(p0, d, t.a.xyz, t.b.xyz, t.c.xyz) {
-                r.blocked = true;
-                return r;
+            let pass = vec3<f32>(t.a.w, t.b.w, t.c.w);
+            let opaque = all(pass == vec3<f32>(0.0));
+            let hit = segment_crossing(p0, d, t.a.xyz, t.b.xyz, t.c.xyz);
+            let later = !opaque && hit > 0.0 && hit >= exit;
+            if !later {
+                mailbox[slot] = id;
+                slot = (slot + 1u) % MAILBOX;
+            }
+            if hit > 0.0 && (opaque || (!later && hit >= w.t_enter)) {
+                r.transmittance *= pass;
+                if all(r.transmittance == vec3<f32>(0.0)) {
+                    r.blocked = true;
+                    return r;
+                }
             }
         }
         if r.cells >= most || !dda_next(&w) {

@@ -61,18 +61,36 @@ pub struct GiResources<'a> {
     pub timer: &'a PassTimer,
 }
 
-/// The bounds `(min, max)` of the scene's opaque meshes (the RSM reflectors and the blockers),
-/// which every light projection is fitted to; `None` without opaque meshes.
+/// The bounds `(min, max)` of the scene's opaque meshes (the RSM reflectors and the blockers);
+/// `None` without opaque meshes.
 pub fn opaque_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
-    scene
-        .opaque()
-        .map(|m| m.bounds)
-        .reduce(|(a0, a1), (b0, b1)| {
-            (
-                std::array::from_fn(|k| a0[k].min(b0[k])),
-                std::array::from_fn(|k| a1[k].max(b1[k])),
-            )
-        })
+    union_bounds(scene.opaque().map(|m| m.bounds))
+}
+
+/// The bounds every light projection is fitted to: the opaque meshes' ([`opaque_bounds`])
+/// and, when there are opaque meshes, those of the transparent meshes that filter light
+/// ([`super::transmittance::filters_light`]), so that a pane nearer a light than every
+/// opaque surface is inside the light's depth range and filters its light instead of being
+/// clipped by the near plane. Without filtering meshes this is [`opaque_bounds`] exactly.
+pub fn light_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
+    let opaque = opaque_bounds(scene)?;
+    let filters = scene
+        .meshes
+        .iter()
+        .filter(|m| super::transmittance::filters_light(m))
+        .map(|m| m.bounds);
+    union_bounds(std::iter::once(opaque).chain(filters))
+}
+
+fn union_bounds(
+    bounds: impl Iterator<Item = ([f32; 3], [f32; 3])>,
+) -> Option<([f32; 3], [f32; 3])> {
+    bounds.reduce(|(a0, a1), (b0, b1)| {
+        (
+            std::array::from_fn(|k| a0[k].min(b0[k])),
+            std::array::from_fn(|k| a1[k].max(b1[k])),
+        )
+    })
 }
 
 /// The size of a pass run at `width × height` divided by `divisor` (rounded up).

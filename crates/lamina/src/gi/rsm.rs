@@ -15,8 +15,9 @@
 //! # Implementation details
 //!
 //! - Each view is projected by [`lamina_core::gi::light_views`] over the bounds of the opaque
-//!   meshes ([`super::opaque_bounds`]), the same projections the CPU references use, so GPU and
-//!   CPU texels are the same texels.
+//!   meshes and the filtering transparent ones ([`super::light_bounds`]; the opaque meshes'
+//!   alone, [`super::opaque_bounds`], in a scene without filters), the same projections the
+//!   CPU references use over the same bounds, so GPU and CPU texels are the same texels.
 //! - The layers must fit the adapter: `rsm_size` within `max_texture_dimension_2d` and the
 //!   layers within `max_texture_array_layers` ([`check_limits`]), checked before any GPU
 //!   object is made.
@@ -40,7 +41,7 @@
 
 use crate::error::Setting;
 use crate::gi::resources::{
-    opaque_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
+    light_bounds, RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT,
 };
 use crate::gi::transmittance::{FilterLayer, TransmittanceMap};
 use crate::gpu::profiler::PassTimer;
@@ -349,10 +350,9 @@ impl Rsm {
     }
 }
 
-/// The RSM views of `scene`'s lights (at most [`MAX_LIGHTS`]) over the opaque meshes'
-/// bounds, for maps of `size²`, in layer order: each light's [`light_views`] in turn.
+/// The RSM views of `scene`'s lights (at most [`MAX_LIGHTS`]) over [`light_bounds`], for maps of `size²`, in layer order: each light's [`light_views`] in turn.
 pub fn rsm_views(scene: &GpuScene, size: u32) -> Vec<RsmView> {
-    let bounds = opaque_bounds(scene);
+    let bounds = light_bounds(scene);
     let lights = scene.light_sources.iter().take(MAX_LIGHTS).enumerate();
     lights
         .flat_map(|(index, light)| {

@@ -7,9 +7,10 @@
 // grid_walk.wgsl: each pixel of the pass traces `rays` segments from its receiver toward
 // texels of its K×K RSM kernel per light through the blocker grid and writes, without the
 // receiver's albedo (the composite applies it),
-//   rgb = (1/π) Σ_rays w_j [blocked_j] Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
+//   rgb = (1/π) Σ_rays w_j (1 − T_j) Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²),
 //   a   = (1/π) Σ_rays w_j luminance(Φ_j sat(N_p·D) sat(N_L·−D) / max(d², r_min²)),
-// the blocked light of its rays and the unshadowed estimate of the same rays (Rec. 709
+// T_j the product of the transmittances of the blocker triangles ray j crosses, per channel (0
+// behind an opaque one, 1 where it is open): the blocked light of its rays and the unshadowed estimate of the same rays (Rec. 709
 // luminance), so that the composite can take the blocked fraction of the two (trace.rs).
 //
 // The rays: the kernel (clipped to the map) is cut into min(rays, kernel texels) strata that
@@ -69,8 +70,10 @@ fn split(i: u32, parts: u32, total: u32) -> vec2<u32> {
 }
 
 // The VPL term of RSM texel `t` of light `layer` at the receiver (p, n) (`vpl_term`): rgb the
-// term where a blocker crosses the segment from `p0` (the receiver moved off its surface) to
-// the VPL moved `offset` along its normal (zero where the segment is open), a the term's
+// part of it that the blockers on the segment from `p0` (the receiver moved off its surface) to
+// the VPL moved `offset` along its normal take away, per channel — the term times 1 − the
+// product of the crossed triangles' transmittances: all of it behind an opaque one, zero where
+// the segment is open — a the term's
 // luminance whether blocked or not; both zero for an unlit VPL, which traces no segment.
 fn ray_term(
     layer: u32,
@@ -91,10 +94,11 @@ fn ray_term(
         return vec4<f32>(0.0);
     }
     let lum = dot(vpl.term, LUMINANCE);
-    if !grid_segment_blocked(p0, vpl.position + vpl.normal * offset).blocked {
+    let kept = grid_segment_walk(p0, vpl.position + vpl.normal * offset).transmittance;
+    if all(kept == vec3<f32>(1.0)) {
         return vec4<f32>(0.0, 0.0, 0.0, lum);
     }
-    return vec4<f32>(vpl.term, lum);
+    return vec4<f32>(vpl.term * (1.0 - kept), lum);
 }
 
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`

@@ -1,12 +1,16 @@
-//! The opaque blocker triangles of a scene in one storage buffer, in world space: what the
-//! blocker grid ([`super::grid`](crate::gi::grid)) bins and the indirect shadow rays ([`super::trace`](crate::gi::trace)) test
-//! (Yang & McKee, SIGGRAPH 2010 course, "indirect shadows"; Gruen, GPU Pro 2).
+//! The blocker triangles of a scene in one storage buffer, in world space, each with the
+//! fraction of light it passes: what the blocker grid ([`super::grid`](crate::gi::grid)) bins
+//! and the indirect shadow rays ([`super::trace`](crate::gi::trace)) test (Yang & McKee,
+//! SIGGRAPH 2010 course, "indirect shadows"; Gruen, GPU Pro 2).
 //!
-//! Every mesh that the opaque pass draws blocks light: opaque and alpha-masked meshes (a
-//! masked mesh blocks with its whole triangles; the grid has no texture to test), and unlit
-//! ones. Transparent meshes (`AlphaMode::Blend`, [`Mesh::is_transparent`]) do not. Triangles
-//! keep the scene's order, mesh after mesh, so triangle `i` here is triangle `i` of
-//! [`blocker_triangles`] on the CPU.
+//! Every mesh that the opaque pass draws blocks light and passes none (transmittance 0):
+//! opaque and alpha-masked meshes (a masked mesh blocks with its whole triangles; the grid has
+//! no texture to test), and unlit ones. Transparent meshes that filter light
+//! ([`Mesh::filter_transmittance`]: over `1 − α`, multiply `1 − α + α·c` per channel) block
+//! with their transmittance, so a shadow ray keeps the product of the layers it crosses
+//! (`docs/indirect-illumination.md`, "Light through transparent surfaces"); transparent meshes
+//! that pass all light (additive) are not blockers. Triangles keep the scene's order, mesh
+//! after mesh, so triangle `i` here is triangle `i` of [`blocker_triangles`] on the CPU.
 //!
 //! The buffer is built at upload; a scene that moves calls [`BlockerTriangles::update`] each
 //! frame, which rewrites the buffer in place (and reallocates only when it must grow).
@@ -27,8 +31,9 @@ use lamina_core::geometry::{grid_bounds, Triangle};
 use lamina_core::scene::proxy::{Proxies, ProxyCache};
 use lamina_core::scene::{Mesh, Scene};
 
-/// One blocker triangle as the shaders read it (`BlockerTriangle` in `grid_common.wgsl`): three
-/// world-space corners, `w` unused.
+/// One blocker triangle as the shaders read it (`BlockerTriangle` in `grid_types.wgsl`): three
+/// world-space corners, and in their `w` the red, green and blue fractions of light the
+/// triangle passes (0 for an opaque one).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuTriangle {
@@ -42,20 +47,39 @@ pub struct GpuTriangle {
 const _: () = assert!(std::mem::size_of::<GpuTriangle>() == 48);
 
 impl GpuTriangle {
-    /// The shader layout of a triangle's corners.
-    pub fn new([a, b, c]: Triangle) -> Self {
-        let w = |p: glam::Vec3| [p.x, p.y, p.z, 0.0];
+    /// The shader layout of an opaque triangle's corners (transmittance 0).
+    pub fn new(triangle: Triangle) -> Self {
+        Self::filter(triangle, OPAQUE)
+    }
+
+    /// The shader layout of a triangle that passes `transmittance` of the light per channel.
+    pub fn filter([a, b, c]: Triangle, transmittance: [f32; 3]) -> Self {
+        let w = |p: glam::Vec3, t: f32| [p.x, p.y, p.z, t];
         Self {
-            a: w(a),
-            b: w(b),
-            c: w(c),
+            a: w(a, transmittance[0]),
+            b: w(b, transmittance[1]),
+            c: w(c, transmittance[2]),
         }
     }
 }
 
-/// True when `mesh` blocks indirect light (it is drawn by the opaque pass).
+/// The transmittance of an opaque blocker: it passes no light.
+pub const OPAQUE: [f32; 3] = [0.0; 3];
+
+/// The fraction of light per channel that `mesh` passes when it blocks indirect light: 0 for
+/// a mesh the opaque pass draws, [`Mesh::filter_transmittance`] for a transparent one that
+/// filters; `None` when it is no blocker (a transparent mesh that passes all light).
+pub fn blocker_transmittance(mesh: &Mesh) -> Option<[f32; 3]> {
+    if mesh.is_transparent() {
+        mesh.filter_transmittance()
+    } else {
+        Some(OPAQUE)
+    }
+}
+
+/// True when `mesh` blocks indirect light, fully or as a filter ([`blocker_transmittance`]).
 pub fn is_blocker(mesh: &Mesh) -> bool {
-    !mesh.is_transparent()
+    blocker_transmittance(mesh).is_some()
 }
 
 /// The blocker triangles of `scene` in world space, mesh after mesh in scene order.
@@ -76,6 +100,19 @@ pub fn blocker_triangles(scene: &Scene) -> Vec<Triangle> {
 /// The blocker meshes of `scene` ([`is_blocker`]), in scene order.
 pub fn blocker_meshes(scene: &Scene) -> Vec<&Mesh> {
     scene.meshes.iter().filter(|m| is_blocker(m)).collect()
+}
+
+/// The transmittance of each triangle of `proxies` (built from [`blocker_meshes`] of
+/// `scene`): its mesh's [`blocker_transmittance`], repeated for the mesh's proxy triangles.
+pub fn proxy_transmittances(scene: &Scene, proxies: &Proxies) -> Vec<[f32; 3]> {
+    blocker_meshes(scene)
+        .iter()
+        .zip(&proxies.meshes)
+        .flat_map(|(mesh, proxy)| {
+            let t = blocker_transmittance(mesh).unwrap_or(OPAQUE);
+            std::iter::repeat_n(t, proxy.triangles as usize)
+        })
+        .collect()
 }
 
 /// The blocker proxies of `scene` under `budget` triangles, through `cache`: a simplified copy
@@ -104,8 +141,18 @@ impl BlockerTriangles {
         Self::from_triangles(ctx, &blocker_triangles(scene))
     }
 
-    /// Uploads `triangles` (world space).
+    /// Uploads opaque `triangles` (world space).
     pub fn from_triangles(ctx: &Context, triangles: &[Triangle]) -> Result<Self> {
+        Self::from_filters(ctx, triangles, &[])
+    }
+
+    /// Uploads `triangles` (world space) with the fraction of light each passes; triangles
+    /// past the end of `transmittances` are opaque.
+    pub fn from_filters(
+        ctx: &Context,
+        triangles: &[Triangle],
+        transmittances: &[[f32; 3]],
+    ) -> Result<Self> {
         let (buffer, count) = Self::allocate(ctx, triangles.len())?;
         let mut out = Self {
             buffer,
@@ -113,25 +160,29 @@ impl BlockerTriangles {
             source_count: u64::from(count),
             grid_bounds: None,
         };
-        out.write(ctx, triangles);
+        out.write(ctx, triangles, transmittances);
         Ok(out)
     }
 
-    /// Uploads blocker proxies ([`blocker_proxies`]), remembering how many triangles they
-    /// stand for.
-    pub fn from_proxies(ctx: &Context, proxies: &Proxies) -> Result<Self> {
-        let mut out = Self::from_triangles(ctx, &proxies.triangles)?;
+    /// Uploads blocker proxies ([`blocker_proxies`]) with their triangles' transmittances
+    /// ([`proxy_transmittances`]), remembering how many triangles they stand for.
+    pub fn from_proxies(
+        ctx: &Context,
+        proxies: &Proxies,
+        transmittances: &[[f32; 3]],
+    ) -> Result<Self> {
+        let mut out = Self::from_filters(ctx, &proxies.triangles, transmittances)?;
         out.source_count = proxies.source_triangles();
         Ok(out)
     }
 
-    /// Replaces the triangles (a moving scene, once per frame): rewrites the buffer in place,
-    /// reallocating it only when `triangles` no longer fit.
+    /// Replaces the triangles with opaque `triangles` (a moving scene, once per frame):
+    /// rewrites the buffer in place, reallocating it only when `triangles` no longer fit.
     pub fn update(&mut self, ctx: &Context, triangles: &[Triangle]) -> Result<()> {
         if triangles.len() as u64 * TRIANGLE_BYTES > self.buffer.size() {
             self.buffer = Self::allocate(ctx, triangles.len())?.0;
         }
-        self.write(ctx, triangles);
+        self.write(ctx, triangles, &[]);
         self.source_count = triangles.len() as u64;
         Ok(())
     }
@@ -158,8 +209,12 @@ impl BlockerTriangles {
         Ok((buffer, count))
     }
 
-    fn write(&mut self, ctx: &Context, triangles: &[Triangle]) {
-        let gpu: Vec<GpuTriangle> = triangles.iter().copied().map(GpuTriangle::new).collect();
+    fn write(&mut self, ctx: &Context, triangles: &[Triangle], transmittances: &[[f32; 3]]) {
+        let gpu: Vec<GpuTriangle> = triangles
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| GpuTriangle::filter(t, transmittances.get(i).copied().unwrap_or(OPAQUE)))
+            .collect();
         if !gpu.is_empty() {
             ctx.queue
                 .write_buffer(&self.buffer, 0, bytemuck::cast_slice(&gpu));

@@ -208,7 +208,9 @@ impl Renderer {
     /// only where a mesh's triangles changed since an earlier upload. A scene that moves is
     /// uploaded anew for each frame.
     pub fn upload(&self, ctx: &Context, scene: &lamina_core::scene::Scene) -> Result<GpuScene> {
-        use crate::raster::opaque_triangles::{blocker_proxies, BlockerTriangles};
+        use crate::raster::opaque_triangles::{
+            blocker_proxies, proxy_transmittances, BlockerTriangles,
+        };
         let mut gpu_scene = GpuScene::upload(ctx, &self.layouts, scene)?;
         if self.gi.as_ref().is_some_and(|gi| gi.needs_blockers()) {
             let proxies = {
@@ -218,7 +220,12 @@ impl Renderer {
                     .unwrap_or_else(std::sync::PoisonError::into_inner);
                 blocker_proxies(scene, self.settings.gi.blocker_budget, &mut cache)
             };
-            gpu_scene.blockers = Some(BlockerTriangles::from_proxies(ctx, &proxies)?);
+            let transmittances = proxy_transmittances(scene, &proxies);
+            gpu_scene.blockers = Some(BlockerTriangles::from_proxies(
+                ctx,
+                &proxies,
+                &transmittances,
+            )?);
         }
         Ok(gpu_scene)
     }

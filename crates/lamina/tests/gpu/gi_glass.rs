@@ -311,6 +311,42 @@ fn direct_light_behind_a_pane_follows_the_blend_rule() {
     }
 }
 
+/// A pane between the spot light and the floor with no opaque surface near the light (no
+/// [`lamp_cap`]): the pane lies outside the opaque meshes' bounds, which are only the floor's,
+/// nearer the light than all of them. The light's depth range takes in the filtering meshes'
+/// bounds too, so the pane filters the direct light by the rule; fitted to the opaque bounds
+/// alone its near plane clipped the pane and the floor behind it was lit as if open.
+/// Measured on lavapipe (linked list): MEASURED.
+#[test]
+fn a_pane_outside_the_opaque_bounds_filters_the_direct_light() {
+    for p in [OVER, RED] {
+        let mut scene = floor_scene(vec![pane(1.0, p, None)]);
+        // floor_scene's meshes: the floor, the lamp cap, then the panes.
+        scene.meshes.remove(1);
+        let opaque_top = scene
+            .meshes
+            .iter()
+            .filter(|m| !m.is_transparent())
+            .flat_map(|m| m.positions.iter().map(|q| q[1]))
+            .fold(f32::MIN, f32::max);
+        assert!(
+            opaque_top < 0.5,
+            "the pane at 1.0 is inside the opaque bounds"
+        );
+        let gpu = direct(&scene, TechniqueKind::LinkedList);
+        let (behind, open, n_behind, n_open) = deviations(&scene, &gpu, 1.0, p.2);
+        eprintln!(
+            "no cap, {}: {n_behind} pixels behind, max |GPU/Lambert − rule| {behind:?}; \
+             {n_open} open, max |GPU/Lambert − 1| {open:?}",
+            p.0
+        );
+        assert!(n_behind > 200 && n_open > 500, "{n_behind} {n_open}");
+        // The bound of the capped scene's test: the issue's 0.05.
+        assert!(behind.iter().all(|&d| d < 0.05), "{}: {behind:?}", p.0);
+        assert!(open.iter().all(|&d| d < 0.05), "{}: {open:?}", p.0);
+    }
+}
+
 #[test]
 fn two_stacked_panes_cast_the_product_in_either_draw_order() {
     let product = [0, 1, 2].map(|k| OVER.2[k] * RED.2[k]);

@@ -100,12 +100,12 @@ fn compare(name: &str, triangles: &[Triangle], cpu: &Grid, gpu: &GridReadback) -
 
 fn teapot() -> Vec<Triangle> {
     let mut scene = lamina_core::scene::framed(vec![procedural::teapot(4, Material::default())]);
-    // A transparent mesh is not a blocker.
-    scene.meshes.push(procedural::quad(
-        [0.0, 1.0, 3.0],
-        2.0,
-        Material::with_alpha([1.0; 3], 0.5),
-    ));
+    // A transparent mesh that passes all light (additive) is not a blocker.
+    let mut additive = Material::with_alpha([1.0; 3], 0.5);
+    additive.blend = lamina_core::scene::BlendMode::Additive;
+    scene
+        .meshes
+        .push(procedural::quad([0.0, 1.0, 3.0], 2.0, additive));
     let triangles = blocker_triangles(&scene);
     assert_eq!(triangles.len(), scene.meshes[0].indices.len() / 3);
     triangles
@@ -283,6 +283,61 @@ fn the_wgsl_walk_visits_the_cells_of_the_cpu_traversal_and_finds_the_exact_block
         visited > 4 * segs.len() && blocked > 100,
         "{visited} {blocked}"
     );
+}
+
+/// Every teapot triangle transparent, each with its own transmittance: the walk keeps the
+/// product over the triangles the BVH finds on the segment (`Bvh::segment_hits`, the product R2
+/// takes), each counted once although a triangle is listed in every cell it overlaps and the
+/// mailbox ring holds 8. Measured on lavapipe (G 12, 2000 segments): MEASURED.
+#[test]
+fn transparent_blockers_multiply_each_crossed_transmittance_once() {
+    let ctx = common::context();
+    let triangles = teapot();
+    let pass: Vec<[f32; 3]> = (0..triangles.len())
+        .map(|i| {
+            let f = (i % 7) as f32 / 7.0;
+            [0.95 - 0.1 * f, 0.9, 0.6 + 0.3 * f]
+        })
+        .collect();
+    let settings = GiSettings {
+        grid: 12,
+        ..GiSettings::default()
+    };
+    let blockers = BlockerTriangles::from_filters(&ctx, &triangles, &pass).expect("blockers");
+    let grid = BlockerGrid::new(&ctx, &settings, triangles.len() as u64).expect("grid");
+    let bounds = blockers.grid_bounds.expect("bounds");
+    encode(&ctx, &grid, &blockers, bounds);
+    let cpu = Grid::new(bounds.0.into(), bounds.1.into(), 12);
+    let mut rng = common::Rng(11);
+    let segs = segments(&mut rng, cpu.min, cpu.max, 2000);
+    let probes = probe(&ctx, &grid, &segs);
+    let bvh = Bvh::new(triangles.clone());
+    let (mut crossings, mut most, mut worst) = (0usize, 0usize, 0.0f32);
+    let mut off = 0;
+    for ((a, b), probe) in segs.iter().zip(&probes) {
+        let mut expected = Vec3::ONE;
+        let mut hits = 0;
+        bvh.segment_hits(*a, *b, |k| {
+            expected *= Vec3::from(pass[k as usize]);
+            hits += 1;
+        });
+        crossings += hits;
+        most = most.max(hits);
+        let got = Vec3::from(probe.transmittance);
+        let err = ((got - expected).abs() / expected).max_element();
+        worst = worst.max(err);
+        if err > 1e-4 {
+            off += 1;
+            eprintln!("{a} → {b}: {hits} crossings, GPU {got}, product {expected}");
+        }
+        assert!(!probe.blocked, "a transparent segment reads as blocked");
+    }
+    eprintln!(
+        "{} segments, {crossings} crossings (at most {most} on one), {off} off, worst relative {worst:e}",
+        segs.len()
+    );
+    assert!(crossings > 1000 && most >= 4, "{crossings} {most}");
+    assert_eq!(off, 0);
 }
 
 #[test]

@@ -249,12 +249,12 @@ fn the_pyramid_gather_lights_the_cornell_ceiling() {
     }
 }
 
-/// [`wall_and_floor`] with a grey plate (2 m wide, 0.5 m tall) standing on the floor 1.3 m in
-/// front of the wall, facing it: it hides the wall's lower part from the floor behind it but
-/// stays out of the spot's cone, so it changes no direct light.
-fn wall_floor_and_plate() -> Scene {
+/// [`wall_and_floor`] with a plate of `material` (2 m wide, 0.5 m tall) standing on the floor
+/// 1.3 m in front of the wall, facing it: it hides the wall's lower part from the floor behind
+/// it but stays out of the spot's cone, so it changes no direct light.
+fn wall_floor_and_plate(material: Material) -> Scene {
     let mut scene = wall_and_floor();
-    let mut plate = quad([0.0, 0.0, 0.0], 1.0, colored([0.5, 0.5, 0.5]));
+    let mut plate = quad([0.0, 0.0, 0.0], 1.0, material);
     plate.transform_by(
         &(glam::Mat4::from_translation(glam::vec3(0.0, 0.25, 0.3))
             * glam::Mat4::from_scale(glam::vec3(1.0, 0.25, 1.0))),
@@ -275,15 +275,16 @@ fn linear_red(rgba: &[u8], keep: &[bool]) -> f64 {
     reds.iter().sum::<f64>() / reds.len().max(1) as f64
 }
 
-/// Behind the plate, the fraction of the bounce light that the floor keeps: R2 with the plate
-/// over R2 without it (exact visibility), against the GPU's shadowed indirect light with the
-/// plate over its unshadowed indirect light without it. Measured on lavapipe (64×48, RSM 64²,
-/// K 16, N 2, 16 rays, grid 16³): R2 keeps 0.195, the pyramid gather's shadow 0.141.
-#[test]
-fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
-    let with = wall_floor_and_plate();
+/// Behind a plate of `material`, the fraction of the bounce light that the floor keeps: R2
+/// with the plate over R2 without it (exact visibility; a transparent plate filters the
+/// bounce's second leg by its transmittance), against the GPU's shadowed indirect light with
+/// the plate over its unshadowed indirect light without it (64×48, RSM 64², K 16, N 2, 16
+/// rays, grid 16³). Returns (R2, GPU).
+fn kept_behind_plate(material: Material) -> (f64, f64) {
+    let with = wall_floor_and_plate(material);
     let without = wall_and_floor();
-    // Floor pixels behind the plate: facing up, between the plate (z = 0.3) and z = 1.3.
+    // Floor pixels behind the plate: facing up, between the plate (z = 0.3) and z = 1.3 (the
+    // camera sees them directly, not through the plate).
     let behind: Vec<bool> =
         lamina_core::reference::indirect::cpu_receivers(&with, &with.camera, WIDTH, HEIGHT)
             .iter()
@@ -308,8 +309,38 @@ fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
     };
     let gpu_kept = linear_red(&render(&with, GiMode::Shadowed), &behind)
         / linear_red(&render(&without, GiMode::Indirect), &behind);
+    (r2_kept, gpu_kept)
+}
+
+/// Behind an opaque grey plate. Measured on lavapipe: R2 keeps 0.195, the pyramid gather's
+/// shadow 0.141.
+#[test]
+fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
+    let (r2_kept, gpu_kept) = kept_behind_plate(colored([0.5, 0.5, 0.5]));
     eprintln!("behind the plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}");
     assert!(r2_kept < 0.9, "the plate hides little in R2: {r2_kept:.3}");
+    assert!(
+        (gpu_kept - r2_kept).abs() <= 0.1,
+        "kept fraction: GPU {gpu_kept:.3} against R2 {r2_kept:.3}"
+    );
+}
+
+/// Behind a half-transparent plate (`over`, α 0.5: it passes half the light that crosses it),
+/// the indirect shadow rays multiply the transmittance of the plate instead of stopping at it.
+/// R2 keeps `f + 0.5 (1 − f)` of the open case, `f` the opaque plate's kept fraction (0.195
+/// measured: 0.598 expected). Measured on lavapipe: R2 MEASURED_R2, GPU MEASURED_GPU.
+#[test]
+fn behind_a_half_transparent_plate_the_floor_keeps_the_fraction_r2_gives() {
+    let (r2_kept, gpu_kept) = kept_behind_plate(Material::with_alpha([0.5, 0.5, 0.5], 0.5));
+    eprintln!("behind the over-0.5 plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}");
+    // R2's own check: half of what the opaque plate hides comes back (R2's kept fraction
+    // behind the opaque plate, measured: 0.195; its Monte Carlo noise, 256 samples per pixel
+    // over the region, is far below this margin).
+    let r2_opaque = 0.195;
+    assert!(
+        (r2_kept - (r2_opaque + 0.5 * (1.0 - r2_opaque))).abs() < 0.05,
+        "R2 keeps {r2_kept:.3} behind the over-0.5 plate"
+    );
     assert!(
         (gpu_kept - r2_kept).abs() <= 0.1,
         "kept fraction: GPU {gpu_kept:.3} against R2 {r2_kept:.3}"

@@ -4,12 +4,14 @@
 //! surfaces in front of opaque ones ([`BUILTIN_SCENES`]), and stacks of screen-covering quads
 //! with known colours and alphas whose composite has a closed form ([`quad_stack`]). The GI
 //! scenes exercise indirect light: the Cornell box ([`cornell`]), the light-leak test
-//! ([`thin_wall`]) and an animated one ([`moving`]); they set [`Scene::gi`].
+//! ([`thin_wall`]), an animated one ([`moving`]) and stained glass lighting a room
+//! ([`glass`]); they set [`Scene::gi`].
 //!
 //! Everything here is deterministic: the same call always returns the same scene.
 
 mod animated;
 mod cornell;
+mod glass;
 mod mecha;
 mod shapes;
 mod teapot;
@@ -18,6 +20,7 @@ mod thin_wall;
 
 pub use animated::moving;
 pub use cornell::{cornell, CORNELL_LIGHT_POSITION};
+pub use glass::{glass, GLASS_PANE_ALPHA, GLASS_PANE_COLORS};
 pub use mecha::mecha;
 pub use shapes::{cube, parallelogram, quad, sphere, teapot};
 pub use thin_wall::{thin_wall, thin_wall_shadow_region, THIN_WALL_SHADOW_BOX};
@@ -60,6 +63,10 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
         "moving",
         "a circling spot light and a sliding block between two coloured walls, animated; GI on",
     ),
+    (
+        "glass",
+        "a low sun through four stained-glass panes: coloured light and coloured bounce in a room, 36 triangles; GI on",
+    ),
 ];
 
 /// The names [`builtin_mesh`] accepts (and the `builtin` key of a scene TOML).
@@ -94,6 +101,7 @@ pub fn builtin_at(name: &str, time_seconds: f32) -> Result<Scene> {
         "cornell" => Ok(cornell()),
         "thin-wall" => Ok(thin_wall()),
         "moving" => Ok(moving(time_seconds)),
+        "glass" => Ok(glass()),
         _ => Err(Error::UnknownScene {
             name: name.to_owned(),
             available: BUILTIN_SCENES
