@@ -188,8 +188,8 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
             }
             r.tests += 1u;
             let t = blockers[id];
-            let pass = vec3<f32>(t.a.w, t.b.w, t.c.w);
-            let opaque = all(pass == vec3<f32>(0.0));
+            let passes = vec3<f32>(t.a.w, t.b.w, t.c.w);
+            let opaque = all(passes == vec3<f32>(0.0));
             let hit = segment_crossing(p0, d, t.a.xyz, t.b.xyz, t.c.xyz);
             let later = !opaque && hit > 0.0 && hit >= exit;
             if !later {
@@ -197,7 +197,7 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
                 slot = (slot + 1u) % MAILBOX;
             }
             if hit > 0.0 && (opaque || (!later && hit >= w.t_enter)) {
-                r.transmittance *= pass;
+                r.transmittance *= passes;
                 if all(r.transmittance == vec3<f32>(0.0)) {
                     r.blocked = true;
                     return r;
