@@ -316,7 +316,8 @@ fn direct_light_behind_a_pane_follows_the_blend_rule() {
 /// nearer the light than all of them. The light's depth range takes in the filtering meshes'
 /// bounds too, so the pane filters the direct light by the rule; fitted to the opaque bounds
 /// alone its near plane clipped the pane and the floor behind it was lit as if open.
-/// Measured on lavapipe (linked list): MEASURED.
+/// Measured on lavapipe (linked list): 632 pixels behind, over 0.0048, multiply 0.0082 / 0.0031 /
+/// 0.0031; 1248 open, 0.0084 — the capped scene's numbers.
 #[test]
 fn a_pane_outside_the_opaque_bounds_filters_the_direct_light() {
     for p in [OVER, RED] {

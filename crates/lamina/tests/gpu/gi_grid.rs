@@ -288,7 +288,8 @@ fn the_wgsl_walk_visits_the_cells_of_the_cpu_traversal_and_finds_the_exact_block
 /// Every teapot triangle transparent, each with its own transmittance: the walk keeps the
 /// product over the triangles the BVH finds on the segment (`Bvh::segment_hits`, the product R2
 /// takes), each counted once although a triangle is listed in every cell it overlaps and the
-/// mailbox ring holds 8. Measured on lavapipe (G 12, 2000 segments): MEASURED.
+/// mailbox ring holds 8. Measured on lavapipe (G 12, 2000 segments): 1051 crossings,
+/// at most 6 on one segment, 0 segments off, worst relative error 1.2e-7 (bound 1e-4).
 #[test]
 fn transparent_blockers_multiply_each_crossed_transmittance_once() {
     let ctx = common::context();

@@ -328,7 +328,7 @@ fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
 /// Behind a half-transparent plate (`over`, α 0.5: it passes half the light that crosses it),
 /// the indirect shadow rays multiply the transmittance of the plate instead of stopping at it.
 /// R2 keeps `f + 0.5 (1 − f)` of the open case, `f` the opaque plate's kept fraction (0.195
-/// measured: 0.598 expected). Measured on lavapipe: R2 MEASURED_R2, GPU MEASURED_GPU.
+/// measured: 0.598 expected). Measured on lavapipe: R2 0.596, GPU 0.633 (bound: within 0.1).
 #[test]
 fn behind_a_half_transparent_plate_the_floor_keeps_the_fraction_r2_gives() {
     let (r2_kept, gpu_kept) = kept_behind_plate(Material::with_alpha([0.5, 0.5, 0.5], 0.5));
