@@ -5,7 +5,7 @@
 //! the back wall and a white block with their colours. The ceiling and the window wall keep
 //! every other ray of the sun out, so all the light in the room came through the glass.
 //!
-//! Geometry (world units, +Y up), 36 triangles:
+//! Geometry (world units, +Y up), 34 triangles:
 //! - floor `x, z ∈ [−2, 2]`, `y = 0`, and ceiling `y = 2`, white; back wall `z = −2`, white;
 //! - window wall `x = −2`, `y ∈ [0, 2]`, `z ∈ [−2, 2]`, light grey, with an opening
 //!   `y ∈ [0.5, 1.5]`, `z ∈ [−0.8, 0.8]` filled by 2 × 2 panes (`multiply`, α 0.9);
@@ -137,7 +137,7 @@ mod tests {
         let scene = glass();
         scene.validate().unwrap();
         let triangles: usize = scene.meshes.iter().map(|m| m.indices.len() / 3).sum();
-        assert_eq!(triangles, 36);
+        assert_eq!(triangles, 34);
         let panes: Vec<_> = scene
             .meshes
             .iter()

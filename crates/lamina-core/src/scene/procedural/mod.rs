@@ -65,7 +65,7 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
     ),
     (
         "glass",
-        "a low sun through four stained-glass panes: coloured light and coloured bounce in a room, 36 triangles; GI on",
+        "a low sun through four stained-glass panes: coloured light and coloured bounce in a room, 34 triangles; GI on",
     ),
 ];
 
