@@ -314,11 +314,12 @@ fn every_builtin_scene_builds_and_validates() {
         assert!(!description.is_empty());
         let scene = builtin(name).unwrap();
         scene.validate().unwrap();
-        // The GI scenes are opaque; every other built-in exercises transparency.
-        let gi_scene = scene.gi.is_some();
+        // The GI scenes are opaque but `glass` (light through transparent panes); every other
+        // built-in exercises transparency.
+        let opaque_gi_scene = scene.gi.is_some() && *name != "glass";
         assert_eq!(
             scene.meshes.iter().any(Mesh::is_transparent),
-            !gi_scene,
+            !opaque_gi_scene,
             "{name}: transparency"
         );
         if *name != "quads" {
@@ -342,7 +343,7 @@ fn unknown_scene_lists_the_builtins() {
             assert_eq!(name, "nope");
             assert_eq!(
                 available,
-                "default, teapot, spheres, quads, mecha, cornell, thin-wall, moving"
+                "default, teapot, spheres, quads, mecha, cornell, thin-wall, moving, glass"
             );
         }
         other => panic!("expected UnknownScene, got {other:?}"),
