@@ -49,8 +49,10 @@ pub fn compare_rgba8(a: &[u8], b: &[u8]) -> Option<ImageError> {
     Some(err)
 }
 
-/// A heat map of the per-pixel largest channel difference: black where equal, through red to
-/// yellow at `scale` steps and beyond.
+/// A heat map of the per-pixel largest channel difference `d` (RGB only), as opaque RGBA8:
+/// black where `d = 0`; otherwise, with `t = min(d / scale, 1)` (a `scale` of 0 counts as 1),
+/// red `64 + 382·min(t, ½)` (dark red for the smallest difference, full red at `scale / 2`) and
+/// green `510·max(t − ½, 0)` (yellow at `scale` steps and beyond), both truncated; blue is 0.
 pub fn difference_heat_map(a: &[u8], b: &[u8], scale: u8) -> Vec<u8> {
     let scale = f32::from(scale.max(1));
     a.chunks_exact(4)
@@ -93,5 +95,110 @@ mod tests {
         assert!((e.rmse - (10.0f64 / 6.0).sqrt()).abs() < 1e-12);
         assert_eq!(e.pct_pixels_off, 50.0);
         assert!(compare_rgba8(&a, &b[..4]).is_none());
+    }
+
+    /// One RGBA8 pixel per entry.
+    fn pixels(p: &[[u8; 4]]) -> Vec<u8> {
+        p.concat()
+    }
+
+    /// Buffers that are not whole pixels, or hold none, or differ in length are refused; a
+    /// whole pixel of equal length is not.
+    #[test]
+    fn only_equal_whole_pixel_buffers_are_compared() {
+        assert!(compare_rgba8(&[0; 6], &[0; 6]).is_none(), "1.5 pixels");
+        assert!(compare_rgba8(&[], &[]).is_none(), "no pixel");
+        assert!(
+            compare_rgba8(&[0; 8], &[0; 4]).is_none(),
+            "2 against 1 pixel"
+        );
+        assert!(compare_rgba8(&[0; 4], &[0; 4]).is_some());
+    }
+
+    /// A pixel is "off" when its largest channel difference exceeds one step: differences of
+    /// 0, 1, 2 and 200 (in red, green, blue and green) leave 2 of 4 pixels off, 50 %.
+    #[test]
+    fn a_pixel_is_off_beyond_one_step() {
+        let a = pixels(&[[10, 10, 10, 255]; 4]);
+        let b = pixels(&[
+            [10, 10, 10, 0],
+            [11, 10, 10, 255],
+            [10, 10, 12, 255],
+            [10, 210, 10, 255],
+        ]);
+        let e = compare_rgba8(&a, &b).unwrap();
+        assert_eq!(e.pct_pixels_off, 50.0);
+        assert_eq!(e.max_abs, 200);
+        assert_eq!(e.worst_pixel, 3);
+    }
+
+    /// The worst pixel is the *first* with the largest difference: pixels 1 and 3 both differ
+    /// by 7 (after a smaller one), so it is pixel 1.
+    #[test]
+    fn the_worst_pixel_is_the_first_of_a_tie() {
+        let a = pixels(&[[0, 0, 0, 255]; 4]);
+        let b = pixels(&[
+            [2, 0, 0, 255],
+            [0, 7, 0, 255],
+            [0, 0, 5, 255],
+            [7, 0, 0, 255],
+        ]);
+        let e = compare_rgba8(&a, &b).unwrap();
+        assert_eq!((e.max_abs, e.worst_pixel), (7, 1));
+    }
+
+    /// PSNR = 20 log10(255 / RMSE): every channel one step off gives RMSE 1 and
+    /// 20 log10 255 = 48.1308 dB; every channel 51 off, RMSE 51 and 20 log10 5 = 13.9794 dB;
+    /// everything 255 off, 0 dB.
+    #[test]
+    fn psnr_is_the_closed_form_of_the_rmse() {
+        for (step, rmse, psnr) in [
+            (1u8, 1.0, 48.130_803_6),
+            (51, 51.0, 13.979_400_1),
+            (255, 255.0, 0.0),
+        ] {
+            let a = pixels(&[[0, 0, 0, 255]; 3]);
+            let b = pixels(&[[step, step, step, 255]; 3]);
+            let e = compare_rgba8(&a, &b).unwrap();
+            assert_eq!(e.rmse, rmse, "step {step}");
+            assert!((e.psnr - psnr).abs() < 1e-6, "step {step}: {} dB", e.psnr);
+        }
+    }
+
+    /// The ramp of [`difference_heat_map`] at `scale` 8, by hand: d = 1 is t = 1/8, red
+    /// 64 + 382/8 = 111.75; d = 2 (t = 1/4), red 159.5; d = 4 (t = ½), full red; d = 6
+    /// (t = ¾), green 127.5; d = 8 and beyond, yellow. The difference is the largest of R, G,
+    /// B (alpha ignored).
+    #[test]
+    fn the_heat_map_ramps_from_dark_red_to_yellow() {
+        let a = pixels(&[[100, 100, 100, 255]; 7]);
+        let b = pixels(&[
+            [100, 100, 100, 0],
+            [101, 100, 100, 255],
+            [100, 98, 101, 255],
+            [100, 100, 104, 255],
+            [94, 103, 100, 255],
+            [100, 108, 100, 255],
+            [0, 100, 255, 255],
+        ]);
+        let expected = [
+            [0, 0, 0, 255],
+            [111, 0, 0, 255],
+            [159, 0, 0, 255],
+            [255, 0, 0, 255],
+            [255, 127, 0, 255],
+            [255, 255, 0, 255],
+            [255, 255, 0, 255],
+        ];
+        assert_eq!(difference_heat_map(&a, &b, 8), pixels(&expected));
+    }
+
+    /// A `scale` of 0 counts as 1: any difference is yellow at once.
+    #[test]
+    fn a_zero_heat_map_scale_counts_as_one() {
+        let a = pixels(&[[5, 5, 5, 255], [5, 5, 5, 255]]);
+        let b = pixels(&[[5, 5, 5, 255], [5, 6, 5, 255]]);
+        let expected = pixels(&[[0, 0, 0, 255], [255, 255, 0, 255]]);
+        assert_eq!(difference_heat_map(&a, &b, 0), expected);
     }
 }

@@ -1,5 +1,7 @@
 use super::*;
-use crate::reference::test_support::{form_factor_corner, scene_of};
+use crate::reference::test_support::{
+    form_factor_corner, lit_perpendicular_patch, perpendicular_form_factor, scene_of,
+};
 use crate::scene::procedural::quad;
 use crate::scene::Material;
 use glam::{Mat4, Vec4};
@@ -192,6 +194,47 @@ fn indirect_light_under_a_patch_is_the_form_factor_closed_form() {
         (clamped[0] - by_hand).abs() <= 1e-5 * by_hand,
         "{clamped:?} {by_hand}"
     );
+}
+
+/// Perpendicular planes, patch off axis ([`crate::reference::test_support::PERPENDICULAR_PATCH`]):
+/// `cos θ_p ≠ cos θ_L` at every VPL, and R1 with a kernel over the whole map gives
+/// `ρ_p ρ_L e cos θ_l F`, `F` by Lambert's contour formula; squaring either cosine misses by
+/// 19 % or more.
+#[test]
+fn indirect_light_from_a_perpendicular_patch_has_both_cosines() {
+    let (e, rho_l, rho_p) = (2.0f32, 0.8f32, 0.7f32);
+    let (scene, cos_l) = lit_perpendicular_patch(e, rho_l);
+    let light = scene.lights[0].clone();
+    // The map spans the patch and the receiver, so that the receiver projects into it.
+    let (min, max) = scene.bounds().unwrap();
+    let (min, max) = (
+        Vec3::from(min).min(Vec3::ZERO),
+        Vec3::from(max).max(Vec3::ZERO),
+    );
+    let projection = LightProjection::for_light(&light, min.into(), max.into()).unwrap();
+    let size = 256;
+    let rsm = cpu_rsm(&scene, &projection, &light, size);
+    let receiver = Receiver {
+        position: Vec3::ZERO,
+        normal: Vec3::Y,
+        albedo: Vec3::splat(rho_p),
+        lit: true,
+    };
+    let got = indirect(
+        &[Some(receiver)],
+        std::slice::from_ref(&rsm),
+        &full_kernel(size),
+        Visibility::Unshadowed,
+    )[0][0] as f64;
+    let expected = (rho_p * rho_l * e) as f64 * cos_l * perpendicular_form_factor();
+    let error = (got - expected).abs() / expected;
+    eprintln!(
+        "perpendicular patch: R1 {got:.6} vs {expected:.6} ({:.3} %)",
+        100.0 * error
+    );
+    // What is left is the map's discretisation of the patch's edges. Measured: 0.06 % at 256
+    // texels (1.3 % at 64, 0.64 % at 192, 0.12 % at 512); a squared cosine is 19 % off.
+    assert!(error < 0.01, "{got} vs {expected}");
 }
 
 /// A 5 × 5 map of hand-placed VPLs, each of a distinct flux, and a kernel of 3 around a corner

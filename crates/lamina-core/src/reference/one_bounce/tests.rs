@@ -1,24 +1,11 @@
 use super::*;
 use crate::gi::{direction_to_light, light_radiance_at, GiSettings, LightProjection};
 use crate::reference::indirect::{blocker_bvh, cpu_rsm, indirect, Visibility};
-use crate::reference::test_support::{form_factor_corner, scene_of};
-use crate::scene::{Material, Mesh};
+use crate::reference::test_support::{
+    form_factor_corner, form_factor_polygon, lit_perpendicular_patch, perpendicular_form_factor,
+    rect, scene_of,
+};
 use std::f64::consts::PI as PI64;
-
-/// The parallelogram with corner `origin` and edges `u`, `v`, facing `u × v`, of grey albedo.
-fn rect(origin: Vec3, u: Vec3, v: Vec3, albedo: f32) -> Mesh {
-    let n = u.cross(v).normalize();
-    Mesh {
-        name: "rect".into(),
-        positions: [origin, origin + u, origin + u + v, origin + v]
-            .map(Into::into)
-            .to_vec(),
-        normals: vec![n.into(); 4],
-        uvs: vec![[0.0; 2]; 4],
-        indices: vec![0, 1, 2, 0, 2, 3],
-        material: Material::with_alpha([albedo; 3], 1.0),
-    }
-}
 
 fn receiver(position: Vec3, normal: Vec3, albedo: f32) -> Receiver {
     Receiver {
@@ -35,32 +22,6 @@ fn settings(samples: u32, estimator: Estimator) -> OneBounceSettings {
         estimator,
         ..OneBounceSettings::default()
     }
-}
-
-/// Lambert's contour form of the form factor from a differential area at `x` with unit normal
-/// `n` to a polygon wholly on its front side: `1/(2π) |Σ γ_i n · (r_i × r_{i+1}) / |r_i × r_{i+1}||`
-/// with `r_i` the corners relative to `x` and `γ_i` the angle between `r_i` and `r_{i+1}`.
-fn form_factor_polygon(x: [f64; 3], n: [f64; 3], corners: &[[f64; 3]]) -> f64 {
-    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
-    let mut sum = 0.0;
-    for i in 0..corners.len() {
-        let (r0, r1) = (sub(corners[i], x), sub(corners[(i + 1) % corners.len()], x));
-        let c = cross(r0, r1);
-        let len = dot(c, c).sqrt();
-        let gamma = (dot(r0, r1) / (dot(r0, r0) * dot(r1, r1)).sqrt())
-            .clamp(-1.0, 1.0)
-            .acos();
-        sum += gamma * dot(n, c) / len;
-    }
-    sum.abs() / (2.0 * PI64)
 }
 
 /// Prints and checks an estimate's red channel against `expected`: within 3 standard errors
@@ -128,58 +89,15 @@ fn a_receiver_under_a_lit_patch_gets_the_corner_form_factor() {
     }
 }
 
+/// Perpendicular planes, patch off axis ([`PERPENDICULAR_PATCH`]): R2 gives
+/// `ρ_p ρ_L e cos θ_l F` with `F` by Lambert's contour formula, which a formula squaring either
+/// cosine misses by 19 % or more.
 #[test]
 fn a_receiver_perpendicular_to_a_lit_patch_gets_both_cosines() {
-    // A lit rectangle in the plane z = −0.7, x ∈ [0.3, 1.5], y ∈ [0, 1], facing +Z; the
-    // receiver at the origin faces +Y: the planes are perpendicular and the patch is off axis.
     let (e, rho_l, rho_p) = (2.0f64, 0.8f64, 0.7f64);
-    let patch = rect(
-        Vec3::new(0.3, 0.0, -0.7),
-        Vec3::new(1.2, 0.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-        rho_l as f32,
-    );
-    let direction = Vec3::new(0.3, -0.2, -1.0);
-    let cos_l = 1.0 / direction.length() as f64;
-    let light = Light::Directional {
-        direction: direction.into(),
-        color: [1.0; 3],
-        intensity: e as f32,
-    };
-    let scene = scene_of(vec![patch], vec![light]);
-    let corners = [
-        [0.3, 0.0, -0.7],
-        [1.5, 0.0, -0.7],
-        [1.5, 1.0, -0.7],
-        [0.3, 1.0, -0.7],
-    ];
-    let f = form_factor_polygon([0.0; 3], [0.0, 1.0, 0.0], &corners);
-    // Lambert's contour formula is right on a known case: the corner formula of C-11.
-    let parallel = [
-        [0.0, 1.0, 0.0],
-        [0.5, 1.0, 0.0],
-        [0.5, 1.0, 0.9],
-        [0.0, 1.0, 0.9],
-    ];
-    let lambert = form_factor_polygon([0.0; 3], [0.0, 1.0, 0.0], &parallel);
-    assert!((lambert - form_factor_corner(0.5, 0.9, 1.0)).abs() < 1e-12);
-    // And, by a midpoint grid over the patch, so is its value here; the same grid with
-    // cos² θ_x in place of cos θ_x cos θ_y is what a one-cosine formula would give.
-    let (n, mut right, mut wrong) = (600, 0.0f64, 0.0f64);
-    let (du, dv) = (1.2 / n as f64, 1.0 / n as f64);
-    for i in 0..n {
-        for j in 0..n {
-            let (x, y, z) = (0.3 + (i as f64 + 0.5) * du, (j as f64 + 0.5) * dv, -0.7f64);
-            let d2 = x * x + y * y + z * z;
-            let (cos_x, cos_y) = (y / d2.sqrt(), -z / d2.sqrt());
-            right += cos_x * cos_y / (PI64 * d2) * du * dv;
-            wrong += cos_x * cos_x / (PI64 * d2) * du * dv;
-        }
-    }
-    assert!((right - f).abs() < 1e-5 * f, "{right} vs {f}");
-    // Measured: F = 0.05704, the one-cosine value 0.04595 (19 % lower, far outside the 1 %
-    // allowed below).
-    assert!(wrong < 0.9 * f, "{wrong} vs {f}");
+    let (scene, cos_l) = lit_perpendicular_patch(e as f32, rho_l as f32);
+    // Measured: F = 0.05704.
+    let f = perpendicular_form_factor();
     let expected = rho_p * rho_l * e * cos_l * f;
     let r2 = OneBounce::new(&scene);
     let x = receiver(Vec3::ZERO, Vec3::Y, rho_p as f32);
