@@ -16,6 +16,8 @@
 #     COPY=1        mutate copies of the tree in a temporary folder, JOBS at a time, each built
 #                   from scratch, instead of the work tree (the default, below)
 #     JOBS=1        with COPY=1: copies built and tested at once
+#     SHARD=K/N     test only every N-th mutant, starting at the K-th (0-based; a sample, for
+#                   a quick estimate of a file's score)
 #     OUT=DIR       where mutants.out/ is written (default: $CARGO_TARGET_DIR or target, then
 #                   /mutants)
 #
@@ -62,6 +64,9 @@ if [ "${COPY:-0}" = 1 ]; then
 else
     args+=(--in-place --cargo-arg=--config=profile.dev.package.lamina-core.opt-level=1)
     export CARGO_INCREMENTAL=1
+fi
+if [ -n "${SHARD:-}" ]; then
+    args+=(--shard "$SHARD" --sharding round-robin)
 fi
 for f in "${FILES[@]}"; do
     args+=(--file "$f")
