@@ -30,9 +30,12 @@
 #
 # Needs cargo-mutants: installed here if missing (`cargo install cargo-mutants --locked`).
 #
-# Counting: score = caught / (caught + missed + timeouts). Unviable mutants (those that do not
-# compile) test nothing and are left out; timeouts count as not caught. Exits 1 below
-# MIN_SCORE, 2 on a usage or tool error (a failing baseline included), 0 otherwise.
+# Counting: score = (caught + timeouts) / (caught + missed + timeouts). A timeout is a mutant
+# under which the tests did not finish (an endless loop, e.g. a list walk that no longer stops
+# at a cycle): the tests did not pass, so it counts as caught, and the script lists each one so
+# that a slow but passing mutant can be told apart. Unviable mutants (those that do not compile)
+# test nothing and are left out. Exits 1 below MIN_SCORE, 2 on a usage or tool error (a failing
+# baseline included), 0 otherwise.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -100,9 +103,10 @@ if [ "$tested" -eq 0 ]; then
     echo "no viable mutant was tested" >&2
     exit 2
 fi
-# Integer percent with one decimal, rounded down: 1000 × caught / tested.
-permille=$((1000 * caught / tested))
-echo "score: $caught / $tested = $((permille / 10)).$((permille % 10)) % caught (threshold $MIN_SCORE %)"
+# Percent with one decimal, rounded down.
+permille=$((1000 * (caught + timeouts) / tested))
+echo "score: ($caught caught + $timeouts timeouts) / $tested = $((permille / 10)).$((permille % 10)) %" \
+    "(threshold $MIN_SCORE %)"
 if [ "$missed" -gt 0 ]; then
     echo "missed:"
     sed 's/^/    /' "$OUT/mutants.out/missed.txt"

@@ -223,6 +223,28 @@ mod tests {
         );
     }
 
+    /// Quads given in draw order, not depth order: nearest is the largest z (the camera looks
+    /// down −Z). Green at −2 in front of blue at −5 in front of red at −8, all α = ½, over
+    /// white, by hand: red over white (1, ½, ½), blue over that (½, ¼, ¾), green over that
+    /// (¼, ⅝, ⅜). Keeping only the nearest merges blue and red into α ¾ of (½, 0, ½): over
+    /// white (⅝, ¼, ⅝), green over that (5/16, ⅝, 5/16).
+    #[test]
+    fn a_quad_stack_is_composited_nearest_first_with_its_tail_merged() {
+        use crate::scene::procedural::QuadLayer;
+        let layer = |z, color| QuadLayer {
+            z,
+            color,
+            alpha: 0.5,
+        };
+        let layers = [
+            layer(-8.0, [1.0, 0.0, 0.0]),
+            layer(-2.0, [0.0, 1.0, 0.0]),
+            layer(-5.0, [0.0, 0.0, 1.0]),
+        ];
+        assert_eq!(quad_stack(&layers, [1.0; 3], 64), [0.25, 0.625, 0.375]);
+        assert_eq!(quad_stack(&layers, [1.0; 3], 1), [0.3125, 0.625, 0.3125]);
+    }
+
     #[test]
     fn over_matches_hand_computation() {
         // Red at 50% in front of green at 50% over black:

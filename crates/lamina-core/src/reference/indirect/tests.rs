@@ -1,6 +1,6 @@
 use super::*;
 use crate::reference::test_support::{
-    form_factor_corner, lit_perpendicular_patch, perpendicular_form_factor, scene_of,
+    form_factor_corner, lit_perpendicular_patch, perpendicular_form_factor, rect, scene_of,
 };
 use crate::scene::procedural::quad;
 use crate::scene::Material;
@@ -173,11 +173,11 @@ fn indirect_light_under_a_patch_is_the_form_factor_closed_form() {
         vec![[0.0; 3]; 2]
     );
     let guarded = GiSettings {
-        distance_guard: 2.0,
+        distance_guard: 3.0,
         ..settings
     };
     let clamped = indirect(&[Some(receiver)], rsms, &guarded, Visibility::Unshadowed)[0];
-    // Every VPL is within 2 of the receiver: the term is Φ cos cos / 4 exactly.
+    // Every VPL is within 3 of the receiver: the term is Φ cos cos / 9 exactly.
     let by_hand: f32 = rsm
         .texels
         .iter()
@@ -185,7 +185,7 @@ fn indirect_light_under_a_patch_is_the_form_factor_closed_form() {
         .map(|v| {
             let d = v.position - receiver.position;
             let dir = d.normalize();
-            v.flux.x * dir.y.max(0.0) * (-dir.y).min(0.0).abs() / 4.0
+            v.flux.x * dir.y.max(0.0) * (-dir.y).min(0.0).abs() / 9.0
         })
         .sum::<f32>()
         * rho_p
@@ -237,10 +237,10 @@ fn indirect_light_from_a_perpendicular_patch_has_both_cosines() {
     assert!(error < 0.01, "{got} vs {expected}");
 }
 
-/// A 5 × 5 map of hand-placed VPLs, each of a distinct flux, and a kernel of 3 around a corner
-/// texel: only the 2 × 2 texels inside the map count.
-#[test]
-fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
+/// A 5 × 5 map of a straight-down light over `[−1, 1]²`, with a hand-placed VPL at every
+/// texel: 1 above the plane y = 0 over the texel's centre, facing down, of flux `2^index`, so
+/// that each texel's share of a sum is identifiable.
+fn hand_placed_map() -> RsmImage {
     let light = Light::Directional {
         direction: [0.0, -1.0, 0.0],
         color: [1.0; 3],
@@ -249,7 +249,6 @@ fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
     let projection =
         LightProjection::for_light(&light, [-1.0, 0.0, -1.0], [1.0, 1.0, 1.0]).unwrap();
     let size = 5u32;
-    // VPLs 1 above the receiver plane, facing down; flux 2^index so each texel is identifiable.
     let texels = (0..size * size)
         .map(|i| {
             let (tx, ty) = (i % size, i / size);
@@ -261,25 +260,50 @@ fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
             })
         })
         .collect();
-    let rsm = RsmImage {
+    RsmImage {
         size,
         projection,
         texels,
-    };
-    let (corner, _) = projection.texel_ray([0, 0], size);
-    let receiver = Receiver {
-        position: Vec3::new(corner.x, 0.0, corner.z),
+    }
+}
+
+/// A receiver on the plane y = 0 under texel `texel` of [`hand_placed_map`], facing up, of
+/// albedo π (so that `ρ_p / π = 1`).
+fn receiver_under(rsm: &RsmImage, texel: [u32; 2]) -> Receiver {
+    let (origin, _) = rsm.projection.texel_ray(texel, rsm.size);
+    Receiver {
+        position: Vec3::new(origin.x, 0.0, origin.z),
         normal: Vec3::Y,
         albedo: Vec3::splat(PI),
         lit: true,
-    };
+    }
+}
+
+/// The closed form of the VPL terms of `texels` of [`hand_placed_map`] at `at`: the planes
+/// are parallel, so `cos θ_p = cos θ_L = d_y / |d|` and each term is `Φ d_y² / |d|⁴`.
+fn parallel_terms(rsm: &RsmImage, at: &Receiver, texels: &[u32]) -> f32 {
+    texels
+        .iter()
+        .map(|&i| {
+            let vpl = rsm.texels[i as usize].unwrap();
+            let d = vpl.position - at.position;
+            let c = d.normalize().y;
+            vpl.flux.x * c * c / d.length_squared()
+        })
+        .sum()
+}
+
+/// With a kernel of 3 around a corner texel of [`hand_placed_map`], only the 2 × 2 texels
+/// inside the map count; an even kernel of 2 runs `−K/2 ..= K/2 − 1`.
+#[test]
+fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
+    let rsm = hand_placed_map();
     let settings = GiSettings {
-        rsm_size: size,
+        rsm_size: rsm.size,
         kernel: 3,
         distance_guard: 1e-4,
         ..GiSettings::default()
     };
-    // The sum R1 gives at `at` and the closed-form sum over the texels `expected_texels`.
     let check = |at: Receiver, settings: &GiSettings, expected_texels: [u32; 4]| {
         let got = indirect(
             &[Some(at)],
@@ -287,32 +311,48 @@ fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
             settings,
             Visibility::Unshadowed,
         )[0][0];
-        let weight = |i: u32| {
-            let vpl = rsm.texels[i as usize].unwrap();
-            let d = vpl.position - at.position;
-            let c = d.normalize().y;
-            vpl.flux.x * c * c / d.length_squared()
-        };
-        let expected: f32 = expected_texels.into_iter().map(weight).sum();
+        let expected = parallel_terms(&rsm, &at, &expected_texels);
         assert!(
             (got - expected).abs() <= 1e-4 * expected,
             "{got} vs {expected}"
         );
     };
     // Offsets −1..=1 around texel (0, 0): texels (0,0), (1,0), (0,1), (1,1) = indices 0, 1, 5, 6.
-    check(receiver, &settings, [0, 1, 5, 6]);
-    // An even kernel runs −K/2 ..= K/2 − 1: K = 2 at texel (2, 2) takes texels 1..=2 per axis.
-    let (mid, _) = projection.texel_ray([2, 2], size);
-    let centre = Receiver {
-        position: Vec3::new(mid.x, 0.0, mid.z),
-        ..receiver
-    };
+    check(receiver_under(&rsm, [0, 0]), &settings, [0, 1, 5, 6]);
+    // K = 2 at texel (2, 2) takes texels 1..=2 per axis.
     let settings = GiSettings {
         kernel: 2,
         dither: 1,
         ..settings
     };
-    check(centre, &settings, [6, 7, 11, 12]);
+    check(receiver_under(&rsm, [2, 2]), &settings, [6, 7, 11, 12]);
+}
+
+/// The dithered estimator at screen position `(sx, sy)` keeps exactly the kernel offsets with
+/// `(ox − sx) mod N = 0` and `(oy − sy) mod N = 0`, scaled by `N²`: with `N = 3`, `K = 3`
+/// around texel (2, 2) of [`hand_placed_map`] and the receiver at index 6 of a 4-wide image
+/// (`sx = 2`, `sy = 1`), that is offset (−1, 1) alone: texel (1, 3), index 16, times 9.
+#[test]
+fn the_dithered_estimator_keeps_the_offsets_of_its_screen_position() {
+    let rsm = hand_placed_map();
+    let settings = GiSettings {
+        rsm_size: rsm.size,
+        kernel: 3,
+        dither: 3,
+        distance_guard: 1e-4,
+        ..GiSettings::default()
+    };
+    let at = receiver_under(&rsm, [2, 2]);
+    let mut receivers = vec![None; 7];
+    receivers[6] = Some(at);
+    let got = indirect_dithered(&receivers, 4, std::slice::from_ref(&rsm), &settings);
+    let expected = 9.0 * parallel_terms(&rsm, &at, &[16]);
+    assert!(
+        (got[6][0] - expected).abs() <= 1e-5 * expected,
+        "{} vs {expected}",
+        got[6][0]
+    );
+    assert!(got[..6].iter().all(|&c| c == [0.0; 3]), "{got:?}");
 }
 
 fn lit_floor_scene() -> (Scene, Light) {
@@ -496,6 +536,36 @@ fn receivers_follow_the_wgpu_pixel_convention_and_the_mesh_rules() {
     assert!(cpu_receivers(&scene, &short, 4, 4)
         .iter()
         .all(Option::is_none));
+}
+
+/// A mesh whose vertex normals are zero gets its triangles' geometric normal, facing the eye:
+/// the tilted square with corner (−1, 0.5, −2) and edges (2, 0, 0) and (0, 1.2, 1.6) has the
+/// normal (2, 0, 0) × (0, 1.2, 1.6) / 4 = (0, −0.8, 0.6), toward an eye at (0, 0, 2).
+#[test]
+fn receivers_without_vertex_normals_get_the_geometric_normal() {
+    let mut tilted = rect(
+        Vec3::new(-1.0, 0.5, -2.0),
+        Vec3::new(2.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.2, 1.6),
+        0.5,
+    );
+    tilted.normals = vec![[0.0; 3]; 4];
+    let mut scene = scene_of(vec![tilted], vec![]);
+    scene.camera = Camera {
+        eye: [0.0, 0.0, 2.0],
+        target: [0.0, 1.1, -1.2],
+        ..Camera::default()
+    };
+    let receivers = cpu_receivers(&scene, &scene.camera, 8, 8);
+    let hits: Vec<Receiver> = receivers.into_iter().flatten().collect();
+    assert!(hits.len() > 16, "{}", hits.len());
+    for r in hits {
+        assert!(
+            (r.normal - Vec3::new(0.0, -0.8, 0.6)).length() < 1e-5,
+            "{}",
+            r.normal
+        );
+    }
 }
 
 #[test]

@@ -540,3 +540,24 @@ fn the_standard_error_is_the_spread_over_seeds_and_seeds_are_deterministic() {
     let unlit = Receiver { lit: false, ..x };
     assert_eq!(r2.estimate(&unlit, &s, 0), Estimate::default());
 }
+
+/// The generator is O'Neill's `pcg32`: seeded with `pcg32_srandom_r(42, 54)` (state 42,
+/// sequence 54) it gives the first outputs of the reference implementation's demo
+/// (`pcg32-demo`), and `next_f32` is the top 24 bits over 2²⁴.
+#[test]
+fn the_generator_is_the_reference_pcg32() {
+    let mut rng = Pcg32::new(42, 54);
+    let first = [
+        0xa15c_02b7u32,
+        0x7b47_f409,
+        0xba1d_3330,
+        0x83d2_f293,
+        0xbfa4_784b,
+        0xcbed_606e,
+    ];
+    for (k, &expected) in first.iter().enumerate() {
+        assert_eq!(rng.next_u32(), expected, "output {k}");
+    }
+    let mut rng = Pcg32::new(42, 54);
+    assert_eq!(rng.next_f32(), (0xa15c_02b7u32 >> 8) as f32 / 16_777_216.0);
+}
