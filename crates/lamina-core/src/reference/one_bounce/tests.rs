@@ -382,6 +382,11 @@ fn r2_reaches_receivers_outside_the_lights_view_with_the_right_falloff() {
     // Measured: 0.67 σ and 0.31 % at 0.8, 0.20 σ and 0.24 % at 2.4.
     check("floor at 0.8", got_near, expected_near, 0.01);
     check("floor at 2.4", got_far, expected_far, 0.01);
+    // The area estimator agrees, from a receiver that lies on a blocker (the floor) off the
+    // origin: its shadow segments must leave along the receiver's normal.
+    // Measured: 0.78 σ and 0.74 %.
+    let got_area = r2.estimate(&near, &settings(100_000, Estimator::Area), 5);
+    check("floor at 0.8, area", got_area, expected_near, 0.02);
     let ratio = got_far.radiance[0] as f64 / got_near.radiance[0] as f64;
     let sigma = ratio
         * ((got_far.std_error[0] / got_far.radiance[0]).powi(2)
@@ -560,4 +565,45 @@ fn the_generator_is_the_reference_pcg32() {
     }
     let mut rng = Pcg32::new(42, 54);
     assert_eq!(rng.next_f32(), (0xa15c_02b7u32 >> 8) as f32 / 16_777_216.0);
+}
+
+/// A directional light's shadow segment runs out of the scene's bounds: a floor point
+/// (1.8, 0, 0) under a light from `(−2, 1, 0)/√5` gets `E_dir = π e cos θ` (cos θ = 1/√5), and
+/// a small plate 8 along that direction, at the far corner of the bounds, takes all of it (a
+/// segment cut at 7.6, which shortened reaches give here, would miss the plate).
+#[test]
+fn a_directional_shadow_segment_reaches_across_the_scene() {
+    let to_light = Vec3::new(-2.0, 1.0, 0.0).normalize();
+    let e = 1.5f32;
+    let light = Light::Directional {
+        direction: (-to_light).into(),
+        color: [1.0; 3],
+        intensity: e,
+    };
+    let floor = rect(
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        0.5,
+    );
+    let p = Vec3::new(1.8, 0.0, 0.0);
+    let open = scene_of(vec![floor.clone()], vec![light.clone()]);
+    let expected = PI * e / 5f32.sqrt();
+    let got = OneBounce::new(&open).direct_irradiance(p, Vec3::Y);
+    assert!(
+        (got - Vec3::splat(expected)).abs().max_element() < 1e-5 * expected,
+        "{got} vs {expected}"
+    );
+    let centre = p + to_light * 8.0;
+    let plate = rect(
+        centre - Vec3::new(0.3, 0.0, 0.3),
+        Vec3::new(0.0, 0.0, 0.6),
+        Vec3::new(0.6, 0.0, 0.0),
+        0.5,
+    );
+    let shut = scene_of(vec![floor, plate], vec![light]);
+    assert_eq!(
+        OneBounce::new(&shut).direct_irradiance(p, Vec3::Y),
+        Vec3::ZERO
+    );
 }
