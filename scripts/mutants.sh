@@ -26,7 +26,10 @@
 # that they reuse the tree's build: lamina-core is built at opt-level 1 (instead of the dev
 # profile's 3) with incremental compilation, which takes a mutant's rebuild from about 45 s to
 # about 2 s, and only its unit tests (`--lib`) run. Do not edit the tree while it runs. The
-# incremental cache costs about 200 MB under the target dir.
+# incremental cache costs about 200 MB under the target dir. Never run two of these (or a
+# build with the same settings) on one target dir at once: the test binary's name does not
+# depend on the tree's path, so one run's build replaces the other's and its mutants are
+# "missed" against unmutated code.
 #
 # Needs cargo-mutants: installed here if missing (`cargo install cargo-mutants --locked`).
 #
