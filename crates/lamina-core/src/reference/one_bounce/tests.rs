@@ -1,20 +1,12 @@
 use super::*;
 use crate::gi::{direction_to_light, light_radiance_at, GiSettings, LightProjection};
 use crate::reference::indirect::{blocker_bvh, cpu_rsm, indirect, Visibility};
-use crate::reference::test_support::{form_factor_corner, scene_of};
+use crate::reference::test_support::{
+    form_factor_corner, form_factor_polygon, lit_perpendicular_patch, perpendicular_form_factor,
+    rect, scene_of,
+};
 use crate::scene::{Material, Mesh};
 use std::f64::consts::PI as PI64;
-
-/// The parallelogram with corner `origin` and edges `u`, `v`, facing `u × v`, of grey albedo.
-fn rect(origin: Vec3, u: Vec3, v: Vec3, albedo: f32) -> Mesh {
-    crate::scene::procedural::parallelogram(
-        "rect",
-        origin.into(),
-        u.into(),
-        v.into(),
-        Material::with_alpha([albedo; 3], 1.0),
-    )
-}
 
 fn receiver(position: Vec3, normal: Vec3, albedo: f32) -> Receiver {
     Receiver {
@@ -31,32 +23,6 @@ fn settings(samples: u32, estimator: Estimator) -> OneBounceSettings {
         estimator,
         ..OneBounceSettings::default()
     }
-}
-
-/// Lambert's contour form of the form factor from a differential area at `x` with unit normal
-/// `n` to a polygon wholly on its front side: `1/(2π) |Σ γ_i n · (r_i × r_{i+1}) / |r_i × r_{i+1}||`
-/// with `r_i` the corners relative to `x` and `γ_i` the angle between `r_i` and `r_{i+1}`.
-fn form_factor_polygon(x: [f64; 3], n: [f64; 3], corners: &[[f64; 3]]) -> f64 {
-    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
-    let mut sum = 0.0;
-    for i in 0..corners.len() {
-        let (r0, r1) = (sub(corners[i], x), sub(corners[(i + 1) % corners.len()], x));
-        let c = cross(r0, r1);
-        let len = dot(c, c).sqrt();
-        let gamma = (dot(r0, r1) / (dot(r0, r0) * dot(r1, r1)).sqrt())
-            .clamp(-1.0, 1.0)
-            .acos();
-        sum += gamma * dot(n, c) / len;
-    }
-    sum.abs() / (2.0 * PI64)
 }
 
 /// Prints and checks an estimate's red channel against `expected`: within 3 standard errors
@@ -124,58 +90,15 @@ fn a_receiver_under_a_lit_patch_gets_the_corner_form_factor() {
     }
 }
 
+/// Perpendicular planes, patch off axis ([`PERPENDICULAR_PATCH`]): R2 gives
+/// `ρ_p ρ_L e cos θ_l F` with `F` by Lambert's contour formula, which a formula squaring either
+/// cosine misses by 19 % or more.
 #[test]
 fn a_receiver_perpendicular_to_a_lit_patch_gets_both_cosines() {
-    // A lit rectangle in the plane z = −0.7, x ∈ [0.3, 1.5], y ∈ [0, 1], facing +Z; the
-    // receiver at the origin faces +Y: the planes are perpendicular and the patch is off axis.
     let (e, rho_l, rho_p) = (2.0f64, 0.8f64, 0.7f64);
-    let patch = rect(
-        Vec3::new(0.3, 0.0, -0.7),
-        Vec3::new(1.2, 0.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-        rho_l as f32,
-    );
-    let direction = Vec3::new(0.3, -0.2, -1.0);
-    let cos_l = 1.0 / direction.length() as f64;
-    let light = Light::Directional {
-        direction: direction.into(),
-        color: [1.0; 3],
-        intensity: e as f32,
-    };
-    let scene = scene_of(vec![patch], vec![light]);
-    let corners = [
-        [0.3, 0.0, -0.7],
-        [1.5, 0.0, -0.7],
-        [1.5, 1.0, -0.7],
-        [0.3, 1.0, -0.7],
-    ];
-    let f = form_factor_polygon([0.0; 3], [0.0, 1.0, 0.0], &corners);
-    // Lambert's contour formula is right on a known case: the corner formula of C-11.
-    let parallel = [
-        [0.0, 1.0, 0.0],
-        [0.5, 1.0, 0.0],
-        [0.5, 1.0, 0.9],
-        [0.0, 1.0, 0.9],
-    ];
-    let lambert = form_factor_polygon([0.0; 3], [0.0, 1.0, 0.0], &parallel);
-    assert!((lambert - form_factor_corner(0.5, 0.9, 1.0)).abs() < 1e-12);
-    // And, by a midpoint grid over the patch, so is its value here; the same grid with
-    // cos² θ_x in place of cos θ_x cos θ_y is what a one-cosine formula would give.
-    let (n, mut right, mut wrong) = (600, 0.0f64, 0.0f64);
-    let (du, dv) = (1.2 / n as f64, 1.0 / n as f64);
-    for i in 0..n {
-        for j in 0..n {
-            let (x, y, z) = (0.3 + (i as f64 + 0.5) * du, (j as f64 + 0.5) * dv, -0.7f64);
-            let d2 = x * x + y * y + z * z;
-            let (cos_x, cos_y) = (y / d2.sqrt(), -z / d2.sqrt());
-            right += cos_x * cos_y / (PI64 * d2) * du * dv;
-            wrong += cos_x * cos_x / (PI64 * d2) * du * dv;
-        }
-    }
-    assert!((right - f).abs() < 1e-5 * f, "{right} vs {f}");
-    // Measured: F = 0.05704, the one-cosine value 0.04595 (19 % lower, far outside the 1 %
-    // allowed below).
-    assert!(wrong < 0.9 * f, "{wrong} vs {f}");
+    let (scene, cos_l) = lit_perpendicular_patch(e as f32, rho_l as f32);
+    // Measured: F = 0.05704.
+    let f = perpendicular_form_factor();
     let expected = rho_p * rho_l * e * cos_l * f;
     let r2 = OneBounce::new(&scene);
     let x = receiver(Vec3::ZERO, Vec3::Y, rho_p as f32);
@@ -460,6 +383,11 @@ fn r2_reaches_receivers_outside_the_lights_view_with_the_right_falloff() {
     // Measured: 0.67 σ and 0.31 % at 0.8, 0.20 σ and 0.24 % at 2.4.
     check("floor at 0.8", got_near, expected_near, 0.01);
     check("floor at 2.4", got_far, expected_far, 0.01);
+    // The area estimator agrees, from a receiver that lies on a blocker (the floor) off the
+    // origin: its shadow segments must leave along the receiver's normal.
+    // Measured: 0.78 σ and 0.74 %.
+    let got_area = r2.estimate(&near, &settings(100_000, Estimator::Area), 5);
+    check("floor at 0.8, area", got_area, expected_near, 0.02);
     let ratio = got_far.radiance[0] as f64 / got_near.radiance[0] as f64;
     let sigma = ratio
         * ((got_far.std_error[0] / got_far.radiance[0]).powi(2)
@@ -619,6 +547,90 @@ fn the_standard_error_is_the_spread_over_seeds_and_seeds_are_deterministic() {
     assert_eq!(r2.estimate(&unlit, &s, 0), Estimate::default());
 }
 
+/// The generator is O'Neill's `pcg32`: seeded with `pcg32_srandom_r(42, 54)` (state 42,
+/// sequence 54) it gives the first outputs of the reference implementation's demo
+/// (`pcg32-demo`), and `next_f32` is the top 24 bits over 2²⁴.
+#[test]
+fn the_generator_is_the_reference_pcg32() {
+    let mut rng = Pcg32::new(42, 54);
+    let first = [
+        0xa15c_02b7u32,
+        0x7b47_f409,
+        0xba1d_3330,
+        0x83d2_f293,
+        0xbfa4_784b,
+        0xcbed_606e,
+    ];
+    for (k, &expected) in first.iter().enumerate() {
+        assert_eq!(rng.next_u32(), expected, "output {k}");
+    }
+    let mut rng = Pcg32::new(42, 54);
+    assert_eq!(rng.next_f32(), (0xa15c_02b7u32 >> 8) as f32 / 16_777_216.0);
+}
+
+/// A directional light's shadow segment runs out of the scene's bounds: a floor point
+/// (1.8, 0, 0) under a light from `(−2, 1, 0)/√5` gets `E_dir = π e cos θ` (cos θ = 1/√5), and
+/// a small plate 8 along that direction, at the far corner of the bounds, takes all of it (a
+/// segment cut at 7.6, which shortened reaches give here, would miss the plate).
+#[test]
+fn a_directional_shadow_segment_reaches_across_the_scene() {
+    let to_light = Vec3::new(-2.0, 1.0, 0.0).normalize();
+    let e = 1.5f32;
+    let light = Light::Directional {
+        direction: (-to_light).into(),
+        color: [1.0; 3],
+        intensity: e,
+    };
+    let floor = rect(
+        Vec3::new(-2.0, 0.0, -2.0),
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(4.0, 0.0, 0.0),
+        0.5,
+    );
+    let p = Vec3::new(1.8, 0.0, 0.0);
+    let open = scene_of(vec![floor.clone()], vec![light.clone()]);
+    let expected = PI * e / 5f32.sqrt();
+    let got = OneBounce::new(&open).direct_irradiance(p, Vec3::Y);
+    assert!(
+        (got - Vec3::splat(expected)).abs().max_element() < 1e-5 * expected,
+        "{got} vs {expected}"
+    );
+    let centre = p + to_light * 8.0;
+    let plate = rect(
+        centre - Vec3::new(0.3, 0.0, 0.3),
+        Vec3::new(0.0, 0.0, 0.6),
+        Vec3::new(0.6, 0.0, 0.0),
+        0.5,
+    );
+    let shut = scene_of(vec![floor, plate], vec![light]);
+    assert_eq!(
+        OneBounce::new(&shut).direct_irradiance(p, Vec3::Y),
+        Vec3::ZERO
+    );
+}
+
+fn assert_ratio(name: &str, got: Vec3, open: Vec3, expected: Vec3) {
+    let ratio = got / open;
+    eprintln!("{name}: filtered / open = {ratio}, rule {expected}");
+    assert!(
+        (ratio - expected).abs().max_element() < 1e-5,
+        "{name}: {ratio} vs {expected}"
+    );
+}
+
+/// A transparent square of half side `half` at height `y`, facing up, blending with `blend`.
+fn pane(y: f32, half: f32, blend: crate::scene::BlendMode, rgba: [f32; 4]) -> Mesh {
+    let mut material = Material::with_alpha([rgba[0], rgba[1], rgba[2]], rgba[3]);
+    material.blend = blend;
+    crate::scene::procedural::parallelogram(
+        "pane",
+        [-half, y, -half],
+        [0.0, 0.0, 2.0 * half],
+        [2.0 * half, 0.0, 0.0],
+        material,
+    )
+}
+
 /// A point light radiates in every direction: a surface element at distance `d` facing it gets
 /// the direct irradiance `π I / d²` (Lamina's radiance scale, π folded in) whichever side of
 /// the light it lies on, `π I cos θ / d²` tilted by θ, and nothing behind a blocker.
@@ -723,41 +735,6 @@ fn inside_a_sphere_around_a_point_light_the_bounce_is_rho_squared_i_over_r_squar
         );
         assert!(error <= 0.01, "{d}: {value} vs {expected}");
     }
-}
-
-/// A transparent square of half side `half` at height `y`, facing up, blending with `blend`.
-fn pane(y: f32, half: f32, blend: crate::scene::BlendMode, rgba: [f32; 4]) -> Mesh {
-    let mut material = Material::with_alpha([rgba[0], rgba[1], rgba[2]], rgba[3]);
-    material.blend = blend;
-    crate::scene::procedural::parallelogram(
-        "pane",
-        [-half, y, -half],
-        [0.0, 0.0, 2.0 * half],
-        [2.0 * half, 0.0, 0.0],
-        material,
-    )
-}
-
-/// The two panes of the GPU tests: `over` at α 0.5 (passes 0.5) and a red filter, `multiply`
-/// at α 0.9 with colour (1, 0.2, 0.2) (passes 1 − 0.9 + 0.9 c = (1, 0.28, 0.28)).
-const OVER: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
-    crate::scene::BlendMode::Over,
-    [0.3, 0.6, 0.9, 0.5],
-    [0.5, 0.5, 0.5],
-);
-const RED: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
-    crate::scene::BlendMode::Multiply,
-    [1.0, 0.2, 0.2, 0.9],
-    [1.0, 0.28, 0.28],
-);
-
-fn assert_ratio(name: &str, got: Vec3, open: Vec3, expected: Vec3) {
-    let ratio = got / open;
-    eprintln!("{name}: filtered / open = {ratio}, rule {expected}");
-    assert!(
-        (ratio - expected).abs().max_element() < 1e-5,
-        "{name}: {ratio} vs {expected}"
-    );
 }
 
 #[test]
@@ -870,3 +847,17 @@ fn a_pane_filters_the_bounce_on_either_leg() {
         }
     }
 }
+
+/// The two panes of the GPU tests: `over` at α 0.5 (passes 0.5) and a red filter, `multiply`
+/// at α 0.9 with colour (1, 0.2, 0.2) (passes 1 − 0.9 + 0.9 c = (1, 0.28, 0.28)).
+const OVER: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
+    crate::scene::BlendMode::Over,
+    [0.3, 0.6, 0.9, 0.5],
+    [0.5, 0.5, 0.5],
+);
+
+const RED: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
+    crate::scene::BlendMode::Multiply,
+    [1.0, 0.2, 0.2, 0.9],
+    [1.0, 0.28, 0.28],
+);
