@@ -443,7 +443,8 @@ fn light_through_red_glass_bounces_red() {
                 .collect::<Vec<_>>(),
         );
         let name = format!("gi_glass_bounce_{}", if glass { "red" } else { "clear" });
-        let err = common::assert_close(&name, S, S, &frame.rgba8, &expected, 255);
+        // Max error measured on lavapipe: 39 (clear and red); bound about 1.25× that.
+        let err = common::assert_close(&name, S, S, &frame.rgba8, &expected, 50);
         let receivers = cpu_receivers(&scene, &scene.camera, S, S);
         let (mut gpu, mut cpu, mut n) = (Vec3::ZERO, Vec3::ZERO, 0);
         for (i, r) in receivers.iter().enumerate() {

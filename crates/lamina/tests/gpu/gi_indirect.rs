@@ -100,7 +100,8 @@ fn indirect_view_matches_r1_unshadowed() {
         SIZE,
         &actual,
         &expected,
-        255,
+        // Max error measured on lavapipe: 78 (the doc above); bound about 1.25× that.
+        100,
     );
     eprintln!("indirect vs R1 unshadowed: {err:?}");
     assert!(err.rmse <= 8.0, "RMSE {} > 8 against R1: {err:?}", err.rmse);

@@ -435,7 +435,8 @@ fn indirect_errors(name: &str, scene: &Scene, gather: GatherMode) -> IndirectErr
     );
     let linear: Vec<[f32; 3]> = estimates.iter().map(|e| e.radiance).collect();
     let expected = encode(&linear);
-    let err = assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 255);
+    // The max error bound the test states below (measured 75 back, 131 front).
+    let err = assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 170);
     let dir = common::output_dir();
     for (suffix, data) in [("actual", &frame.rgba8), ("expected", &expected)] {
         let path = dir.join(format!("{name}.{suffix}.png"));

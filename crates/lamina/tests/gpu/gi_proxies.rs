@@ -112,9 +112,12 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         },
     );
     let r2 = encode(&r2.iter().map(|e| e.radiance).collect::<Vec<_>>());
-    let e_full = assert_close("gi_proxies_full_vs_r2", SIZE, SIZE, &full, &r2, 255);
-    let e_proxy = assert_close("gi_proxies_proxy_vs_r2", SIZE, SIZE, &proxy, &r2, 255);
-    let e_pvf = assert_close("gi_proxies_proxy_vs_full", SIZE, SIZE, &proxy, &full, 255);
+    // Max errors measured on lavapipe (at silhouettes and the floor–wall edge, where the
+    // low-resolution gather and its upsample mix surfaces): full 151, proxy 151, proxy vs
+    // full 12, blocked view 15, unshadowed 156; bounds about 1.25× those.
+    let e_full = assert_close("gi_proxies_full_vs_r2", SIZE, SIZE, &full, &r2, 190);
+    let e_proxy = assert_close("gi_proxies_proxy_vs_r2", SIZE, SIZE, &proxy, &r2, 190);
+    let e_pvf = assert_close("gi_proxies_proxy_vs_full", SIZE, SIZE, &proxy, &full, 16);
     let (blocked_full, _) = frame(&ctx, &scene, gi(MAX_BLOCKER_BUDGET), OutputView::Blocked);
     let (blocked_proxy, _) = frame(&ctx, &scene, gi(BUDGET), OutputView::Blocked);
     let e_blocked = assert_close(
@@ -123,7 +126,7 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         SIZE,
         &blocked_proxy,
         &blocked_full,
-        255,
+        20,
     );
     let e_unsh = assert_close(
         "gi_proxies_unshadowed_vs_r2",
@@ -131,7 +134,7 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         SIZE,
         &unshadowed,
         &r2,
-        255,
+        195,
     );
     eprintln!(
         "blockers: full {full_count}, proxies {proxy_count}\n\

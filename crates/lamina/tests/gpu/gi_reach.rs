@@ -128,7 +128,8 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
         mean_red(&pyramid, far.clone()),
         mean_red(&local, far),
     );
-    let err_pyramid = assert_close("gi_reach_pyramid", WIDTH, HEIGHT, &pyramid, &expected, 255);
+    // Max error measured on lavapipe: 108 (at the wall's foot); bound about 1.25× that.
+    let err_pyramid = assert_close("gi_reach_pyramid", WIDTH, HEIGHT, &pyramid, &expected, 135);
     let err_local = compare(&local, &expected);
     eprintln!(
         "far floor red: R2 {r2_far:.1}, pyramid {pyramid_far:.1}, local {local_far:.1}\n\

@@ -88,13 +88,15 @@ fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
     let shadowed = frame(&ctx, &scene, s, OutputView::Indirect).rgba8;
     let unshadowed = frame(&ctx, &scene, gi(GiMode::Indirect), OutputView::Indirect).rgba8;
     assert_ne!(shadowed, unshadowed, "mode shadowed subtracted nothing");
+    // Max errors measured on lavapipe (at the plate's and the wall's edges): shadowed 112,
+    // indirect 103; bounds about 1.25× those.
     let err_s = assert_close(
         "gi_shadow_r1_shadowed",
         SIZE,
         SIZE,
         &shadowed,
         &expected,
-        255,
+        140,
     );
     let err_i = assert_close(
         "gi_shadow_r1_indirect",
@@ -102,7 +104,7 @@ fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
         SIZE,
         &unshadowed,
         &expected,
-        255,
+        130,
     );
     eprintln!("vs R1 exact: shadowed {err_s:?}\n             indirect {err_i:?}");
     assert!(
