@@ -77,7 +77,7 @@ fn every_strategy_and_depth_test_blends_its_overflow_as_documented() {
                 h,
                 &frame.rgba8,
                 &encode(&documented_image(capture, &layers)),
-                2,
+                1,
             );
         }
     }
@@ -115,7 +115,8 @@ fn a_pool_at_one_percent_blends_its_overflow_behind_the_stored_fragments() {
         h,
         &first.rgba8,
         &encode(&documented),
-        2,
+        // docs/linked-list-oit.md: "within 1/255 (RMSE 0.55)".
+        1,
     );
     eprintln!(
         "1% pool vs its documented composite: max {} rmse {:.4}",
@@ -192,6 +193,13 @@ fn overflow_is_blended_under_msaa_with_either_resolve() {
             blended_err.rmse < dropped_err.rmse && blended_err.max_abs < dropped_err.max_abs,
             "{resolve:?}: blending the overflow must beat dropping it"
         );
+        // docs/linked-list-oit.md: "both resolves are off by at most 36/255 (RMSE 29.1)".
+        assert!(
+            blended_err.max_abs <= 36 && blended_err.rmse <= 29.2,
+            "{resolve:?}: max {} rmse {:.3} against the documented 36 and 29.1",
+            blended_err.max_abs,
+            blended_err.rmse
+        );
     }
 }
 
@@ -235,5 +243,7 @@ fn a_200_layer_pixel_keeps_its_nearest_64_and_merges_the_rest() {
         merged_err.max_abs, truncated_err.max_abs
     );
     assert!(truncated_err.max_abs > 2, "the tail must show");
+    // docs/linked-list-oit.md: the merged image is off by at most 1/255 (dropped: 10/255).
+    assert!(merged_err.max_abs <= 1, "merged max {}", merged_err.max_abs);
     assert!(merged_err.max_abs < truncated_err.max_abs);
 }
