@@ -137,50 +137,17 @@ impl Rsm {
         }
         .build(ctx, layouts);
         let texture = |label: &str, format| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width: size,
-                    height: size,
-                    depth_or_array_layers: layers,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
+            crate::gi::resources::layered_target(device, label, size, layers, format)
         };
         let position = texture("gi.rsm.position", RSM_POSITION_FORMAT);
         let normal = texture("gi.rsm.normal", RSM_NORMAL_FORMAT);
         let flux = texture("gi.rsm.flux", RSM_FLUX_FORMAT);
         let depth = texture("gi.rsm.depth", RSM_DEPTH_FORMAT);
-        let array = |t: &wgpu::Texture| {
-            t.create_view(&wgpu::TextureViewDescriptor {
-                dimension: Some(wgpu::TextureViewDimension::D2Array),
-                ..Default::default()
-            })
-        };
-        let array_views = [
-            array(&position),
-            array(&normal),
-            array(&flux),
-            array(&depth),
-        ];
+        let array_views = [&position, &normal, &flux, &depth].map(crate::gi::resources::array_view);
         let layer_views = (0..layers)
             .map(|layer| {
-                [&position, &normal, &flux, &depth].map(|t| {
-                    t.create_view(&wgpu::TextureViewDescriptor {
-                        label: Some("gi.rsm.layer"),
-                        dimension: Some(wgpu::TextureViewDimension::D2),
-                        base_array_layer: layer,
-                        array_layer_count: Some(1),
-                        ..Default::default()
-                    })
-                })
+                [&position, &normal, &flux, &depth]
+                    .map(|t| crate::gi::resources::layer_view(t, "gi.rsm.layer", layer))
             })
             .collect();
         let lights = device.create_buffer(&wgpu::BufferDescriptor {

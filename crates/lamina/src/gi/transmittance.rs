@@ -95,35 +95,17 @@ impl TransmittanceMap {
             samples: 1,
         }
         .build(ctx, layouts);
-        let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("gi.rsm.transmittance"),
-            size: wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: layers,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: RSM_TRANSMITTANCE_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let array_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
+        let texture = crate::gi::resources::layered_target(
+            &ctx.device,
+            "gi.rsm.transmittance",
+            size,
+            layers,
+            RSM_TRANSMITTANCE_FORMAT,
+        );
+        let array_view = crate::gi::resources::array_view(&texture);
         let layer_views = (0..layers)
             .map(|layer| {
-                texture.create_view(&wgpu::TextureViewDescriptor {
-                    label: Some("gi.rsm.transmittance.layer"),
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: layer,
-                    array_layer_count: Some(1),
-                    ..Default::default()
-                })
+                crate::gi::resources::layer_view(&texture, "gi.rsm.transmittance.layer", layer)
             })
             .collect();
         Ok(Self {
