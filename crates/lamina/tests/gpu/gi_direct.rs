@@ -16,8 +16,6 @@
 use crate::common;
 
 use common::{context, encode, output_dir, settings};
-use lamina::Renderer;
-use lamina_core::color::srgb_to_linear;
 use lamina_core::geometry::Bvh;
 use lamina_core::gi::{light_radiance_at, GiMode, GiSettings, OutputView};
 use lamina_core::reference::indirect::{blocker_bvh, cpu_receivers};
@@ -103,16 +101,8 @@ pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
         output: OutputView::Direct,
         ..settings(SIZE, SIZE)
     };
-    let mut renderer = Renderer::new(&ctx, s).expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, scene).expect("upload");
-    let out = renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
-        .expect("render");
-    let gpu: Vec<[f32; 3]> = out
-        .rgba8
-        .chunks_exact(4)
-        .map(|p| [0, 1, 2].map(|k| srgb_to_linear(f32::from(p[k]) / 255.0)))
-        .collect();
+    let (out, _) = common::gi_view(&ctx, scene, s.gi, s.output, (SIZE, SIZE));
+    let gpu = common::linear(&out.rgba8);
 
     let light = &scene.lights[0];
     let bvh: Bvh = blocker_bvh(scene);

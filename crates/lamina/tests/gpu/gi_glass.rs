@@ -138,10 +138,7 @@ fn direct(scene: &Scene, technique: TechniqueKind) -> Vec<[f32; 3]> {
     let out = renderer
         .render(&ctx, &gpu_scene, &scene.camera)
         .expect("render");
-    out.rgba8
-        .chunks_exact(4)
-        .map(|p| [0, 1, 2].map(|k| srgb_to_linear(f32::from(p[k]) / 255.0)))
-        .collect()
+    common::linear(&out.rgba8)
 }
 
 /// Per channel, over the floor pixels behind the panes (the segment to the light crosses the

@@ -7,12 +7,11 @@
 use crate::common;
 use common::Texels;
 
-use common::{assert_close, context, encode, settings};
+use common::{assert_close, context, encode, linear, settings};
 use lamina::gi::reference::r1_indirect;
 use lamina::gi::rsm::rsm_views;
 use lamina::gpu::Context;
 use lamina::{FrameOutput, Renderer};
-use lamina_core::color::srgb_to_linear;
 use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
 use lamina_core::reference::indirect::{cpu_receivers, cpu_rsm};
 use lamina_core::scene::procedural::{quad, thin_wall, thin_wall_shadow_region};
@@ -56,13 +55,6 @@ fn r1_exact(ctx: &Context, scene: &Scene, gi: &GiSettings) -> Vec<[f32; 3]> {
     let renderer = Renderer::new(ctx, settings(SIZE, SIZE)).expect("renderer");
     let gpu_scene = renderer.upload(ctx, scene).expect("upload");
     r1_indirect(scene, &gpu_scene, &scene.camera, SIZE, SIZE, gi, true)
-}
-
-/// Linear RGB of an sRGB8 RGBA image.
-fn linear(rgba: &[u8]) -> Vec<[f32; 3]> {
-    rgba.chunks_exact(4)
-        .map(|p| [0, 1, 2].map(|k| srgb_to_linear(f32::from(p[k]) / 255.0)))
-        .collect()
 }
 
 /// The sum of the RGB channels of `image` over the pixels where `keep` is true.

@@ -4,7 +4,7 @@
 
 use lamina::gpu::Context;
 use lamina::{FrameOutput, GpuScene, Renderer, Settings};
-use lamina_core::color::linear_to_srgb8;
+use lamina_core::color::{linear_to_srgb8, srgb_to_linear};
 use lamina_core::metrics::{compare_rgba8, difference_heat_map, ImageError};
 use lamina_core::scene::Scene;
 use std::path::PathBuf;
@@ -290,4 +290,11 @@ pub fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32, layers: u32) -> (Texels,
             .collect()
     };
     (f32s(&position), f16s(&normal), f16s(&flux))
+}
+
+/// Linear RGB of an sRGB8 RGBA image, pixel by pixel.
+pub fn linear(rgba: &[u8]) -> Vec<[f32; 3]> {
+    rgba.chunks_exact(4)
+        .map(|p| [0, 1, 2].map(|k| srgb_to_linear(f32::from(p[k]) / 255.0)))
+        .collect()
 }
