@@ -4,7 +4,7 @@
 // lost: it returns its colour for the overflow targets (ppll.wgsl, `overflow_out`); stored ones
 // write no colour. The including file declares `heads`, `nodes` and `stats` (the list buffers)
 // at its own bind group: Lamina's store (oit/linked_list/store_atomic.wgsl) and the embeddable
-// component's library (oit/embed/exact.wgsl).
+// component's library (oit/embed/exact/exact.wgsl).
 
 // `pixel`: the row-major pixel index. `coverage`: the samples the fragment covers and that
 // passed the depth test (bit 0 without MSAA). `request`: false for a fragment that stores

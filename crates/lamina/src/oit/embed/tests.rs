@@ -101,8 +101,14 @@ fn fs_main(@builtin(position) position: vec4<f32>, @builtin(sample_mask) mask: u
 
 #[test]
 fn the_growth_path_never_waits_for_the_gpu() {
-    // `after_submit` and `grow_for` read statistics through the ring's non-blocking poll only.
-    let source = include_str!("exact.rs");
+    // `after_submit` and `grow_for` read statistics through the ring's non-blocking poll only;
+    // nothing else in the component waits either.
+    let source = [
+        include_str!("exact/growth.rs"),
+        include_str!("exact/mod.rs"),
+    ]
+    .concat();
+    assert!(source.contains("fn after_submit") && source.contains("fn grow_for"));
     for blocking in [
         "PollType::Wait",
         "wait_indefinitely",
@@ -111,7 +117,7 @@ fn the_growth_path_never_waits_for_the_gpu() {
         "copy_and_read",
         "submit_so_far",
     ] {
-        assert!(!source.contains(blocking), "exact.rs calls {blocking}");
+        assert!(!source.contains(blocking), "ExactOit calls {blocking}");
     }
     let ring = include_str!("../../gpu/readback_ring.rs");
     assert!(ring.contains("PollType::Poll") && !ring.contains("PollType::Wait"));

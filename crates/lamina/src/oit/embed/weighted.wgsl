@@ -1,7 +1,7 @@
 #program oit.embed.weighted
 #library OIT_GROUP
 // Weighted blended OIT inside an app's own transparent pass (lamina::oit::embed::WeightedOit;
-// McGuire & Bavoil, JCGT 2013): the same calls as the exact library (oit/embed/exact.wgsl), so
+// McGuire & Bavoil, JCGT 2013): the same calls as the exact library (oit/embed/exact/exact.wgsl), so
 // an app swaps one for the other by changing one line. Approximate: order is replaced by a
 // weight that falls with window depth (the paper's equation 10, on the depth-buffer value), and
 // every blend mode is treated as `over`. `OIT_GROUP` keeps the exact library's meaning; this
