@@ -60,6 +60,16 @@ pub const EXPLICIT_DEPTH_REQUIREMENTS: &[Requirement] = &[Requirement::downlevel
     "the explicit depth test samples the depth buffer that its pass has attached read-only",
 )];
 
+/// The app's colour target for one frame's resolves ([`ExactOit::frame_target`]).
+struct FrameTarget<'t> {
+    color: &'t wgpu::Texture,
+    view: wgpu::TextureView,
+    resolve_target: Option<&'t wgpu::TextureView>,
+    /// For the per-pixel MSAA resolve: its bind group over `color`'s samples, and the
+    /// single-sample target it writes.
+    per_pixel: Option<(wgpu::BindGroup, &'t wgpu::TextureView)>,
+}
+
 /// One strip's transparent pass of [`ExactOit::render_tiled`], for the app to record.
 pub struct StorePass<'a> {
     /// `[x, y, width, height]`: the strip; the app's pass sets it as its scissor rectangle.
@@ -414,9 +424,9 @@ impl ExactOit {
         color: &wgpu::Texture,
         resolve_target: Option<&wgpu::TextureView>,
     ) -> Result<()> {
-        self.check_target(color)?;
+        let target = self.frame_target(ctx, color, resolve_target)?;
         let whole = [0, 0, self.desc.width, self.desc.height];
-        self.resolve_rect(ctx, encoder, color, resolve_target, whole, true)?;
+        self.resolve_rect(encoder, &target, whole, true);
         let stats = self.lists.stats.clone();
         self.record_stats(&ctx.device, encoder, &[&stats]);
         Ok(())
@@ -438,7 +448,7 @@ impl ExactOit {
         tiles: u32,
         mut draw: impl FnMut(&mut wgpu::CommandEncoder, StorePass<'_>),
     ) -> Result<()> {
-        self.check_target(color)?;
+        let target = self.frame_target(ctx, color, resolve_target)?;
         let (width, height) = (self.desc.width, self.desc.height);
         let most = crate::oit::MAX_TILES.min(height);
         if tiles == 0 || tiles > most {
@@ -465,7 +475,7 @@ impl ExactOit {
                     color_attachments: self.overflow.attachments(),
                 },
             );
-            self.resolve_rect(ctx, encoder, color, resolve_target, rect, tile == 0)?;
+            self.resolve_rect(encoder, &target, rect, tile == 0);
             encoder.copy_buffer_to_buffer(
                 &self.lists.stats,
                 0,
@@ -478,8 +488,15 @@ impl ExactOit {
         Ok(())
     }
 
-    /// Refuses a target of another size, sample count or format than the descriptor's.
-    fn check_target(&self, color: &wgpu::Texture) -> Result<()> {
+    /// What a frame's resolves write onto, checked once before anything is recorded: `color`
+    /// must have the descriptor's size, sample count and format, and the per-pixel MSAA resolve
+    /// needs `resolve_target` (it binds `color`'s samples itself).
+    fn frame_target<'t>(
+        &self,
+        ctx: &Context,
+        color: &'t wgpu::Texture,
+        resolve_target: Option<&'t wgpu::TextureView>,
+    ) -> Result<FrameTarget<'t>> {
         let size = color.size();
         if (size.width, size.height) != (self.desc.width, self.desc.height)
             || color.sample_count() != self.desc.samples
@@ -494,55 +511,55 @@ impl ExactOit {
                 ),
             ));
         }
-        Ok(())
-    }
-
-    /// The resolve of `rect` (`[x, y, w, h]`); `first`: the frame's first resolve, which, for
-    /// the per-pixel MSAA resolve, first resolves the opaque samples into `resolve_target`.
-    fn resolve_rect(
-        &self,
-        ctx: &Context,
-        encoder: &mut wgpu::CommandEncoder,
-        color: &wgpu::Texture,
-        resolve_target: Option<&wgpu::TextureView>,
-        rect: [u32; 4],
-        first: bool,
-    ) -> Result<()> {
         let view = color.create_view(&Default::default());
-        let per_pixel_group;
-        let (group, attachment_view, resolve_into) = match (
-            &self.resolve_bind_group,
-            &self.opaque_copy,
-        ) {
-            (Some(group), Some(copy)) => {
-                // Without MSAA each strip copies its own rows. A multisampled copy is whole, so
-                // it is taken once, before any strip is composited: lavapipe also shades the
-                // row above a scissored strip under MSAA, and must find the opaque colour
-                // there, not the strip above's composite.
-                if first || self.desc.samples == 1 {
-                    copy.copy_from(encoder, color, rect);
-                }
-                (group, &view, resolve_target)
-            }
-            _ => {
+        let per_pixel = match &self.resolve_bind_group {
+            Some(_) => None,
+            None => {
                 let target = resolve_target.ok_or_else(|| {
                     Error::invalid(
                         crate::error::Setting::EmbedTarget,
                         "the per-pixel MSAA resolve writes the app's single-sample resolve target: pass one",
                     )
                 })?;
-                per_pixel_group = ctx.scoped("binding the app's colour target", || {
+                let group = ctx.scoped("binding the app's colour target", || {
                     self.resolve_group(&ctx.device, &view)
                 })?;
+                Some((group, target))
+            }
+        };
+        Ok(FrameTarget {
+            color,
+            view,
+            resolve_target,
+            per_pixel,
+        })
+    }
+
+    /// The resolve of `rect` (`[x, y, w, h]`) onto `target`; `first`: the frame's first
+    /// resolve, which, for the per-pixel MSAA resolve, first resolves the opaque samples into
+    /// the resolve target.
+    fn resolve_rect(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &FrameTarget<'_>,
+        rect: [u32; 4],
+        first: bool,
+    ) {
+        let (group, attachment_view, resolve_into) = match (
+            &target.per_pixel,
+            &self.resolve_bind_group,
+            &self.opaque_copy,
+        ) {
+            (Some((group, resolved)), _, _) => {
                 if first {
                     // Pixels without fragments keep the opaque samples' average: resolve them
                     // first (once: later tiles must not overwrite earlier tiles' composites).
                     encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                         label: Some("oit.embed.resolve_opaque_samples"),
                         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                            view: &view,
+                            view: &target.view,
                             depth_slice: None,
-                            resolve_target: Some(target),
+                            resolve_target: Some(resolved),
                             ops: wgpu::Operations {
                                 load: wgpu::LoadOp::Load,
                                 store: wgpu::StoreOp::Store,
@@ -551,8 +568,20 @@ impl ExactOit {
                         ..Default::default()
                     });
                 }
-                (&per_pixel_group, target, None)
+                (group, *resolved, None)
             }
+            (None, Some(group), Some(copy)) => {
+                // Without MSAA each strip copies its own rows. A multisampled copy is whole, so
+                // it is taken once, before any strip is composited: lavapipe also shades the
+                // row above a scissored strip under MSAA, and must find the opaque colour
+                // there, not the strip above's composite.
+                if first || self.desc.samples == 1 {
+                    copy.copy_from(encoder, target.color, rect);
+                }
+                (group, &target.view, target.resolve_target)
+            }
+            // Built together: a copy and its group, or neither (the per-pixel resolve).
+            (None, _, _) => return,
         };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("oit.embed.resolve"),
@@ -572,7 +601,6 @@ impl ExactOit {
         pass.set_pipeline(&self.resolve_pipeline);
         pass.set_bind_group(0, group, &[]);
         pass.draw(0..3, 0..1);
-        Ok(())
     }
 
     /// The pool's capacity in nodes.
