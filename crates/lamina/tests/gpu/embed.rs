@@ -147,4 +147,50 @@ fn bad_descriptors_and_targets_get_clear_errors() {
         other => panic!("expected a clear refusal, got {:?}", other.err()),
     }
     assert_eq!(oit.frames(), 0);
+    // Tiles out of range, and a per-pixel MSAA resolve without its resolve target, are refused
+    // before any strip is recorded (the draw callback never runs).
+    let target = |samples| {
+        ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("app.color"),
+            size: wgpu::Extent3d {
+                width: 32,
+                height: 32,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8Unorm,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })
+    };
+    let color = target(1);
+    for tiles in [0, 33] {
+        let drawn = oit.render_tiled(&ctx, &mut encoder, &color, None, tiles, |_, _| {
+            panic!("a strip was drawn with {tiles} tiles")
+        });
+        assert!(
+            matches!(drawn, Err(Error::InvalidSetting { .. })),
+            "{tiles} tiles: {:?}",
+            drawn.err()
+        );
+    }
+    let per_pixel = EmbedDescriptor {
+        samples: 4,
+        msaa_resolve: lamina::MsaaResolve::PerPixel,
+        ..desc.clone()
+    };
+    let mut oit = ExactOit::new(&ctx, &per_pixel).expect("component");
+    let drawn = oit.render_tiled(&ctx, &mut encoder, &target(4), None, 2, |_, _| {
+        panic!("a strip was drawn without the resolve target")
+    });
+    match drawn {
+        Err(Error::InvalidSetting { reason, .. }) => {
+            assert!(reason.contains("resolve target"), "{reason}")
+        }
+        other => panic!("expected a clear refusal, got {:?}", other.err()),
+    }
 }
