@@ -27,6 +27,16 @@ pub struct SoakPlan {
     pub msaa: Vec<u32>,
 }
 
+impl SoakPlan {
+    /// Segments until sizes, techniques and sample counts all come round together: their
+    /// lists' least common multiple.
+    pub fn cycle_segments(&self) -> u64 {
+        [self.sizes.len(), self.techniques.len(), self.msaa.len()]
+            .into_iter()
+            .fold(1, lcm) as u64
+    }
+}
+
 /// Memory in use at one point of the run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MemorySample {
@@ -63,6 +73,17 @@ impl SoakReport {
     /// The same for GPU allocator bytes.
     pub fn gpu_growth_bytes(&self) -> Option<i64> {
         self.growth(|s| s.gpu_allocated_bytes)
+    }
+
+    /// Host RSS growth over each full cycle after the first, in bytes. A leak grows every
+    /// cycle; an allocator that grows an arena once grows one. `None` without RSS.
+    pub fn host_growth_per_cycle(&self) -> Option<Vec<i64>> {
+        let cycle = usize::try_from(self.cycle).ok().filter(|&c| c > 0)?;
+        let rss = |i: usize| self.samples.get(i)?.host_rss_bytes.map(|b| b as i64);
+        let cycles = (self.samples.len().saturating_sub(1)) / cycle;
+        (2..=cycles)
+            .map(|k| Some(rss(k * cycle)? - rss((k - 1) * cycle)?))
+            .collect()
     }
 
     fn growth(&self, value: impl Fn(&MemorySample) -> Option<u64>) -> Option<i64> {
@@ -111,11 +132,8 @@ pub fn soak(
             "a soak needs at least one frame, size, technique and sample count, and change_every ≥ 1",
         ));
     }
-    let cycle = [plan.sizes.len(), plan.techniques.len(), plan.msaa.len()]
-        .into_iter()
-        .fold(1, lcm) as u64;
     let mut report = SoakReport {
-        cycle,
+        cycle: plan.cycle_segments(),
         ..SoakReport::default()
     };
     let mut done = 0;
@@ -162,4 +180,43 @@ fn lcm(a: usize, b: usize) -> usize {
         }
     }
     a / gcd(a, b) * b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(cycle: u64, rss: &[u64]) -> SoakReport {
+        SoakReport {
+            frames: rss.len() as u64,
+            segments: rss.len() as u64 - 1,
+            cycle,
+            samples: rss
+                .iter()
+                .enumerate()
+                .map(|(i, &b)| MemorySample {
+                    frame: i as u64,
+                    host_rss_bytes: Some(b),
+                    ..MemorySample::default()
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn growth_per_cycle_starts_after_the_warm_cycle() {
+        // Cycle of 2 segments, three cycles: samples at 0..=6; cycles end at 2, 4, 6.
+        let r = report(2, &[0, 50, 100, 90, 130, 400, 125]);
+        assert_eq!(r.host_growth_per_cycle(), Some(vec![30, -5]));
+        assert_eq!(r.host_growth_bytes(), Some(25));
+    }
+
+    #[test]
+    fn a_run_of_one_cycle_has_no_measured_cycle() {
+        assert_eq!(
+            report(3, &[0, 1, 2, 3]).host_growth_per_cycle(),
+            Some(vec![])
+        );
+        assert_eq!(report(0, &[0, 1]).host_growth_per_cycle(), None);
+    }
 }

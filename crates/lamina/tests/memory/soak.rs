@@ -6,18 +6,13 @@ use lamina::soak::{soak, SoakPlan};
 use lamina::TechniqueKind;
 use lamina_core::scene::procedural;
 
-/// Most the host's resident memory may grow over the second cycle: one leak's size (below).
+/// Most the host's resident memory may grow over the least-growing cycle after the first: one
+/// leak's size (below).
 const HOST_GROWTH_BOUND: i64 = 1 << 20;
 
-fn lcm(a: usize, b: usize) -> usize {
-    let gcd = |mut a: usize, mut b: usize| {
-        while b != 0 {
-            (a, b) = (b, a % b);
-        }
-        a
-    };
-    a / gcd(a, b) * b
-}
+/// Cycles run: one to warm every path, then two measured. A leak grows both; allocator noise
+/// (an arena grown once, seen in CI at 1.2 MB) grows one.
+const CYCLES: usize = 3;
 
 #[test]
 fn a_short_soak_keeps_memory_flat() {
@@ -32,39 +27,43 @@ fn a_short_soak_keeps_memory_flat() {
         .filter(|&t| common::runs_or_says_why(&ctx, "soak", t))
         .collect();
     let sizes = vec![(48, 32), (64, 40), (40, 40)];
-    // Two cycles of lcm(sizes, techniques, sample counts) segments: the first warms every path,
-    // the second must leave memory where the first left it.
-    let cycle = [sizes.len(), techniques.len(), 2].into_iter().fold(1, lcm);
+    // CYCLES cycles of lcm(sizes, techniques, sample counts) segments: the first warms every
+    // path, and a later one must leave memory where the one before left it.
     let change_every = 3;
-    let frames = (2 * cycle * change_every) as u64;
-    let plan = SoakPlan {
-        frames,
-        change_every: change_every as u64,
+    let mut plan = SoakPlan {
+        frames: 0,
+        change_every,
         sizes,
         techniques,
         msaa: vec![1, 4],
     };
+    let cycle = plan.cycle_segments() as usize;
+    assert_eq!(cycle % 6, 0, "3 sizes × 2 sample counts");
+    let frames = CYCLES as u64 * cycle as u64 * change_every;
+    plan.frames = frames;
     let mut last = 0;
     let report = soak(&ctx, &scene, &plan, |done| last = done).expect("soak");
     assert_eq!(
         (report.frames, last, report.segments),
-        (frames, frames, 2 * cycle as u64)
+        (frames, frames, (CYCLES * cycle) as u64)
     );
     // A sample per segment plus the end.
     assert_eq!(
         (report.cycle, report.samples.len()),
-        (cycle as u64, 2 * cycle + 1)
+        (cycle as u64, CYCLES * cycle + 1)
     );
-    let host = report.host_growth_bytes().expect("RSS on Linux");
+    let per_cycle = report.host_growth_per_cycle().expect("RSS on Linux");
+    assert_eq!(per_cycle.len(), CYCLES - 1);
+    let host = *per_cycle.iter().min().expect("two measured cycles");
     eprintln!(
-        "soak: {:?}; host growth {host} B, GPU growth {:?}",
+        "soak: {:?}; host growth per cycle {per_cycle:?} B, GPU growth {:?}",
         report.samples,
         report.gpu_growth_bytes()
     );
     // One leak: a frame's smallest targets (40×40: HDR 8, depth-stencil 8, output 4 bytes a
-    // pixel, 32 kB) left behind by every segment of a cycle is ≥ 42 × 32 kB = 1.3 MB with all
-    // seven techniques. Measured on lavapipe: 0 B (three runs); a renderer forgotten every
-    // segment grows it by 17 MB.
+    // pixel, 32 kB) left behind by every segment of a cycle is ≥ 42 × 32 kB = 1.3 MB a cycle
+    // with all seven techniques. Measured on lavapipe: 0 B in most runs, 1.2 MB in one cycle of
+    // one CI run; a renderer forgotten every segment grows every cycle by 17 MB.
     assert!(
         host < HOST_GROWTH_BOUND,
         "host memory grew by {host} bytes over one cycle (bound {HOST_GROWTH_BOUND})"
