@@ -28,15 +28,9 @@ const WARM_UP: u32 = 3;
 /// The allowed resident-set growth over [`FRAMES`] frames.
 const BOUND_MIB: f64 = 0.1 * FRAMES as f64;
 
-/// Resident set of this process in MiB (`VmRSS` of `/proc/self/status`, in kB).
+/// Resident set of this process in MiB.
 fn resident_mib() -> f64 {
-    let status = std::fs::read_to_string("/proc/self/status").expect("/proc/self/status");
-    let kib: f64 = status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
-        .expect("VmRSS in /proc/self/status");
-    kib / 1024.0
+    lamina::soak::host_rss_bytes().expect("VmRSS in /proc/self/status") as f64 / (1024.0 * 1024.0)
 }
 
 /// The resident-set growth over [`FRAMES`] frames of one renderer in `mode` with `output`.
