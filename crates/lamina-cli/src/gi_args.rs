@@ -48,9 +48,10 @@ pub fn scene_default(scene: &Scene) -> GiSettings {
 /// GI settings given on the command line; unset flags keep the base value.
 #[derive(Args, Debug, Clone, Default)]
 pub struct GiArgs {
-    /// Which VPLs each pixel gathers: `pyramid`, the whole map of every light (fine texels
-    /// near the pixel's projection, 32² flux-weighted cells elsewhere), or `local`, the talk's
-    /// K×K kernel around the projection alone [default: pyramid, or the scene's].
+    /// Which VPLs each pixel gathers: `pyramid`, the whole map of every light (texels nearest
+    /// the pixel's projection, flux-weighted blocks around them, 32² flux-weighted cells
+    /// elsewhere), or `local`, the talk's K×K kernel around the projection alone [default:
+    /// pyramid, or the scene's].
     #[arg(long, value_name = "MODE", value_parser = GatherMode::from_name)]
     pub gather: Option<GatherMode>,
     /// RSM width and height in texels, per light [default: 512, or the scene's].
@@ -75,6 +76,14 @@ pub struct GiArgs {
     /// scene under N is binned exactly. 1 to 50000000 [default: 8192, or the scene's].
     #[arg(long, value_name = "N")]
     pub blocker_budget: Option<u32>,
+    /// The gather runs at the frame size divided by D per axis, then a joint bilateral
+    /// upsample brings it to the frame; 1 to 16 [default: 2, or the scene's].
+    #[arg(long, value_name = "D")]
+    pub gather_divisor: Option<u32>,
+    /// The indirect shadow's rays start from the frame size divided by D per axis, then the
+    /// same upsample; 1 to 16 [default: 2, or the scene's].
+    #[arg(long, value_name = "D")]
+    pub shadow_divisor: Option<u32>,
 }
 
 impl GiArgs {
@@ -89,6 +98,8 @@ impl GiArgs {
             rays: self.rays.unwrap_or(base.rays),
             grid: self.grid.unwrap_or(base.grid),
             blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
+            gather_divisor: self.gather_divisor.unwrap_or(base.gather_divisor),
+            shadow_divisor: self.shadow_divisor.unwrap_or(base.shadow_divisor),
             ..base
         };
         settings.validate()?;
@@ -122,5 +133,20 @@ mod tests {
             ..GiArgs::default()
         };
         assert_eq!(budget.apply(base, None).expect("valid").blocker_budget, 500);
+        let divisors = GiArgs {
+            gather_divisor: Some(1),
+            shadow_divisor: Some(4),
+            ..GiArgs::default()
+        };
+        let s = divisors.apply(base, None).expect("valid");
+        assert_eq!((s.gather_divisor, s.shadow_divisor), (1, 4));
+        let zero = GiArgs {
+            shadow_divisor: Some(0),
+            ..GiArgs::default()
+        };
+        assert!(zero
+            .apply(base, None)
+            .unwrap_err()
+            .contains("shadow-divisor"));
     }
 }

@@ -86,11 +86,12 @@ pub struct BenchArgs {
     #[arg(long, value_parser = lamina_core::gi::GiMode::from_name, value_name = "MODE", conflicts_with_all = ["sweep", "soak"])]
     pub gi: Option<lamina_core::gi::GiMode>,
     /// With --gi: one GI setting and its values, e.g. kernel=16,32,80 (rsm-size, kernel,
-    /// dither, rays, grid or blocker-budget); every other setting stays at its base value.
+    /// dither, rays, grid, blocker-budget, gather-divisor or shadow-divisor); every other
+    /// setting stays at its base value.
     #[arg(long, value_parser = gi::parse_sweep, value_name = "NAME=V1,V2,...", requires = "gi")]
     pub gi_sweep: Option<gi::GiSweep>,
-    /// With --gi: the frame size of the quality runs, whose exact reference is computed on the
-    /// CPU (every kernel texel, BVH visibility).
+    /// With --gi: the frame size of the quality runs, whose reference R2 (one bounce with exact
+    /// visibility on both legs, no RSM and no kernel) is computed on the CPU.
     #[arg(long, value_parser = gi::parse_size, default_value = "96x60", value_name = "WxH")]
     pub gi_quality_size: (u32, u32),
     #[command(flatten)]

@@ -39,7 +39,8 @@ pub const GI_PASSES: [&str; 6] = [
 /// What `--gi-sweep` varies, and its values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
-    /// The flag name: rsm-size, kernel, dither, rays, grid or blocker-budget.
+    /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget, gather-divisor or
+    /// shadow-divisor.
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -58,12 +59,14 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         "rays",
         "grid",
         "blocker-budget",
+        "gather-divisor",
+        "shadow-divisor",
     ]
     .contains(&name)
     {
         return Err(format!(
-            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid or \
-             blocker-budget)"
+            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid, \
+             blocker-budget, gather-divisor or shadow-divisor)"
         ));
     }
     let values = values
@@ -108,6 +111,8 @@ impl GiSweep {
             "dither" => s.dither = value,
             "rays" => s.rays = value,
             "blocker-budget" => s.blocker_budget = value,
+            "gather-divisor" => s.gather_divisor = value,
+            "shadow-divisor" => s.shadow_divisor = value,
             _ => s.grid = value,
         }
         s

@@ -88,8 +88,9 @@ pub enum GatherMode {
     /// each light's map. A receiver outside a light's view gets nothing from it.
     Local,
     /// The whole map for every receiver: the RSM reduced to [`VPL_CELLS`]² flux-weighted cells
-    /// per light (one VPL each), with the cells around the receiver's projection replaced by
-    /// their full-resolution texels. Every lit texel reaches every receiver.
+    /// per light (one VPL each), the cells around the receiver's projection replaced by their
+    /// blocks ([`vpl_block`]) and the blocks nearest it by their full-resolution texels. Every
+    /// lit texel reaches every receiver.
     #[default]
     Pyramid,
 }
@@ -97,6 +98,18 @@ pub enum GatherMode {
 /// Cells per side of the reduced VPL map of [`GatherMode::Pyramid`] (fewer when the RSM is
 /// smaller).
 pub const VPL_CELLS: u32 = 32;
+
+/// RSM texels per side of a block, the pyramid gather's middle level between texels and cells of
+/// `cell` texels a side: the largest divisor of `cell` not above √cell (4 for 16, 2 for 8 and 4,
+/// 1 — no middle level — for 3 or less), so blocks tile cells and each level is about the same
+/// factor coarser than the one below.
+pub fn vpl_block(cell: u32) -> u32 {
+    (1..=cell)
+        .take_while(|b| b * b <= cell)
+        .filter(|b| cell.is_multiple_of(*b))
+        .last()
+        .unwrap_or(1)
+}
 
 impl GatherMode {
     /// Every mode, in CLI order.
@@ -277,6 +290,22 @@ impl GiSettings {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn blocks_tile_cells_and_sit_between_texels_and_cells() {
+        let blocks: Vec<u32> = [1, 2, 3, 4, 6, 8, 12, 16, 32, 64]
+            .into_iter()
+            .map(vpl_block)
+            .collect();
+        assert_eq!(blocks, [1, 1, 1, 2, 2, 2, 3, 4, 4, 8]);
+        for cell in 1..=64 {
+            let b = vpl_block(cell);
+            assert!(cell.is_multiple_of(b), "cell {cell}");
+            assert!(
+                b * b <= cell && (b + 1..=cell).all(|d| !cell.is_multiple_of(d) || d * d > cell)
+            );
+        }
+    }
 
     #[test]
     fn defaults_are_the_talks_and_valid() {

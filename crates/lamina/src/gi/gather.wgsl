@@ -9,12 +9,16 @@
 //   (N² / π) Σ Φ sat(N_p·D) sat(N_L·−D) / max(d², r_min²)
 // without the receiver's albedo, which the composite applies at full resolution.
 //
-// With GATHER == pyramid every lit texel of every map reaches every receiver: the map is cut
-// into cells (counts.y per side, counts.z texels each; vpl_map.wgsl reduces each to one VPL);
-// the F × F cells around the receiver's projection (F = K / cell, odd, at least 1) are summed
-// texel by texel as above and every other cell as its one VPL, with the same dithered 1-in-N²
-// subset (cells congruent to the pixel's position modulo N). A receiver outside a light's map
-// gathers every cell of it.
+// With GATHER == pyramid every lit texel of every map reaches every receiver through three
+// levels (vpl_map.wgsl reduces each cell and each block to one VPL): the map is cut into cells
+// (counts.y per side, counts.z texels each) and cells into blocks (counts.w texels each). With
+// F = K / cell made odd (at least 1), the F × F cells around the receiver's projection are
+// resolved into blocks, the F × F blocks around it into texels, and every other cell is taken
+// as its one VPL: each level's window is F of its own units wide, so a lumped VPL is never
+// nearer the projection, in map texels, than about F/2 of its own sizes. Without a block level
+// (counts.w = 1) the F × F cells are resolved into texels. Every level uses the same dithered
+// 1-in-N² subset (units congruent to the pixel's position modulo N). A receiver outside a
+// light's map gathers every cell of it.
 
 @group(0) @binding(7) var gathered: texture_storage_2d<rgba16float, write>;
 
@@ -63,42 +67,83 @@ fn first_congruent(lo: i32, d: i32, n: i32) -> i32 {
 }
 
 #if GATHER == pyramid
-// The VPL sum of the whole map of light `layer` at a receiver: cells, and texels near its
-// projection.
-fn gather_light_pyramid(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32>) -> vec3<f32> {
-    let cells = i32(params.counts.y);
-    let cell = i32(params.counts.z);
-    let size = i32(params.kernel.w);
+// A window [lo, hi] of a level's units (inclusive; empty when any lo > hi).
+struct Window {
+    lo: vec2<i32>,
+    hi: vec2<i32>,
+}
+
+const EMPTY: Window = Window(vec2<i32>(1), vec2<i32>(0));
+
+// The window `radius` units around `centre`, clipped to a level of `side` units a side.
+fn window_around(centre: vec2<i32>, radius: i32, side: i32) -> Window {
+    return Window(max(centre - vec2<i32>(radius), vec2<i32>(0)), min(centre + vec2<i32>(radius), vec2<i32>(side - 1)));
+}
+
+// The units of level `level` (0 texels, 1 blocks, 2 cells) in `outer` but not in `inner`, of
+// the dithered subset, summed as VPLs.
+fn gather_ring(
+    level: u32,
+    layer: u32,
+    outer: Window,
+    inner: Window,
+    p: vec3<f32>,
+    n: vec3<f32>,
+    dither: vec2<i32>,
+) -> vec3<f32> {
     let step = i32(params.kernel.z);
     let r2 = params.guard.x * params.guard.x;
-    // The fine window in cells: empty when the receiver projects outside the map.
-    var fine_lo = vec2<i32>(1);
-    var fine_hi = vec2<i32>(0);
-    let kernel = kernel_centre(layer, p);
-    if kernel.inside {
-        let radius = max(i32(params.kernel.y) / cell - 1, 0) / 2;
-        let centre = kernel.texel / cell;
-        fine_lo = max(centre - vec2<i32>(radius), vec2<i32>(0));
-        fine_hi = min(centre + vec2<i32>(radius), vec2<i32>(cells - 1));
-    }
     var sum = vec3<f32>(0.0);
-    for (var cy = positive_mod(dither.y, step); cy < cells; cy += step) {
-        for (var cx = positive_mod(dither.x, step); cx < cells; cx += step) {
-            let c = vec2<i32>(cx, cy);
-            if all(c >= fine_lo) && all(c <= fine_hi) {
+    for (var y = first_congruent(outer.lo.y, dither.y, step); y <= outer.hi.y; y += step) {
+        for (var x = first_congruent(outer.lo.x, dither.x, step); x <= outer.hi.x; x += step) {
+            let u = vec2<i32>(x, y);
+            if all(u >= inner.lo) && all(u <= inner.hi) {
                 continue;
             }
-            sum += cell_vpl_term(layer, c, p, n, r2).term;
-        }
-    }
-    let lo = fine_lo * cell;
-    let hi = min((fine_hi + vec2<i32>(1)) * cell, vec2<i32>(size)) - vec2<i32>(1);
-    for (var ty = first_congruent(lo.y, dither.y, step); ty <= hi.y; ty += step) {
-        for (var tx = first_congruent(lo.x, dither.x, step); tx <= hi.x; tx += step) {
-            sum += vpl_term(layer, vec2<i32>(tx, ty), p, n, r2).term;
+            switch level {
+                case 0u: {
+                    sum += vpl_term(layer, u, p, n, r2).term;
+                }
+                case 1u: {
+                    sum += block_vpl_term(layer, u, p, n, r2).term;
+                }
+                default: {
+                    sum += cell_vpl_term(layer, u, p, n, r2).term;
+                }
+            }
         }
     }
     return sum;
+}
+
+// A window of cells or blocks in the units of a level `ratio` times finer, clipped to `side`.
+fn refine(w: Window, ratio: i32, side: i32) -> Window {
+    return Window(w.lo * ratio, min((w.hi + vec2<i32>(1)) * ratio, vec2<i32>(side)) - vec2<i32>(1));
+}
+
+// The VPL sum of the whole map of light `layer` at a receiver: cells, blocks nearer its
+// projection and texels nearest.
+fn gather_light_pyramid(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32>) -> vec3<f32> {
+    let cells = i32(params.counts.y);
+    let cell = i32(params.counts.z);
+    let block = i32(params.counts.w);
+    let size = i32(params.kernel.w);
+    let all_cells = Window(vec2<i32>(0), vec2<i32>(cells - 1));
+    let kernel = kernel_centre(layer, p);
+    if !kernel.inside {
+        return gather_ring(2u, layer, all_cells, EMPTY, p, n, dither);
+    }
+    let radius = max(i32(params.kernel.y) / cell - 1, 0) / 2;
+    let near_cells = window_around(kernel.texel / cell, radius, cells);
+    var sum = gather_ring(2u, layer, all_cells, near_cells, p, n, dither);
+    var near_texels = refine(near_cells, cell, size);
+    if block > 1 {
+        let blocks = (size + block - 1) / block;
+        let near_blocks = window_around(kernel.texel / block, radius, blocks);
+        sum += gather_ring(1u, layer, refine(near_cells, cell / block, blocks), near_blocks, p, n, dither);
+        near_texels = refine(near_blocks, block, size);
+    }
+    return sum + gather_ring(0u, layer, near_texels, EMPTY, p, n, dither);
 }
 #endif
 

@@ -14,7 +14,8 @@ struct KernelParams {
     size: [u32; 4],
     /// The divisor, the kernel `K`, the dither `N` (gather) or the rays (trace), the RSM size.
     kernel: [u32; 4],
-    /// The RSM layer count, then the reduced VPL map's cells per side and texels per cell.
+    /// The RSM layer count, then the reduced VPL map's cells per side, texels per cell and
+    /// texels per block (1: no block level).
     counts: [u32; 4],
     /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal.
     guard: [f32; 4],
@@ -22,7 +23,8 @@ struct KernelParams {
 
 /// What a pass over the receivers' RSM kernels (`rsm_kernel.wgsl`) holds:
 /// its size, its parameters, its group 0 (the parameters, the G-buffer, the RSMs, the lights
-/// and, at binding 7, the pass's [`LIGHT_FORMAT`] output; at 8 to 10 the reduced VPL map) and
+/// and, at binding 7, the pass's [`LIGHT_FORMAT`] output; at 8 to 10 the reduced VPL map's
+/// cells, at 11 to 13 its blocks) and
 /// its pipeline.
 pub struct KernelPass {
     label: &'static str,
@@ -73,6 +75,9 @@ impl KernelPass {
                 compute_layout_entry::texture(8, D::D2Array),
                 compute_layout_entry::texture(9, D::D2Array),
                 compute_layout_entry::texture(10, D::D2Array),
+                compute_layout_entry::texture(11, D::D2Array),
+                compute_layout_entry::texture(12, D::D2Array),
+                compute_layout_entry::texture(13, D::D2Array),
             ],
         );
         let pipeline = pipeline(&layout)?;
@@ -132,7 +137,7 @@ impl KernelPass {
         groups: &[(u32, &wgpu::BindGroup)],
     ) {
         let params = KernelParams {
-            counts: [res.layers, res.vpl_cells.0, res.vpl_cells.1, 0],
+            counts: [res.layers, res.vpl_cells.0, res.vpl_cells.1, res.vpl_block],
             ..self.params
         };
         ctx.queue
@@ -154,6 +159,9 @@ impl KernelPass {
                 (8, R::TextureView(res.vpl[0])),
                 (9, R::TextureView(res.vpl[1])),
                 (10, R::TextureView(res.vpl[2])),
+                (11, R::TextureView(res.vpl_blocks[0])),
+                (12, R::TextureView(res.vpl_blocks[1])),
+                (13, R::TextureView(res.vpl_blocks[2])),
             ],
         );
         let groups: Vec<_> = [(0, &group)]

@@ -104,7 +104,7 @@ pub struct GiFrame {
     pub gbuffer: gbuffer::GBuffer,
     /// The reflective shadow maps.
     pub rsm: rsm::Rsm,
-    /// The reduced VPL map of the pyramid gather (built with the RSM, filled only in that mode).
+    /// The reduced VPL maps of the pyramid gather (built with the RSM, filled only in that mode).
     pub vpl_map: vpl_map::VplMap,
     /// The gather at `frame / gather_divisor`.
     pub gather: gather::Gather,
@@ -229,12 +229,10 @@ impl GiFrame {
             rsm_normal: normal,
             rsm_flux: flux,
             rsm_depth: depth,
-            vpl: [
-                &self.vpl_map.views[0],
-                &self.vpl_map.views[1],
-                &self.vpl_map.views[2],
-            ],
+            vpl: self.vpl_map.cells.views.each_ref(),
+            vpl_blocks: self.vpl_map.block_views().each_ref(),
             vpl_cells: (self.vpl_map.cells(), self.vpl_map.cell()),
+            vpl_block: self.vpl_map.block(),
             lights: &self.rsm.lights,
             layers: self.rsm.views.len() as u32,
             settings: &self.settings,

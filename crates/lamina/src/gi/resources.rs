@@ -46,6 +46,10 @@ pub struct GiResources<'a> {
     pub vpl: [&'a wgpu::TextureView; 3],
     /// The reduced map's cells per side and RSM texels per cell side.
     pub vpl_cells: (u32, u32),
+    /// The block level's position, normal and flux ([`crate::gi::vpl_map::VplMap::block_views`]).
+    pub vpl_blocks: [&'a wgpu::TextureView; 3],
+    /// RSM texels per block side; 1 where the gather has no block level.
+    pub vpl_block: u32,
     /// `array<GpuRsmLight>`, one per RSM layer (storage, read-only).
     pub lights: &'a wgpu::Buffer,
     /// RSM layers in use (views in `lights`: one per directional or spot light, six per

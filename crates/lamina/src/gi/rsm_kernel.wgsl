@@ -11,8 +11,8 @@ struct KernelParams {
     size: vec4<u32>,
     // x: divisor; y: kernel K; z: the gather's dither N or the trace's rays; w: RSM size.
     kernel: vec4<u32>,
-    // x: light count; y, z (pyramid gather): cells per side of the reduced VPL map and RSM
-    // texels per cell side.
+    // x: light count; y, z, w (pyramid gather): cells per side of the reduced VPL map, RSM
+    // texels per cell side and per block side (1: no block level).
     counts: vec4<u32>,
     // x: r_min; y (the trace): the receiver's and the VPL's offset along their normals, as a
     // fraction of the grid's diagonal.
@@ -36,6 +36,10 @@ const PI: f32 = 3.14159265358979;
 @group(0) @binding(8) var vpl_position: texture_2d_array<f32>;
 @group(0) @binding(9) var vpl_normal: texture_2d_array<f32>;
 @group(0) @binding(10) var vpl_flux: texture_2d_array<f32>;
+// Its block level (blocks of counts.w texels; the cells again where counts.w is 1).
+@group(0) @binding(11) var block_position: texture_2d_array<f32>;
+@group(0) @binding(12) var block_normal: texture_2d_array<f32>;
+@group(0) @binding(13) var block_flux: texture_2d_array<f32>;
 
 // The receiver of pass pixel `g` (the full-resolution pixel `lowres_pixel` picks): its
 // G-buffer position and normal, `surface` false on the background.
@@ -91,6 +95,11 @@ fn vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vp
 // The VPL of cell `t` of light `layer`'s reduced VPL map seen from the receiver (p, n).
 fn cell_vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vpl {
     return vpl_term_in(vpl_position, vpl_normal, vpl_flux, layer, t, p, n, r2);
+}
+
+// The VPL of block `t` of light `layer`'s reduced VPL map seen from the receiver (p, n).
+fn block_vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vpl {
+    return vpl_term_in(block_position, block_normal, block_flux, layer, t, p, n, r2);
 }
 
 // The VPL at texel `t` of layer `layer` of the maps `positions`, `normals`, `fluxes`.

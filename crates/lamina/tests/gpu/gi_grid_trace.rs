@@ -231,7 +231,9 @@ fn trace(
         rsm_depth: &views[6],
         // The local gather's rays read no reduced map: the RSM stands in for it.
         vpl: [&views[3], &views[4], &views[5]],
+        vpl_blocks: [&views[3], &views[4], &views[5]],
         vpl_cells: (RSM, 1),
+        vpl_block: 1,
         lights: &lights,
         layers: 1,
         settings: &s,

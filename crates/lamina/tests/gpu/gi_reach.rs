@@ -112,6 +112,35 @@ fn mean_red(rgba: &[u8], rows: std::ops::Range<u32>) -> f64 {
     values.iter().sum::<f64>() / values.len() as f64
 }
 
+/// The three-level pyramid (RSM 256²: 32² cells of 8 texels, blocks of 2, K 40 so that 5 × 5
+/// cells and 5 × 5 blocks are resolved) on the same frame against R2. Measured on lavapipe:
+/// RMSE 7.67, max 122 (the wall's foot, as with two levels); far floor red 44.3 against R2's
+/// 43.5. Bounds about 1.25× those. The block ring carries little light in this frame (rows
+/// 20–27, in front of the wall's foot, where both the texels and the blocks overshoot R2): a
+/// gather that dropped it stays within these bounds, so the levels' own sums are checked in
+/// `gi_vpl_map` and the bench's R2 column on `cornell` (RSM 512², blocks of 4).
+#[test]
+fn the_three_level_pyramid_matches_r2_on_the_wall_and_floor() {
+    let scene = wall_and_floor();
+    let expected = r2_indirect(&scene);
+    let settings = GiSettings {
+        rsm_size: 256,
+        kernel: 40,
+        ..gi(GatherMode::Pyramid)
+    };
+    assert_eq!(lamina_core::gi::vpl_block(256 / 32), 2, "a block level");
+    let pyramid = indirect_view(&context(), &scene, settings, (WIDTH, HEIGHT));
+    let err = compare(&pyramid, &expected);
+    let (r2_far, far) = (mean_red(&expected, 40..46), mean_red(&pyramid, 40..46));
+    eprintln!("three levels vs R2: {err:?}; far floor red {far:.1} against {r2_far:.1}");
+    assert!(err.rmse <= 9.5, "RMSE {} > 9.5", err.rmse);
+    assert!(err.max_abs <= 150, "max error {} > 150", err.max_abs);
+    assert!(
+        (far - r2_far).abs() <= 0.1 * r2_far,
+        "far floor: {far:.1} against R2 {r2_far:.1}"
+    );
+}
+
 /// Measured on lavapipe (64×48, RSM 64², K 16, N 2; R2 with 256 area samples per pixel):
 /// against R2 the pyramid gather's RMSE is 7.09 sRGB8 steps, the local kernel's 32.2; on the
 /// far floor (the bottom rows, 1.5–2.5 m from the wall, outside the spot's cone) R2 has a mean

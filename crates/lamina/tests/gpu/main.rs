@@ -23,6 +23,7 @@ mod gi_proxies;
 mod gi_reach;
 mod gi_settings;
 mod gi_shadow;
+mod gi_vpl_map;
 mod gl_backend;
 mod linked_list;
 mod lit_shading;

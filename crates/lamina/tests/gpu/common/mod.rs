@@ -254,11 +254,32 @@ pub type Texels = Vec<[f32; 4]>;
 /// The `layers` RSM layers of `scene` at `size²` (one per spot or directional light, six per
 /// point light), rendered by `lamina::gi::rsm::Rsm` alone and read back: position, normal, flux.
 pub fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32, layers: u32) -> (Texels, Texels, Texels) {
+    gpu_rsm_and_vpls(ctx, scene, size, layers).0
+}
+
+/// One level of the pyramid gather's reduced VPL map, read back: VPLs per side, RSM texels per
+/// VPL side, positions and fluxes (layer after layer).
+pub struct VplLevelTexels {
+    pub side: u32,
+    pub unit: u32,
+    pub position: Texels,
+    pub flux: Texels,
+}
+
+/// [`gpu_rsm`], and the reduced VPL map `lamina::gi::vpl_map::VplMap` makes of it in the same
+/// submission: its cells, then its blocks where it has them.
+pub fn gpu_rsm_and_vpls(
+    ctx: &Context,
+    scene: &Scene,
+    size: u32,
+    layers: u32,
+) -> ((Texels, Texels, Texels), Vec<VplLevelTexels>) {
     use lamina::gpu::profiler::PassTimer;
     use lamina::gpu::readback::TextureCopy;
     let renderer = Renderer::new(ctx, settings(64, 64)).expect("renderer");
     let gpu_scene = renderer.upload(ctx, scene).expect("upload");
     let mut rsm = lamina::gi::rsm::Rsm::new(ctx, renderer.layouts(), size, layers).expect("rsm");
+    let vpls = lamina::gi::vpl_map::VplMap::new(ctx, size, layers).expect("vpl map");
     rsm.prepare(ctx, &gpu_scene);
     assert_eq!(
         rsm.views.len(),
@@ -266,14 +287,24 @@ pub fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32, layers: u32) -> (Texels,
         "the scene's lights have {layers} views"
     );
     let timer = PassTimer::new(ctx);
-    let copies = ctx
+    let levels: Vec<_> = std::iter::once(&vpls.cells).chain(&vpls.blocks).collect();
+    let (copies, level_copies) = ctx
         .scoped("rsm", || {
             let mut encoder = ctx.device.create_command_encoder(&Default::default());
             rsm.encode(&mut encoder, &gpu_scene, &timer);
+            let [position, normal, flux, _] = &rsm.array_views;
+            vpls.encode(ctx, &mut encoder, [position, normal, flux], &timer);
             let copies = [(&rsm.position, 16), (&rsm.normal, 8), (&rsm.flux, 8)]
                 .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes));
+            let level_copies: Vec<_> = levels
+                .iter()
+                .map(|l| {
+                    [(l.position_texture(), 16), (l.flux_texture(), 8)]
+                        .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes))
+                })
+                .collect();
             ctx.queue.submit([encoder.finish()]);
-            copies
+            (copies, level_copies)
         })
         .expect("no GPU error");
     let [position, normal, flux] = copies.map(|c| c.read(ctx).expect("read back"));
@@ -289,7 +320,17 @@ pub fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32, layers: u32) -> (Texels,
             .map(|c| [c[0], c[1], c[2], c[3]].map(lamina_core::color::f16_to_f32))
             .collect()
     };
-    (f32s(&position), f16s(&normal), f16s(&flux))
+    let vpl_levels = levels
+        .iter()
+        .zip(level_copies)
+        .map(|(l, [p, f])| VplLevelTexels {
+            side: l.side(),
+            unit: l.unit(),
+            position: f32s(&p.read(ctx).expect("read back")),
+            flux: f16s(&f.read(ctx).expect("read back")),
+        })
+        .collect();
+    ((f32s(&position), f16s(&normal), f16s(&flux)), vpl_levels)
 }
 
 /// Linear RGB of an sRGB8 RGBA image, pixel by pixel.
