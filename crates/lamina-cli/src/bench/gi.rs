@@ -3,8 +3,10 @@
 //!
 //! For each scene and each setting of the sweep (`--gi-sweep NAME=V1,V2,...`, or just the
 //! base settings), the bench renders `--warmup` untimed and `--frames` timed frames at
-//! `--width × --height` and takes the median GPU time of every pass: the GI passes (`gi.gbuffer`,
-//! `gi.rsm`, `gi.grid`, `gi.gather`, `gi.shadow`, `gi.upsample`) and the rest of the frame (the
+//! `--width × --height` and takes the median GPU time of every pass: the GI passes
+//! ([`GI_PASSES`]: the G-buffer, the RSMs and their transmittance maps, the reduced VPL maps,
+//! the glass probes, the blocker grid, the gather, the shadow and the upsamples) and the rest
+//! of the frame (the
 //! opaque composite, transparency, encode). A frame with GI off is measured first, for
 //! comparison. Every setting runs with both gathers (the talk's local kernel and the pyramid
 //! gather over the whole map), unless `--gather` picks one. Quality is the RMSE (sRGB8 steps) of
@@ -27,9 +29,12 @@ use serde::Serialize;
 use std::path::Path;
 
 /// The GI passes, in frame order, as the bench reports them.
-pub const GI_PASSES: [&str; 6] = [
+pub const GI_PASSES: [&str; 9] = [
     "gi.gbuffer",
     "gi.rsm",
+    "gi.rsm.filter",
+    "gi.vpl_map",
+    "gi.glass_light",
     "gi.grid",
     "gi.gather",
     "gi.shadow",

@@ -33,8 +33,9 @@
 mod projection;
 
 pub use projection::{
-    cube_face, direction_to_light, light_radiance_at, light_views, view_count, LightProjection,
-    ProjectionKind, CUBE_FACES, CUBE_FACE_FOV, CUBE_NEAR_FRACTION, MAX_HALF_FOV_DEGREES,
+    cube_face, direction_to_light, light_radiance_at, light_views, spot_reach_degrees, view_count,
+    LightProjection, ProjectionKind, CUBE_FACES, CUBE_FACE_FOV, CUBE_NEAR_FRACTION,
+    MAX_HALF_FOV_DEGREES, SPOT_EDGE_COSINE,
 };
 
 use crate::scene::proxy::{DEFAULT_BLOCKER_BUDGET, MAX_BLOCKER_BUDGET};
@@ -98,6 +99,10 @@ pub enum GatherMode {
 /// Cells per side of the reduced VPL map of [`GatherMode::Pyramid`] (fewer when the RSM is
 /// smaller).
 pub const VPL_CELLS: u32 = 32;
+
+/// Probes per axis of the lattice that lights transparent surfaces with GI on (lit glass:
+/// `lamina::gi::glass_light`), over the transparent meshes' bounds.
+pub const GLASS_PROBES: u32 = 16;
 
 /// RSM texels per side of a block, the pyramid gather's middle level between texels and cells of
 /// `cell` texels a side: the largest divisor of `cell` not above √cell (4 for 16, 2 for 8 and 4,

@@ -11,7 +11,8 @@
 //!   tight rectangle around the eight corners of the scene bounds seen from the light, and whose
 //!   depth range covers them. `A⊥ = (width / size) × (height / size)`.
 //! - **Spot**: a perspective projection from the light along its cone axis, vertical and
-//!   horizontal field of view `2 × cone` (capped at `2 × MAX_HALF_FOV_DEGREES`).
+//!   horizontal field of view twice the cone with its smooth edge ([`spot_reach_degrees`];
+//!   capped at `2 × MAX_HALF_FOV_DEGREES`), so every surface the spot lights is in its map.
 //! - **Point**: a cube map, six square 90° perspective projections from the light along ±X, ±Y
 //!   and ±Z ([`CUBE_FACES`], [`light_views`]): the omnidirectional shadow map of Gerasimov
 //!   ("Omnidirectional Shadow Mapping", GPU Gems, 2004), each face also an RSM. Every direction
@@ -96,6 +97,20 @@ pub fn light_views(
     }
 }
 
+/// How far below `cos(cone)` a spot light's smooth edge reaches, in cosine: its radiance is
+/// `smoothstep(cos(cone) − SPOT_EDGE_COSINE, cos(cone), cos(angle off the axis))` (as
+/// `common.wgsl`'s `sample_light`).
+pub const SPOT_EDGE_COSINE: f32 = 0.02;
+
+/// The half angle, in degrees, out to which a spot light of cone `cone_degrees` sheds any light:
+/// the cone and its smooth edge ([`SPOT_EDGE_COSINE`]).
+pub fn spot_reach_degrees(cone_degrees: f32) -> f32 {
+    (cone_degrees.to_radians().cos() - SPOT_EDGE_COSINE)
+        .max(-1.0)
+        .acos()
+        .to_degrees()
+}
+
 /// The largest half field of view of a spot light's projection, in degrees: spot cones wider
 /// than this are covered only within this half angle.
 pub const MAX_HALF_FOV_DEGREES: f32 = 80.0;
@@ -174,7 +189,9 @@ impl LightProjection {
                 if !eye.is_finite() || !cone_degrees.is_finite() || cone_degrees <= 0.0 {
                     return None;
                 }
-                let half = cone_degrees.min(MAX_HALF_FOV_DEGREES).to_radians();
+                let half = spot_reach_degrees(cone_degrees)
+                    .min(MAX_HALF_FOV_DEGREES)
+                    .to_radians();
                 Self::perspective(eye, dir, up_for(dir), 2.0 * half, 1e-4, &corners)
             }
             Light::Point { .. } => None,
@@ -307,7 +324,7 @@ fn texel_ndc(texel: [u32; 2], size: u32) -> [f32; 2] {
 /// The radiance scale `E` a light delivers at `world`, as `shade()` in `common.wgsl` computes it
 /// (before the cos θ of the receiving surface): `colour × intensity` for a directional light,
 /// divided by `d²` for point and spot lights, and for a spot light times the cone's smoothstep
-/// `smoothstep(cos(cone) − 0.02, cos(cone), cos(angle off the axis))`.
+/// `smoothstep(cos(cone) − SPOT_EDGE_COSINE, cos(cone), cos(angle off the axis))`.
 pub fn light_radiance_at(light: &Light, world: [f32; 3]) -> [f32; 3] {
     let scale = |c: [f32; 3], s: f32| c.map(|x| x * s);
     match *light {
@@ -336,7 +353,10 @@ pub fn light_radiance_at(light: &Light, world: [f32; 3]) -> [f32; 3] {
             let axis = Vec3::from(direction).normalize_or(Vec3::NEG_Y);
             let c = (d / d2.sqrt()).dot(axis);
             let edge = cone_degrees.to_radians().cos();
-            scale(color, intensity * smoothstep(edge - 0.02, edge, c) / d2)
+            scale(
+                color,
+                intensity * smoothstep(edge - SPOT_EDGE_COSINE, edge, c) / d2,
+            )
         }
     }
 }

@@ -165,7 +165,7 @@ pub fn light_sample(light: &Light, point: Vec3) -> LightSample {
             let to_light = d / d2.sqrt();
             let axis = Vec3::from(direction).normalize_or(Vec3::NEG_Y);
             let edge = cone_degrees.to_radians().cos();
-            let (edge0, edge1) = (edge - 0.02, edge);
+            let (edge0, edge1) = (edge - crate::gi::SPOT_EDGE_COSINE, edge);
             let t = ((-to_light.dot(axis) - edge0) / (edge1 - edge0)).clamp(0.0, 1.0);
             LightSample {
                 to_light,

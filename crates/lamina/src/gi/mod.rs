@@ -63,6 +63,7 @@
 pub mod composite;
 pub mod gather;
 pub mod gbuffer;
+pub mod glass_light;
 pub mod grid;
 pub mod grid_view;
 pub mod reference;
@@ -108,6 +109,8 @@ pub struct GiFrame {
     pub vpl_map: vpl_map::VplMap,
     /// The gather at `frame / gather_divisor`.
     pub gather: gather::Gather,
+    /// The glass probes: the indirect light transparent surfaces receive.
+    pub glass_light: glass_light::GlassLight,
     /// The gather upsampled to the frame size.
     pub indirect: upsample::Upsample,
     /// The trace's sums (blocked light, unshadowed luminance) upsampled to the frame size
@@ -173,6 +176,7 @@ impl GiFrame {
             rsm: rsm::Rsm::new(ctx, &layouts, settings.rsm_size, 1)?,
             vpl_map: vpl_map::VplMap::new(ctx, settings.rsm_size, 1)?,
             gather: gather::Gather::new(ctx, settings, width, height)?,
+            glass_light: glass_light::GlassLight::new(ctx)?,
             indirect: upsample::Upsample::new(
                 ctx,
                 "indirect",
@@ -255,6 +259,13 @@ impl GiFrame {
             self.vpl_map = vpl_map::VplMap::new(ctx, self.settings.rsm_size, layers)?;
         }
         self.rsm.prepare(ctx, scene);
+        self.glass_light.prepare(
+            ctx,
+            scene,
+            self.rsm.views.len() as u32,
+            self.vpl_map.cells(),
+            self.settings.distance_guard,
+        );
         if self.needs_blockers() {
             let blockers = scene.blockers.as_ref().ok_or_else(|| {
                 Error::invalid(
@@ -316,11 +327,13 @@ impl GiFrame {
         self.gbuffer
             .encode(ctx, encoder, scene, frame_bind_group, timer);
         self.rsm.encode(encoder, scene, timer);
-        if self.settings.gather == GatherMode::Pyramid {
+        if self.settings.gather == GatherMode::Pyramid || self.glass_light.active() {
             let [position, normal, flux, _] = &self.rsm.array_views;
             self.vpl_map
                 .encode(ctx, encoder, [position, normal, flux], timer);
         }
+        self.glass_light
+            .encode(ctx, encoder, &self.vpl_map.cells, timer);
         let res = self.resources(timer);
         self.gather.encode(ctx, encoder, &res);
         self.indirect

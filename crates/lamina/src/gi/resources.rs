@@ -71,6 +71,12 @@ pub fn opaque_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
     union_bounds(scene.opaque().map(|m| m.bounds))
 }
 
+/// The bounds `(min, max)` of the scene's transparent meshes (the glass probes' lattice);
+/// `None` without transparent meshes.
+pub fn transparent_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
+    union_bounds(scene.transparent().map(|m| m.bounds))
+}
+
 /// The bounds every light projection is fitted to: the opaque meshes' ([`opaque_bounds`])
 /// and, when there are opaque meshes, those of the transparent meshes that filter light
 /// ([`super::transmittance::filters_light`]), so that a pane nearer a light than every

@@ -173,12 +173,20 @@ impl Rsm {
             );
             (buffer, group)
         };
+        // The RSM shades no transparent surface: its frame groups hold unlit probes.
+        let unlit = crate::gi::glass_light::unlit_probes(device);
         let per_layer = (0..layers)
             .map(|i| {
-                let (frame, frame_group) = uniform_group(
-                    format!("gi.rsm.{i}.frame"),
-                    bytemuck::bytes_of(&FrameUniforms::default()),
-                    &layouts.frame,
+                let frame = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&format!("gi.rsm.{i}.frame")),
+                    contents: bytemuck::bytes_of(&FrameUniforms::default()),
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                });
+                let frame_group = layouts.frame_group(
+                    device,
+                    &format!("gi.rsm.{i}.frame.bind_group"),
+                    &frame,
+                    &unlit,
                 );
                 let (params, params_group) = uniform_group(
                     format!("gi.rsm.{i}.params"),

@@ -9,7 +9,8 @@ use wgpu::util::DeviceExt;
 
 /// Bind group layouts every scene-drawing pipeline shares: group 0 (frame) and group 1 (draw).
 pub struct SceneLayouts {
-    /// `@group(0)`: the frame uniforms.
+    /// `@group(0)`: the frame uniforms and, at binding 1, the glass probes (a read-only
+    /// storage buffer, [`crate::gi::glass_light`]).
     pub frame: wgpu::BindGroupLayout,
     /// `@group(1)`: draw uniforms, base colour texture and sampler, and the draw's stencil test
     /// ([`DrawStencil`]) for shaders that test the stencil themselves.
@@ -17,6 +18,26 @@ pub struct SceneLayouts {
 }
 
 impl SceneLayouts {
+    /// The frame group (`@group(0)`): the frame uniforms and the glass probes
+    /// ([`crate::gi::glass_light`]; [`crate::gi::glass_light::unlit_probes`] without GI).
+    pub fn frame_group(
+        &self,
+        device: &wgpu::Device,
+        label: &str,
+        uniforms: &wgpu::Buffer,
+        probes: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        crate::gpu::binding::group(
+            device,
+            label,
+            &self.frame,
+            &[
+                (0, uniforms.as_entire_binding()),
+                (1, probes.as_entire_binding()),
+            ],
+        )
+    }
+
     /// Creates the layouts.
     pub fn new(device: &wgpu::Device) -> Self {
         let uniform = |binding, visibility| wgpu::BindGroupLayoutEntry {
@@ -31,7 +52,14 @@ impl SceneLayouts {
         };
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene.frame.layout"),
-            entries: &[uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT)],
+            entries: &[
+                uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                crate::gpu::binding::buffer(
+                    1,
+                    wgpu::ShaderStages::FRAGMENT,
+                    wgpu::BufferBindingType::Storage { read_only: true },
+                ),
+            ],
         });
         let draw = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene.draw.layout"),

@@ -22,7 +22,10 @@ pub struct Renderer {
     pub(super) settings: Settings,
     pub(super) layouts: SceneLayouts,
     pub(super) frame_uniforms: wgpu::Buffer,
+    /// The frame uniforms and the glass probes: the GI frame's, or [`Self::unlit_probes`].
     pub(super) frame_bind_group: wgpu::BindGroup,
+    /// Glass probes that hold no light, for frames without GI.
+    pub(super) unlit_probes: wgpu::Buffer,
     /// The opaque pass's pipelines (stencil writers that are visible draw with them too).
     pub(super) opaque_pipelines: MeshPipelines,
     /// The opaque pass's pipelines for invisible stencil writers: no colour, no depth writes.
@@ -86,14 +89,6 @@ impl Renderer {
                 contents: bytemuck::bytes_of(&FrameUniforms::default()),
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             });
-            let frame_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("frame.bind_group"),
-                layout: &layouts.frame,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame_uniforms.as_entire_binding(),
-                }],
-            });
             let targets = Targets::new(
                 device,
                 settings.width,
@@ -141,11 +136,20 @@ impl Renderer {
             // The technique and the GI passes scope their own work (nested error scopes).
             let technique = oit::create(ctx, &layouts, &targets, &settings.oit_config())?;
             let gi = gi_frame(ctx, &layouts, &settings)?;
+            let unlit_probes = crate::gi::glass_light::unlit_probes(device);
+            let frame_bind_group = frame_bind_group(
+                device,
+                &layouts,
+                &frame_uniforms,
+                gi.as_ref(),
+                &unlit_probes,
+            );
             Ok(Self {
                 settings,
                 layouts,
                 frame_uniforms,
                 frame_bind_group,
+                unlit_probes,
                 opaque_pipelines,
                 stencil_mask_pipelines,
                 encode_pipeline,
@@ -194,7 +198,19 @@ impl Renderer {
             && (!needed(&self.gi) || gi.blocker_budget != self.settings.gi.blocker_budget);
         self.gi = frame;
         self.settings = settings;
+        self.frame_bind_group = frame_bind_group(
+            &ctx.device,
+            &self.layouts,
+            &self.frame_uniforms,
+            self.gi.as_ref(),
+            &self.unlit_probes,
+        );
         Ok(reupload)
+    }
+
+    /// The GI passes, when GI is on (for inspection: their targets and the glass probes).
+    pub fn gi(&self) -> Option<&crate::gi::GiFrame> {
+        self.gi.as_ref()
     }
 
     /// The bind group layouts scenes must be uploaded with.
@@ -253,6 +269,18 @@ impl Renderer {
     pub(super) fn technique_capacity(&self) -> u64 {
         self.technique.capacity()
     }
+}
+
+/// The frame group over `uniforms` and the glass probes of `gi`, or `unlit` without GI.
+fn frame_bind_group(
+    device: &wgpu::Device,
+    layouts: &SceneLayouts,
+    uniforms: &wgpu::Buffer,
+    gi: Option<&crate::gi::GiFrame>,
+    unlit: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    let probes = gi.map_or(unlit, |gi| &gi.glass_light.probes);
+    layouts.frame_group(device, "frame.bind_group", uniforms, probes)
 }
 
 /// The GI passes `settings` ask for: `None` with GI off (then only the final view exists).

@@ -1,5 +1,7 @@
+#import gi/glass_probes.wgsl
 // Shared by every scene-drawing shader: frame and draw uniforms, the vertex shader and lighting.
-// Layouts mirror lamina_core::layout::{FrameUniforms, DrawUniforms, GpuLight, Vertex}.
+// Layouts mirror lamina_core::layout::{FrameUniforms, DrawUniforms, GpuLight, Vertex}; the
+// glass probes are crate::gi::glass_light's.
 
 const MAX_LIGHTS: u32 = 8u;
 const LIGHT_DIRECTIONAL: f32 = 0.0;
@@ -30,6 +32,7 @@ struct DrawUniforms {
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
+@group(0) @binding(1) var<storage, read> glass_probes: GlassProbes;
 @group(1) @binding(0) var<uniform> draw: DrawUniforms;
 @group(1) @binding(1) var base_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
@@ -91,7 +94,8 @@ fn sample_light(l: Light, world: vec3<f32>) -> LightSample {
         to_light = d * inverseSqrt(dist2);
         radiance = radiance / dist2;
         if l.position_kind.w != LIGHT_POINT {
-            // Spot: full inside the cone, a short smooth edge outside it.
+            // Spot: full inside the cone, a short smooth edge outside it
+            // (lamina_core::gi::SPOT_EDGE_COSINE).
             let c = dot(-to_light, l.direction_cos.xyz);
             radiance = radiance * smoothstep(l.direction_cos.w - 0.02, l.direction_cos.w, c);
         }
@@ -108,14 +112,49 @@ fn eye_facing(normal_in: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
     return n;
 }
 
-// Lambertian shading from the frame's lights plus ambient; two-sided, since transparent
-// surfaces show their back faces.
+// The ambient cube at probe `c` toward unit `n`: its faces weighted by n's squared components.
+fn glass_probe_light(c: vec3<u32>, n: vec3<f32>) -> vec3<f32> {
+    let face = glass_probe_face0(c, u32(glass_probes.spacing.w));
+    let side = select(vec3<u32>(1u), vec3<u32>(0u), n >= vec3<f32>(0.0));
+    let w = n * n;
+    return w.x * glass_probes.light[face + side.x].rgb
+        + w.y * glass_probes.light[face + 2u + side.y].rgb
+        + w.z * glass_probes.light[face + 4u + side.z].rgb;
+}
+
+// The probes' indirect irradiance / π at `world` toward unit `n`: the eight probes around it,
+// trilinearly (clamped to the lattice).
+fn glass_irradiance(world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let p = max(glass_probes.spacing.w, 1.0);
+    let f = clamp(
+        (world - glass_probes.origin.xyz) / max(glass_probes.spacing.xyz, vec3<f32>(1e-20)),
+        vec3<f32>(0.0),
+        vec3<f32>(p - 1.0),
+    );
+    let c0 = vec3<u32>(floor(f));
+    let c1 = min(c0 + vec3<u32>(1u), vec3<u32>(u32(p) - 1u));
+    let t = f - vec3<f32>(c0);
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < 8u; k++) {
+        let pick = vec3<bool>((k & 1u) != 0u, (k & 2u) != 0u, (k & 4u) != 0u);
+        let c = select(c0, c1, pick);
+        let w = select(vec3<f32>(1.0) - t, t, pick);
+        sum += w.x * w.y * w.z * glass_probe_light(c, n);
+    }
+    return sum;
+}
+
+// Lambertian shading from the frame's lights plus ambient — with GI on, in a scene with
+// transparent meshes, the glass probes' indirect light instead of the ambient term (it is the
+// one bounce, as on opaque surfaces) — two-sided, since transparent surfaces show their back
+// faces. The probes are read either way and selected, not branched on (see base_color).
 fn shade(albedo: vec3<f32>, world: vec3<f32>, normal_in: vec3<f32>) -> vec3<f32> {
     if draw.flags.x > 0.5 {
         return albedo;
     }
     let n = eye_facing(normal_in, world);
-    var light = frame.ambient.rgb;
+    let lit_glass = glass_probes.origin.w > 0.5;
+    var light = select(frame.ambient.rgb, glass_irradiance(world, n), lit_glass);
     let count = min(u32(frame.viewport.z), MAX_LIGHTS);
     for (var i = 0u; i < count; i++) {
         let s = sample_light(frame.lights[i], world);

@@ -110,14 +110,16 @@ fn the_axis_projects_to_the_centre_and_the_field_of_view_is_as_specified() {
     );
     assert_eq!(
         p.kind,
+        // Twice the cone with its smooth edge: out to cos = cos 30° − 0.02.
         ProjectionKind::Perspective {
-            fov: 60f32.to_radians()
+            fov: 2.0 * (30f32.to_radians().cos() - 0.02).acos()
         }
     );
-    // A point on the cone, rotated about the view's x axis, lands on the map's top or
-    // bottom edge.
+    // A point at the end of the smooth edge, rotated about the view's x axis, lands on the
+    // map's top or bottom edge.
     let side = axis.cross(Vec3::Y).normalize();
-    let edge = glam::Quat::from_axis_angle(side, 30f32.to_radians() * 0.999) * axis;
+    let reach = (30f32.to_radians().cos() - 0.02).acos();
+    let edge = glam::Quat::from_axis_angle(side, reach * 0.999) * axis;
     let uv = p.rsm_uv((eye + edge * 3.0).into()).unwrap();
     assert!((uv[0] - 0.5).abs() < 1e-4, "{uv:?}");
     assert!(uv[1] < 1e-3 || uv[1] > 1.0 - 1e-3, "{uv:?}");

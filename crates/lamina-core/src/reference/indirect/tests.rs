@@ -90,11 +90,12 @@ fn spot_rsm_flux_matches_the_irradiance_integrated_over_the_floor() {
         .flatten()
         .all(|v| (v.normal - Vec3::Y).length() < 1e-5));
     // Independently, in world space: 0.5 × ∫ E(x) cos θ(x) dA over the part of the floor in
-    // the light's frustum (|x|, |z| ≤ h tan 30°: the map's field of view is twice the cone, so
-    // the cone's smooth edge outside it is not in the map), with E the spot's I × cone / d² and
-    // cos θ = h / d, by the midpoint rule on a fine grid.
+    // the light's frustum (|x|, |z| ≤ h tan r, r the cone with its smooth edge, out to
+    // cos r = cos(cone) − 0.02: the map's field of view is 2r), with E the spot's I × cone / d²
+    // and cos θ = h / d, by the midpoint rule on a fine grid.
     let n = 1200;
-    let half = (height as f64) * (cone as f64).to_radians().tan();
+    let reach = ((cone as f64).to_radians().cos() - 0.02).acos();
+    let half = (height as f64) * reach.tan();
     let cell = 2.0 * half / n as f64;
     let mut integral = 0.0f64;
     for i in 0..n {
