@@ -84,6 +84,11 @@ pub struct GiArgs {
     /// same upsample; 1 to 16 [default: 2, or the scene's].
     #[arg(long, value_name = "D")]
     pub shadow_divisor: Option<u32>,
+    /// Transparent meshes stay out of the light: no coloured shadows, tinted bounce,
+    /// transparent blockers or lit glass; the technique alone draws them, as in the talk
+    /// [default: they take part, or the scene's].
+    #[arg(long)]
+    pub no_transparent_light: bool,
 }
 
 impl GiArgs {
@@ -100,6 +105,7 @@ impl GiArgs {
             blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
             gather_divisor: self.gather_divisor.unwrap_or(base.gather_divisor),
             shadow_divisor: self.shadow_divisor.unwrap_or(base.shadow_divisor),
+            transparent_light: base.transparent_light && !self.no_transparent_light,
             ..base
         };
         settings.validate()?;
@@ -140,6 +146,17 @@ mod tests {
         };
         let s = divisors.apply(base, None).expect("valid");
         assert_eq!((s.gather_divisor, s.shadow_divisor), (1, 4));
+        assert!(s.transparent_light);
+        let dark_glass = GiArgs {
+            no_transparent_light: true,
+            ..GiArgs::default()
+        };
+        assert!(
+            !dark_glass
+                .apply(base, None)
+                .expect("valid")
+                .transparent_light
+        );
         let zero = GiArgs {
             shadow_divisor: Some(0),
             ..GiArgs::default()

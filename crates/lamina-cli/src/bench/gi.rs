@@ -44,8 +44,8 @@ pub const GI_PASSES: [&str; 9] = [
 /// What `--gi-sweep` varies, and its values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
-    /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget, gather-divisor or
-    /// shadow-divisor.
+    /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget, gather-divisor,
+    /// shadow-divisor or transparent-light (0 off, 1 on).
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -66,12 +66,13 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         "blocker-budget",
         "gather-divisor",
         "shadow-divisor",
+        "transparent-light",
     ]
     .contains(&name)
     {
         return Err(format!(
             "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid, \
-             blocker-budget, gather-divisor or shadow-divisor)"
+             blocker-budget, gather-divisor, shadow-divisor or transparent-light)"
         ));
     }
     let values = values
@@ -118,6 +119,7 @@ impl GiSweep {
             "blocker-budget" => s.blocker_budget = value,
             "gather-divisor" => s.gather_divisor = value,
             "shadow-divisor" => s.shadow_divisor = value,
+            "transparent-light" => s.transparent_light = value != 0,
             _ => s.grid = value,
         }
         s

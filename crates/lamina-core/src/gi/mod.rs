@@ -229,6 +229,11 @@ pub struct GiSettings {
     ///
     /// [`MIN_PROXY_TRIANGLES`]: crate::scene::proxy::MIN_PROXY_TRIANGLES
     pub blocker_budget: u32,
+    /// Transparent meshes take part in the light: they filter it (coloured direct shadows,
+    /// tinted bounce), block indirect shadow rays by their transmittance, and receive the one
+    /// bounce (lit glass). Off, they are drawn by the transparency technique alone, as the talk
+    /// had it.
+    pub transparent_light: bool,
 }
 
 impl Default for GiSettings {
@@ -245,6 +250,7 @@ impl Default for GiSettings {
             shadow_divisor: 2,
             distance_guard: 0.1,
             blocker_budget: DEFAULT_BLOCKER_BUDGET,
+            transparent_light: true,
         }
     }
 }

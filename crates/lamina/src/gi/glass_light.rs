@@ -135,16 +135,19 @@ impl GlassLight {
 
     /// Fits the lattice to `scene`'s transparent meshes and writes the header and the pass's
     /// parameters for `layers` RSM layers of a reduced map of `cells²` cells with guard
-    /// `r_min`; without transparent meshes the header says the probes hold no light.
+    /// `r_min`; without transparent meshes, or unless `enabled`
+    /// ([`lamina_core::gi::GiSettings::transparent_light`]), the header says the probes hold no
+    /// light.
     pub fn prepare(
         &mut self,
         ctx: &Context,
         scene: &GpuScene,
+        enabled: bool,
         layers: u32,
         cells: u32,
         r_min: f32,
     ) {
-        let bounds = super::resources::transparent_bounds(scene);
+        let bounds = super::resources::transparent_bounds(scene).filter(|_| enabled);
         self.active = bounds.is_some();
         let (origin, spacing) = lattice(bounds.unwrap_or(([0.0; 3], [0.0; 3])));
         let header = ProbeHeader {

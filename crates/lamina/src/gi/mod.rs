@@ -262,6 +262,7 @@ impl GiFrame {
         self.glass_light.prepare(
             ctx,
             scene,
+            self.settings.transparent_light,
             self.rsm.views.len() as u32,
             self.vpl_map.cells(),
             self.settings.distance_guard,

@@ -84,11 +84,7 @@ pub fn transparent_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
 /// clipped by the near plane. Without filtering meshes this is [`opaque_bounds`] exactly.
 pub fn light_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
     let opaque = opaque_bounds(scene)?;
-    let filters = scene
-        .meshes
-        .iter()
-        .filter(|m| super::transmittance::filters_light(m))
-        .map(|m| m.bounds);
+    let filters = scene.light_filters().map(|m| m.bounds);
     union_bounds(std::iter::once(opaque).chain(filters))
 }
 

@@ -155,7 +155,7 @@ impl TransmittanceMap {
         }
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, target.frame_group, &[]);
-        for mesh in scene.transparent().filter(|m| filters_light(m)) {
+        for mesh in scene.light_filters() {
             mesh.draw(&mut pass);
         }
     }

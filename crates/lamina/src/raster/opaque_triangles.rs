@@ -97,15 +97,21 @@ pub fn blocker_triangles(scene: &Scene) -> Vec<Triangle> {
         .collect()
 }
 
-/// The blocker meshes of `scene` ([`is_blocker`]), in scene order.
-pub fn blocker_meshes(scene: &Scene) -> Vec<&Mesh> {
-    scene.meshes.iter().filter(|m| is_blocker(m)).collect()
+/// The blocker meshes of `scene` ([`is_blocker`]), in scene order; without the transparent
+/// filters when `filters` is false ([`lamina_core::gi::GiSettings::transparent_light`] off).
+pub fn blocker_meshes(scene: &Scene, filters: bool) -> Vec<&Mesh> {
+    scene
+        .meshes
+        .iter()
+        .filter(|m| is_blocker(m) && (filters || !m.is_transparent()))
+        .collect()
 }
 
 /// The transmittance of each triangle of `proxies` (built from [`blocker_meshes`] of
-/// `scene`): its mesh's [`blocker_transmittance`], repeated for the mesh's proxy triangles.
-pub fn proxy_transmittances(scene: &Scene, proxies: &Proxies) -> Vec<[f32; 3]> {
-    blocker_meshes(scene)
+/// `scene` with the same `filters`): its mesh's [`blocker_transmittance`], repeated for the
+/// mesh's proxy triangles.
+pub fn proxy_transmittances(scene: &Scene, filters: bool, proxies: &Proxies) -> Vec<[f32; 3]> {
+    blocker_meshes(scene, filters)
         .iter()
         .zip(&proxies.meshes)
         .flat_map(|(mesh, proxy)| {
@@ -115,10 +121,16 @@ pub fn proxy_transmittances(scene: &Scene, proxies: &Proxies) -> Vec<[f32; 3]> {
         .collect()
 }
 
-/// The blocker proxies of `scene` under `budget` triangles, through `cache`: a simplified copy
-/// of each blocker mesh over its share, the others exact, mesh after mesh in scene order.
-pub fn blocker_proxies(scene: &Scene, budget: u32, cache: &mut ProxyCache) -> Proxies {
-    cache.build(&blocker_meshes(scene), budget)
+/// The blocker proxies of `scene` ([`blocker_meshes`] with `filters`) under `budget`
+/// triangles, through `cache`: a simplified copy of each blocker mesh over its share, the
+/// others exact, mesh after mesh in scene order.
+pub fn blocker_proxies(
+    scene: &Scene,
+    budget: u32,
+    filters: bool,
+    cache: &mut ProxyCache,
+) -> Proxies {
+    cache.build(&blocker_meshes(scene, filters), budget)
 }
 
 /// The blocker triangles of a scene on the GPU.

@@ -181,6 +181,9 @@ pub struct GpuScene {
     /// GI needs them (mode shadowed or the grid view), `None` otherwise. They belong to this
     /// upload, so a scene that moves (uploaded anew each frame) never leaves stale blockers.
     pub blockers: Option<crate::raster::opaque_triangles::BlockerTriangles>,
+    /// Whether its transparent meshes filter the GI passes' light
+    /// ([`lamina_core::gi::GiSettings::transparent_light`], set by [`crate::Renderer::upload`]).
+    pub transparent_light: bool,
 }
 
 impl GpuScene {
@@ -229,6 +232,7 @@ impl GpuScene {
             light_sources: scene.lights.clone(),
             background: scene.background,
             blockers: None,
+            transparent_light: true,
         })
     }
 
@@ -254,6 +258,15 @@ impl GpuScene {
             width,
             height,
         )
+    }
+
+    /// The transparent meshes that filter the GI passes' light, in draw order: transparent and
+    /// not additive ([`crate::gi::transmittance::filters_light`]), and none when the scene was
+    /// uploaded with [`Self::transparent_light`] off.
+    pub fn light_filters(&self) -> impl Iterator<Item = &GpuMesh> {
+        self.meshes
+            .iter()
+            .filter(|m| self.transparent_light && crate::gi::transmittance::filters_light(m))
     }
 
     /// The opaque (and alpha-masked) meshes, in draw order.

@@ -184,7 +184,7 @@ impl Renderer {
     /// the transparency technique and its pools stay). Returns true when scenes uploaded before
     /// must be uploaded again with [`Self::upload`]: the new settings trace blocker triangles
     /// (mode shadowed or the grid view) and the old ones did not, or they have another blocker
-    /// budget. On error nothing changes.
+    /// budget, or [`GiSettings::transparent_light`] changed. On error nothing changes.
     pub fn set_gi(&mut self, ctx: &Context, gi: GiSettings, output: OutputView) -> Result<bool> {
         let settings = Settings {
             gi,
@@ -194,8 +194,9 @@ impl Renderer {
         let frame = gi_frame(ctx, &self.layouts, &settings)?;
         let needed =
             |f: &Option<crate::gi::GiFrame>| f.as_ref().is_some_and(|g| g.needs_blockers());
-        let reupload = needed(&frame)
-            && (!needed(&self.gi) || gi.blocker_budget != self.settings.gi.blocker_budget);
+        let reupload = (needed(&frame)
+            && (!needed(&self.gi) || gi.blocker_budget != self.settings.gi.blocker_budget))
+            || gi.transparent_light != self.settings.gi.transparent_light;
         self.gi = frame;
         self.settings = settings;
         self.frame_bind_group = frame_bind_group(
@@ -228,15 +229,17 @@ impl Renderer {
             blocker_proxies, proxy_transmittances, BlockerTriangles,
         };
         let mut gpu_scene = GpuScene::upload(ctx, &self.layouts, scene)?;
+        let filters = self.settings.gi.transparent_light;
+        gpu_scene.transparent_light = filters;
         if self.gi.as_ref().is_some_and(|gi| gi.needs_blockers()) {
             let proxies = {
                 let mut cache = self
                     .proxy_cache
                     .lock()
                     .unwrap_or_else(std::sync::PoisonError::into_inner);
-                blocker_proxies(scene, self.settings.gi.blocker_budget, &mut cache)
+                blocker_proxies(scene, self.settings.gi.blocker_budget, filters, &mut cache)
             };
-            let transmittances = proxy_transmittances(scene, &proxies);
+            let transmittances = proxy_transmittances(scene, filters, &proxies);
             gpu_scene.blockers = Some(BlockerTriangles::from_proxies(
                 ctx,
                 &proxies,

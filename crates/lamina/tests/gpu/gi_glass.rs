@@ -121,6 +121,11 @@ fn behind_pane(p: Vec3, y: f32, margin: f32) -> Option<bool> {
 
 /// The `direct` view of `scene` with `technique`, linear RGB per pixel.
 fn direct(scene: &Scene, technique: TechniqueKind) -> Vec<[f32; 3]> {
+    direct_lit(scene, technique, true)
+}
+
+/// [`direct`] with [`GiSettings::transparent_light`] `transparent_light`.
+fn direct_lit(scene: &Scene, technique: TechniqueKind, transparent_light: bool) -> Vec<[f32; 3]> {
     let ctx = context();
     let s = lamina::Settings {
         technique,
@@ -128,6 +133,7 @@ fn direct(scene: &Scene, technique: TechniqueKind) -> Vec<[f32; 3]> {
             mode: GiMode::Indirect,
             rsm_size: RSM,
             kernel: 16,
+            transparent_light,
             ..GiSettings::default()
         },
         output: OutputView::Direct,
@@ -306,6 +312,23 @@ fn direct_light_behind_a_pane_follows_the_blend_rule() {
             );
         }
     }
+}
+
+/// With `transparent_light` off the panes stay out of the light, as in the talk: the floor
+/// behind the red filter gets the open floor's light. Measured on lavapipe: max |GPU/Lambert −
+/// 1| 0.0082 behind (632 px), 0.0084 open (1248 px), sRGB8 rounding; with it on, the same
+/// pixels are 0.0082 / 0.0031 / 0.0031 from the rule (above).
+#[test]
+fn without_transparent_light_the_floor_behind_a_pane_is_lit_as_if_open() {
+    let scene = floor_scene(vec![pane(1.0, RED, None)]);
+    let gpu = direct_lit(&scene, TechniqueKind::LinkedList, false);
+    let (behind, open, n_behind, n_open) = deviations(&scene, &gpu, 1.0, [1.0; 3]);
+    eprintln!("transparent light off: {n_behind} behind {behind:?}, {n_open} open {open:?}");
+    assert!(n_behind > 200 && n_open > 500, "{n_behind} {n_open}");
+    assert!(
+        behind.iter().chain(&open).all(|&d| d < 0.05),
+        "{behind:?} {open:?}"
+    );
 }
 
 /// A pane between the spot light and the floor with no opaque surface near the light (no

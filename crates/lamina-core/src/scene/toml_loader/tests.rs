@@ -433,7 +433,7 @@ fn a_gi_table_sets_the_scene_settings() {
     let text = format!(
         "{mesh}[gi]\nmode = \"indirect\"\nrsm_size = 64\nkernel = 32\ndither = 2\nrays = 4\n\
          grid = 16\ngather = \"local\"\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n\
-         blocker-budget = 4000\n"
+         blocker-budget = 4000\ntransparent-light = false\n"
     );
     let gi = parse(&text, base, None).unwrap().gi.unwrap();
     assert_eq!(
@@ -450,6 +450,7 @@ fn a_gi_table_sets_the_scene_settings() {
             shadow_divisor: 4,
             distance_guard: 0.25,
             blocker_budget: 4000,
+            transparent_light: false,
         }
     );
 }
