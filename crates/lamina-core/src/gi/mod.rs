@@ -102,7 +102,7 @@ pub const VPL_CELLS: u32 = 32;
 
 /// Probes per axis of the lattice that lights transparent surfaces with GI on (lit glass:
 /// `lamina::gi::glass_light`), over the transparent meshes' bounds.
-pub const GLASS_PROBES: u32 = 16;
+pub const GLASS_PROBES: u32 = 8;
 
 /// RSM texels per side of a block, the pyramid gather's middle level between texels and cells of
 /// `cell` texels a side: the largest divisor of `cell` not above √cell (4 for 16, 2 for 8 and 4,

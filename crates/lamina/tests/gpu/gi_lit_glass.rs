@@ -110,9 +110,10 @@ fn relative_errors(gpu: &[[f32; 3]], r2: &[[f32; 3]]) -> (f32, f32) {
 }
 
 /// Measured on lavapipe (RSM 256², pyramid; R2 with 8192 cosine-weighted rays, whose own noise
-/// is about 1 %): the 256 probes' −Y faces on the pane's plane, relative error mean 0.0124,
-/// worst 0.0564; the 3844 pixels of the rendered underside (sRGB8, trilinear between probes),
-/// mean 0.0119, worst 0.0691. Bounds about 1.25× those. With GI off the underside shows the
+/// is about 1 %): the 64 probes' −Y faces on the pane's plane, relative error mean 0.0121,
+/// worst 0.0420; the 3844 pixels of the rendered underside (sRGB8, trilinear between probes
+/// 14 cm apart), mean 0.0120, worst 0.0682. Bounds about 1.3× those. (With 16³ probes: 0.0124
+/// / 0.0564 and 0.0119 / 0.0691, at eight times the pass's cost.) With GI off the underside shows the
 /// ambient term instead (linear 0.12). Before the spot's map reached its smooth edge
 /// (`lamina_core::gi::spot_reach_degrees`) the probes were 3–9 % under R2: the light of the
 /// cone's rim, right under the pane, was in no map.
@@ -164,7 +165,7 @@ fn the_panes_underside_receives_the_floors_bounce_as_r2_says() {
     let (mean, worst) = relative_errors(&gpu, &r2);
     eprintln!("probes on the pane: mean {mean:.4}, worst {worst:.4}");
     assert!(
-        mean <= 0.02 && worst <= 0.07,
+        mean <= 0.016 && worst <= 0.055,
         "probes off by {mean} (mean), {worst} (worst)"
     );
 
@@ -207,7 +208,7 @@ fn the_panes_underside_receives_the_floors_bounce_as_r2_says() {
         points.len()
     );
     assert!(
-        mean <= 0.025 && worst <= 0.085,
+        mean <= 0.016 && worst <= 0.085,
         "pixels off by {mean} (mean), {worst} (worst)"
     );
 
