@@ -34,6 +34,7 @@ mod peers;
 mod peers_dual_bucket;
 mod ppll_lists;
 mod regression;
+mod shipped_meshes;
 mod sort;
 mod stencil;
 mod surface_inputs;

@@ -14,6 +14,7 @@ mod cornell;
 mod glass;
 mod mecha;
 mod shapes;
+mod shipped;
 mod teapot;
 mod teapot_data;
 mod thin_wall;
@@ -67,6 +68,14 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
         "glass",
         "a low sun through four stained-glass panes: coloured light and coloured bounce in a room, 34 triangles; GI on",
     ),
+    (
+        "bunny",
+        "the Stanford bunny, 69,451 triangles (assets/bunny.glb), framed like a bare model file",
+    ),
+    (
+        "dragon",
+        "the Stanford dragon, 100,000 triangles (assets/dragon.glb): the paper's benchmark mesh",
+    ),
 ];
 
 /// The names [`builtin_mesh`] accepts (and the `builtin` key of a scene TOML).
@@ -102,13 +111,15 @@ pub fn builtin_at(name: &str, time_seconds: f32) -> Result<Scene> {
         "thin-wall" => Ok(thin_wall()),
         "moving" => Ok(moving(time_seconds)),
         "glass" => Ok(glass()),
-        _ => Err(Error::UnknownScene {
-            name: name.to_owned(),
-            available: BUILTIN_SCENES
-                .iter()
-                .map(|(n, _)| *n)
-                .collect::<Vec<_>>()
-                .join(", "),
+        _ => shipped::shipped(name).unwrap_or_else(|| {
+            Err(Error::UnknownScene {
+                name: name.to_owned(),
+                available: BUILTIN_SCENES
+                    .iter()
+                    .map(|(n, _)| *n)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
         }),
     }
 }

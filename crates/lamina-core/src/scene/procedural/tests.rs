@@ -314,12 +314,14 @@ fn every_builtin_scene_builds_and_validates() {
         assert!(!description.is_empty());
         let scene = builtin(name).unwrap();
         scene.validate().unwrap();
-        // The GI scenes are opaque but `glass` (light through transparent panes); every other
-        // built-in exercises transparency.
+        // The GI scenes are opaque but `glass` (light through transparent panes), and so are
+        // the shipped meshes, as their files are (the bench makes them transparent, as it does
+        // any bare model); every other built-in exercises transparency.
         let opaque_gi_scene = scene.gi.is_some() && *name != "glass";
+        let shipped = matches!(*name, "bunny" | "dragon");
         assert_eq!(
             scene.meshes.iter().any(Mesh::is_transparent),
-            !opaque_gi_scene,
+            !opaque_gi_scene && !shipped,
             "{name}: transparency"
         );
         if *name != "quads" {
@@ -343,7 +345,7 @@ fn unknown_scene_lists_the_builtins() {
             assert_eq!(name, "nope");
             assert_eq!(
                 available,
-                "default, teapot, spheres, quads, mecha, cornell, thin-wall, moving, glass"
+                "default, teapot, spheres, quads, mecha, cornell, thin-wall, moving, glass, bunny, dragon"
             );
         }
         other => panic!("expected UnknownScene, got {other:?}"),
@@ -445,4 +447,49 @@ fn the_light_and_the_block_move_and_time_zero_is_the_default() {
     let x = builtin_at("cornell", 0.0).unwrap();
     let y = builtin_at("cornell", 5.0).unwrap();
     assert_eq!(x.meshes, y.meshes);
+}
+
+/// The shipped benchmark meshes hold what `../shared/assets/README.md` says the Stanford OBJs
+/// hold (69,451 and 100,000 triangles), welded (every vertex used, none repeated), under the
+/// 2 MiB each may weigh, and load without a warning.
+#[test]
+fn the_shipped_meshes_are_the_benchmark_models() {
+    for (name, triangles, bytes) in [
+        (
+            "bunny",
+            69_451,
+            include_bytes!("../../../../../assets/bunny.glb").len(),
+        ),
+        (
+            "dragon",
+            100_000,
+            include_bytes!("../../../../../assets/dragon.glb").len(),
+        ),
+    ] {
+        let (scene, warnings) = crate::scene::warnings::collect_warnings(|| builtin(name));
+        let scene = scene.expect("shipped mesh");
+        assert!(warnings.is_empty(), "{name}: {warnings:?}");
+        let [mesh] = scene.meshes.as_slice() else {
+            panic!("{name}: one mesh");
+        };
+        assert_eq!(mesh.indices.len(), 3 * triangles, "{name}");
+        let mut used = vec![false; mesh.positions.len()];
+        for &i in &mesh.indices {
+            used[i as usize] = true;
+        }
+        assert!(used.iter().all(|&u| u), "{name}: an unused vertex");
+        let distinct: std::collections::HashSet<[u32; 3]> =
+            mesh.positions.iter().map(|p| p.map(f32::to_bits)).collect();
+        assert_eq!(
+            distinct.len(),
+            mesh.positions.len(),
+            "{name}: repeated vertices"
+        );
+        assert!(bytes < 2 << 20, "{name}: {bytes} bytes");
+        assert_eq!(
+            mesh.normals.len(),
+            mesh.positions.len(),
+            "{name}: normals computed"
+        );
+    }
 }
