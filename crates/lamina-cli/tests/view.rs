@@ -210,3 +210,46 @@ fn view_without_a_display_fails_and_points_to_render() {
     assert!(err.contains("lamina render"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+/// `--tour` moves the camera by itself: after 2 s of the animation clock (61 frames at 1/30 s)
+/// the glass room is seen from halfway along the tour's first leg, not from the scene's camera,
+/// while the same run without `--tour` still shows the scene's camera. Measured on lavapipe:
+/// RMSE 63.6 between the two screenshots.
+#[test]
+fn view_tour_moves_the_camera_by_itself() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = tempfile::tempdir().unwrap();
+    let shot = |name: &str, extra: &[&str]| {
+        let path = dir.path().join(name);
+        let mut args = vec![
+            "view",
+            "--scene",
+            "glass",
+            "--frames",
+            "61",
+            "--width",
+            "128",
+            "--height",
+            "96",
+            "--screenshot",
+        ];
+        args.push(path.to_str().unwrap());
+        args.extend(extra);
+        let o = lamina_windowed(&args);
+        assert!(
+            o.status.success(),
+            "lamina view failed:\n{}",
+            common::stderr(&o)
+        );
+        read_png(&path).2
+    };
+    let fixed = shot("fixed.png", &[]);
+    let touring = shot("tour.png", &["--tour"]);
+    let e = lamina_core::metrics::compare_rgba8(&touring, &fixed).expect("same size");
+    eprintln!("tour against the fixed camera: RMSE {:.1}", e.rmse);
+    assert!(
+        e.rmse > 10.0,
+        "the tour did not move the camera: RMSE {}",
+        e.rmse
+    );
+}

@@ -51,6 +51,11 @@ pub struct ViewArgs {
     /// Start without vsync (V toggles).
     #[arg(long)]
     pub no_vsync: bool,
+    /// Tour the scene: the camera goes round a loop by itself, a leg every 4 s of the
+    /// animation clock (Space pauses it); `glass` has a tour of its own, other scenes turn
+    /// about their camera's target. The mouse and keys do not steer while touring.
+    #[arg(long)]
+    pub tour: bool,
     /// Exit after N frames (for scripts and tests); animation then advances 1/30 s per frame.
     #[arg(long, value_name = "N")]
     pub frames: Option<u64>,

@@ -15,6 +15,8 @@
 //! uploads the scene again; nothing else is rebuilt. Animated scenes (`mecha`, `moving`) are rebuilt for the animation time each frame
 //! unless paused.
 //!
+//! `--tour` lets the camera go round the scene by itself ([`tour`]).
+//!
 //! For tests and scripts: `--frames N` exits after N frames, `--screenshot` saves the last
 //! frame's image, `--test-resize`/`--test-technique`/`--test-cycles` resize the window and
 //! switch the technique mid-run and print the resident memory after each cycle.
@@ -34,6 +36,7 @@ mod script;
 mod settings;
 mod stats;
 mod surface;
+mod tour;
 mod viewer;
 
 pub use app::run;

@@ -12,6 +12,7 @@ use super::screenshot;
 use super::script::{Script, SCRIPTED_FRAME_SECONDS};
 use super::settings::{apply_view, ensure_renderer, initial_controls};
 use super::surface::Gpu;
+use super::tour::Tour;
 use anyhow::{anyhow, Result};
 use lamina_core::scene::Scene;
 use std::path::PathBuf;
@@ -31,6 +32,8 @@ pub struct Viewer {
     controls: Controls,
     stats: Stats,
     controller: Controller,
+    /// `--tour`: the camera's loop, and the animation time it started at.
+    tour: Option<(Tour, f32)>,
     input: Input,
     time: f32,
     scene_time: f32,
@@ -81,6 +84,9 @@ impl Viewer {
         let bounds = scene.bounds().unwrap_or(([-1.0; 3], [1.0; 3]));
         Ok(Self {
             controller: Controller::new(scene.camera, bounds),
+            tour: args
+                .tour
+                .then(|| (Tour::for_scene(&args.scene, scene.camera), args.time)),
             window,
             gpu,
             egui_state,
@@ -152,7 +158,10 @@ impl Viewer {
             &mut self.stats,
             scene,
         )?;
-        let camera = self.controller.camera();
+        let camera = match &self.tour {
+            Some((tour, start)) => tour.camera_at(self.time - start),
+            None => self.controller.camera(),
+        };
         if let Some(frame) = self.frame.as_mut() {
             frame.render(ctx, &camera, &mut self.controls.view, &mut self.stats)?;
         }

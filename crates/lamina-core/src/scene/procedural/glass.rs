@@ -126,6 +126,24 @@ fn window_part(name: &str, y0: f32, y1: f32, z0: f32, z1: f32, material: Materia
     )
 }
 
+/// The `glass` scene's tour (`lamina view --scene glass --tour`): from the scene's camera into
+/// the room, toward the window's lit panes, down at the coloured patches on the floor, at the
+/// block and the back wall their bounce lights, and back.
+pub fn glass_tour() -> Vec<Camera> {
+    let start = glass().camera;
+    let at = |eye: [f32; 3], target: [f32; 3]| Camera {
+        eye,
+        target,
+        ..start
+    };
+    vec![
+        start,
+        at([1.2, 1.1, 1.4], [-2.0, 1.0, 0.0]),
+        at([0.9, 1.7, 0.9], [-0.8, 0.0, 0.0]),
+        at([1.7, 0.9, 0.7], [0.4, 0.6, -1.6]),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,7 +21,7 @@ mod thin_wall;
 
 pub use animated::moving;
 pub use cornell::{cornell, CORNELL_LIGHT_POSITION};
-pub use glass::{glass, GLASS_PANE_ALPHA, GLASS_PANE_COLORS};
+pub use glass::{glass, glass_tour, GLASS_PANE_ALPHA, GLASS_PANE_COLORS};
 pub use mecha::mecha;
 pub use shapes::{cube, parallelogram, quad, sphere, teapot};
 pub use thin_wall::{thin_wall, thin_wall_shadow_region, THIN_WALL_SHADOW_BOX};
@@ -89,6 +89,15 @@ pub const TEAPOT_DEFAULT_SUBDIVISIONS: u32 = 8;
 /// An unknown name gives [`Error::UnknownScene`] listing the names that exist.
 pub fn builtin(name: &str) -> Result<Scene> {
     builtin_at(name, 0.0)
+}
+
+/// The camera waypoints of built-in scene `name`'s tour, where it has one of its own (`glass`);
+/// a viewer goes from each to the next and from the last back to the first.
+pub fn tour(name: &str) -> Option<Vec<Camera>> {
+    match name {
+        "glass" => Some(glass_tour()),
+        _ => None,
+    }
 }
 
 /// True for the built-in scenes that move with time ([`builtin_at`]).
