@@ -90,6 +90,12 @@ pub struct RenderArgs {
     /// Print the built-in scenes and exit.
     #[arg(long)]
     list_scenes: bool,
+    /// Write R2 instead of the GPU's image: the indirect light computed on the CPU with exact
+    /// visibility on both legs (no RSM, no kernel), N area samples per pixel, 1 to 65536; with
+    /// --output-view indirect only, to set beside the GPU's `--gi shadowed --output-view
+    /// indirect`. Slow: seconds per 10⁵ pixels at 256 samples on a small scene.
+    #[arg(long, value_name = "N")]
+    reference_samples: Option<u32>,
 }
 
 /// The GI settings of a render: the scene's own (or, without them, the defaults with mode
@@ -190,6 +196,9 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
     check_size_and_time(args)?;
     let scene = lamina_core::scene::resolve_at(&args.scene, args.time)
         .with_context(|| format!("loading scene '{}' at {} s", args.scene, args.time))?;
+    if let Some(samples) = args.reference_samples {
+        return write_reference(args, &scene, samples);
+    }
     let ctx = lamina::gpu::Context::new(adapter)?;
     check_linked_list_flags(args)?;
     let gi = crate::gi_args::without_unsupported_default(
@@ -210,6 +219,36 @@ pub fn run(args: &RenderArgs, adapter: Option<&str>) -> Result<()> {
     let frame = render_until_fits(&ctx, &mut renderer, &gpu_scene, &scene.camera)?;
     lamina::image::write_png(&args.output, frame.width, frame.height, &frame.rgba8)?;
     describe(args, &ctx, &gi, &frame);
+    Ok(())
+}
+
+/// `--reference-samples`: writes R2's indirect view of `scene` with `samples` per pixel.
+fn write_reference(
+    args: &RenderArgs,
+    scene: &lamina_core::scene::Scene,
+    samples: u32,
+) -> Result<()> {
+    if args.output_view != OutputView::Indirect {
+        bail!(
+            "--reference-samples writes R2's indirect light: it needs --output-view indirect (got {})",
+            args.output_view
+        );
+    }
+    if !(1..=65536).contains(&samples) {
+        bail!("--reference-samples must be 1 to 65536 (got {samples})");
+    }
+    let start = std::time::Instant::now();
+    eprintln!(
+        "R2: {} × {} pixels, {samples} area samples each, on the CPU…",
+        args.width, args.height
+    );
+    let rgba = crate::reference_view::r2_view(scene, (args.width, args.height), samples);
+    lamina::image::write_png(&args.output, args.width, args.height, &rgba)?;
+    println!(
+        "wrote {} (R2, {samples} samples per pixel, {:.1} s)",
+        args.output.display(),
+        start.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 

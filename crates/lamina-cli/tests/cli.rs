@@ -305,3 +305,47 @@ fn without_vulkan_info_names_what_gl_lacks_and_render_says_why_gi_is_off() {
         stderr(&o)
     );
 }
+
+/// `--reference-samples` writes R2's indirect view on the CPU; it needs the indirect view and a
+/// sane sample count. The Cornell ceiling, which the spot under it cannot see, gets R2's bounce
+/// (the top rows are not black), as the GPU's pyramid gather is checked to do in `gi_reach`.
+#[test]
+fn render_writes_r2_beside_the_gpus_indirect_view() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("r2.png");
+    let path = out.to_str().expect("utf-8 path");
+    let base = [
+        "render", "--scene", "cornell", "--width", "32", "--height", "24", "-o", path,
+    ];
+    let o = lamina(
+        &[
+            &base[..],
+            &["--output-view", "indirect", "--reference-samples", "64"],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&out).expect("png exists"),
+    ));
+    let mut reader = decoder.read_info().expect("a valid PNG");
+    let mut rgba = vec![0; reader.output_buffer_size()];
+    reader.next_frame(&mut rgba).expect("pixels");
+    let top_row_red: u32 = rgba[..32 * 4]
+        .chunks_exact(4)
+        .map(|p| u32::from(p[0]))
+        .sum();
+    assert!(top_row_red > 0, "R2 left the ceiling black");
+    assert_fails_with(
+        &[&base[..], &["--reference-samples", "64"]].concat(),
+        "needs --output-view indirect",
+    );
+    assert_fails_with(
+        &[
+            &base[..],
+            &["--output-view", "indirect", "--reference-samples", "0"],
+        ]
+        .concat(),
+        "1 to 65536",
+    );
+}

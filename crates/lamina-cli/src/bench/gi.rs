@@ -41,6 +41,9 @@ pub const GI_PASSES: [&str; 9] = [
     "gi.upsample",
 ];
 
+/// R2's area samples per pixel in the quality runs.
+const R2_SAMPLES: u32 = 256;
+
 /// What `--gi-sweep` varies, and its values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
@@ -275,23 +278,6 @@ fn median_passes(
     })
 }
 
-/// R2's `indirect` view of `scene` at `size` (sRGB8): 256 area samples per pixel.
-fn r2_view(scene: &Scene, (width, height): (u32, u32)) -> Vec<u8> {
-    let estimates = lamina_core::reference::one_bounce::one_bounce_image(
-        scene,
-        &scene.camera,
-        width,
-        height,
-        &lamina_core::reference::one_bounce::OneBounceSettings {
-            samples: 256,
-            estimator: lamina_core::reference::one_bounce::Estimator::Area,
-            seed: 1,
-        },
-    );
-    let linear: Vec<[f32; 3]> = estimates.iter().map(|e| e.radiance).collect();
-    lamina_core::color::linear_rgb_to_srgb8_image(&linear)
-}
-
 /// The RMSE and max error of the `indirect` view against `expected` (R2's).
 fn quality(
     ctx: &Context,
@@ -363,7 +349,7 @@ pub fn measure_scene(
         })
         .collect();
     progress("R2 (CPU reference)");
-    let expected = r2_view(scene, bench.quality_size);
+    let expected = crate::reference_view::r2_view(scene, bench.quality_size, R2_SAMPLES);
     let mut rows = Vec::new();
     for (row_label, gi) in settings {
         gi.validate()
