@@ -211,6 +211,11 @@ pub struct GiSettings {
     ///
     /// [`MIN_PROXY_TRIANGLES`]: crate::scene::proxy::MIN_PROXY_TRIANGLES
     pub blocker_budget: u32,
+    /// Direct-shadow filter width `k`: percentage-closer filtering (Reeves, Salesin & Cook,
+    /// SIGGRAPH 1987) with `k × k` bilinear depth-compare taps one shadow-map texel apart,
+    /// each compared with the receiver's plane at the tap, so the light across a straight
+    /// occluder edge ramps linearly over `k` texels. 1 is one hard (nearest) tap.
+    pub shadow_filter: u32,
 }
 
 impl Default for GiSettings {
@@ -227,6 +232,7 @@ impl Default for GiSettings {
             shadow_divisor: 2,
             distance_guard: 0.1,
             blocker_budget: DEFAULT_BLOCKER_BUDGET,
+            shadow_filter: DEFAULT_SHADOW_FILTER,
         }
     }
 }
@@ -237,6 +243,10 @@ pub const MAX_RSM_SIZE: u32 = 4096;
 pub const MAX_GRID: u32 = 128;
 /// Largest accepted shadow ray count per pixel.
 pub const MAX_RAYS: u32 = 256;
+/// The default [`GiSettings::shadow_filter`]: one hard tap, as before the filter existed.
+pub const DEFAULT_SHADOW_FILTER: u32 = 1;
+/// Largest accepted [`GiSettings::shadow_filter`] (81 taps per light and fragment).
+pub const MAX_SHADOW_FILTER: u32 = 9;
 
 impl GiSettings {
     /// Checks every field's range and says which is wrong and what is allowed.
@@ -257,6 +267,14 @@ impl GiSettings {
         check("grid", self.grid, 1, MAX_GRID)?;
         check("gather-divisor", self.gather_divisor, 1, 16)?;
         check("shadow-divisor", self.shadow_divisor, 1, 16)?;
+        if self.shadow_filter == 0 || self.shadow_filter > MAX_SHADOW_FILTER {
+            return Err(format!(
+                "GI setting shadow-filter = {} is out of range 1..={MAX_SHADOW_FILTER} \
+                 (direct-shadow taps per side: 1 hard, k a k×k filter; default \
+                 {DEFAULT_SHADOW_FILTER})",
+                self.shadow_filter
+            ));
+        }
         if self.blocker_budget == 0 || self.blocker_budget > MAX_BLOCKER_BUDGET {
             return Err(format!(
                 "GI setting blocker-budget = {} is out of range 1..={MAX_BLOCKER_BUDGET} \
@@ -282,6 +300,7 @@ mod tests {
     fn defaults_are_the_talks_and_valid() {
         let s = GiSettings::default();
         assert_eq!((s.rsm_size, s.kernel, s.rays, s.grid), (512, 80, 9, 32));
+        assert_eq!(s.shadow_filter, DEFAULT_SHADOW_FILTER);
         assert_eq!(s.validate(), Ok(()));
     }
 
@@ -311,6 +330,21 @@ mod tests {
             ..GiSettings::default()
         };
         assert_eq!(most.validate(), Ok(()));
+        for taps in [0, MAX_SHADOW_FILTER + 1, u32::MAX] {
+            let bad = GiSettings {
+                shadow_filter: taps,
+                ..GiSettings::default()
+            };
+            let message = bad.validate().unwrap_err();
+            assert!(message.contains("shadow-filter"), "{message}");
+        }
+        for taps in [1, MAX_SHADOW_FILTER] {
+            let fine = GiSettings {
+                shadow_filter: taps,
+                ..GiSettings::default()
+            };
+            assert_eq!(fine.validate(), Ok(()));
+        }
     }
 
     #[test]

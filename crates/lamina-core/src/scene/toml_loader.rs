@@ -52,6 +52,8 @@ struct GiEntry {
     distance_guard: Option<f32>,
     #[serde(alias = "blocker-budget")]
     blocker_budget: Option<u32>,
+    #[serde(alias = "shadow-filter")]
+    shadow_filter: Option<u32>,
 }
 
 /// `[camera]`.
@@ -314,6 +316,7 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         shadow_divisor: entry.shadow_divisor.unwrap_or(d.shadow_divisor),
         distance_guard: entry.distance_guard.unwrap_or(d.distance_guard),
         blocker_budget: entry.blocker_budget.unwrap_or(d.blocker_budget),
+        shadow_filter: entry.shadow_filter.unwrap_or(d.shadow_filter),
     };
     settings.validate()?;
     Ok(settings)

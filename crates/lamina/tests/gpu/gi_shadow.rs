@@ -266,6 +266,7 @@ fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
         shadow_divisor: 1,
         distance_guard: 0.5,
         blocker_budget: 100,
+        shadow_filter: 7,
     };
     let other = common::render(
         &ctx,

@@ -433,7 +433,7 @@ fn a_gi_table_sets_the_scene_settings() {
     let text = format!(
         "{mesh}[gi]\nmode = \"indirect\"\nrsm_size = 64\nkernel = 32\ndither = 2\nrays = 4\n\
          grid = 16\ngather = \"local\"\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n\
-         blocker-budget = 4000\n"
+         blocker-budget = 4000\nshadow-filter = 5\n"
     );
     let gi = parse(&text, base, None).unwrap().gi.unwrap();
     assert_eq!(
@@ -450,6 +450,7 @@ fn a_gi_table_sets_the_scene_settings() {
             shadow_divisor: 4,
             distance_guard: 0.25,
             blocker_budget: 4000,
+            shadow_filter: 5,
         }
     );
 }
@@ -472,6 +473,11 @@ fn bad_gi_tables_are_clear_errors() {
             "blocker-budget = 60000000",
             &["[gi]", "blocker-budget = 60000000"],
         ),
+        (
+            "shadow_filter = 0",
+            &["[gi]", "shadow-filter = 0", "out of range 1..=9"],
+        ),
+        ("shadow-filter = 10", &["[gi]", "shadow-filter = 10"]),
         ("bounces = 2", &["unknown field `bounces`"]),
     ];
     for (line, needles) in cases {
