@@ -37,6 +37,30 @@
 //! - No ambient term: the indirect light replaces it.
 //! - The shadow test offsets the point along its normal by 1.5 shadow-map texels (measured at
 //!   the point's distance for perspective maps) and compares depth without further bias.
+//! - Filtered direct shadows ([`GiSettings::shadow_filter`] `k > 1`): percentage-closer
+//!   filtering (Reeves, Salesin & Cook, "Rendering Antialiased Shadows with Depth Maps",
+//!   SIGGRAPH 1987), the mean of `k × k` comparisons one texel apart, each bilinear (the
+//!   comparison sampler's linear filter weights its four texels' results), so across a
+//!   straight edge the light ramps linearly over `k` texels and is 0.5 where the map's edge
+//!   lies. `k = 1` is the one nearest tap, exactly as before filtering was added.
+//! - Each filtered tap compares the depth of the offset point's tangent plane at the tap where
+//!   that is nearer the light than the point, else the point's own depth: a one-sided
+//!   receiver-plane depth (as Isidoro's bias, GDC 2006, but from the normal; depth is affine
+//!   in the map coordinate over a plane, so two tangent points give its gradient exactly). A
+//!   planar receiver then passes every tap however steep and however wide the filter, with the
+//!   same 1.5-texel offset: its texels lie `1.5 / sin θ` texels of its slope behind the offset
+//!   plane, more than a bilinear tap reaches (√2). Where the plane falls away from the light
+//!   it is not carried on behind another surface. At a concave corner where it rises toward
+//!   the light, the taps beyond the corner read the other surface, nearer the light than the
+//!   plane's continuation: a line about a texel wide along the corner darkens (PCF's own
+//!   artefact; a one-pixel line in `gi_point`'s room). Where the offset point's plane is seen
+//!   edge-on from the light the gradient is undefined and the taps compare the point's own
+//!   depth.
+//! - Filtered taps are clamped to the map, a cube map's to the point's face: within `k/2`
+//!   texels of a face's border the border texels weigh more and the next face is not read (an
+//!   approximation: a penumbra across a face's border is cut there). In a spot or directional
+//!   map a point near the border stays as dark as the hard tap leaves it. Each tap's light is
+//!   multiplied by the transmittance at its texel.
 //! - A point light's shadow map is its cube map (six layers, Gerasimov, "Omnidirectional
 //!   Shadow Mapping", GPU Gems 2004): the test picks the face of the largest component of the
 //!   offset point's direction from the light (`cube_face`, the rule of
@@ -44,12 +68,15 @@
 //!   direction falls between faces. A directional or spot light reads its one layer as before.
 //! - Light through transparent surfaces: each light's direct light is multiplied by the
 //!   transmittance map ([`super::transmittance`]) at the shadow test's texel and layer (one
-//!   `textureLoad` of the texel the comparison sampler's nearest tap reads), so a pane tints
-//!   or dims the light behind it; outside a map it is 1, as the visibility is.
+//!   `textureLoad` of the texel the comparison sampler's nearest tap reads, per tap when
+//!   filtered), so a pane tints or dims the light behind it; outside a map it is 1, as the
+//!   visibility is.
 //! - Unlit meshes show their base colour in the final and direct views and nothing in the
 //!   indirect and blocked views.
 //! - The grid view replaces the whole frame with the blocker heat map ([`GridBlit`]) after
 //!   this pass.
+//!
+//! [`GiSettings::shadow_filter`]: lamina_core::gi::GiSettings::shadow_filter
 
 use crate::gi::rsm::RsmView;
 use crate::gpu::profiler::PassTimer;
@@ -70,19 +97,26 @@ pub struct GiShade {
     /// Per light, x: texel world size; y: 1 for perspective; z: its first RSM layer; w: its
     /// layers (6 for a point light's cube map, else 1).
     pub shadow: [[f32; 4]; MAX_LIGHTS],
-    /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed).
+    /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed); z: the
+    /// direct-shadow filter `k` (`GiSettings::shadow_filter`).
     pub view: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 16);
 
 impl GiShade {
-    /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view` and
-    /// whether the blocked fraction is taken away (mode shadowed).
-    pub fn new(views: &[RsmView], view: OutputView, shadowed: bool) -> Self {
+    /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view`,
+    /// whether the blocked fraction is taken away (mode shadowed) and the direct-shadow filter
+    /// `shadow_filter` (taps per side, `GiSettings::shadow_filter`; 0 counts as 1).
+    pub fn new(views: &[RsmView], view: OutputView, shadowed: bool, shadow_filter: u32) -> Self {
         let mut shade = Self {
             light_view_proj: [[[0.0; 4]; 4]; MAX_RSM_LAYERS],
             shadow: [[0.0; 4]; MAX_LIGHTS],
-            view: [view_code(view), u32::from(shadowed), 0, 0],
+            view: [
+                view_code(view),
+                u32::from(shadowed),
+                shadow_filter.max(1),
+                0,
+            ],
         };
         for (layer, v) in views.iter().enumerate().take(MAX_RSM_LAYERS) {
             let Some(slot) = shade.shadow.get_mut(v.light) else {
@@ -119,7 +153,10 @@ pub struct Composite {
     pub pipelines: MeshPipelines,
     uniforms: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
+    /// The hard tap's comparison sampler (nearest).
     sampler: wgpu::Sampler,
+    /// The filtered taps' comparison sampler (bilinear).
+    pcf_sampler: wgpu::Sampler,
 }
 
 impl Composite {
@@ -160,6 +197,10 @@ impl Composite {
                         multisampled: false,
                     },
                 ),
+                fragment(
+                    6,
+                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                ),
             ],
         );
         let pipelines = ScenePipeline {
@@ -183,11 +224,19 @@ impl Composite {
             compare: Some(wgpu::CompareFunction::LessEqual),
             ..Default::default()
         });
+        let pcf_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("gi.composite.pcf_sampler"),
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         Ok(Self {
             pipelines,
             uniforms,
             layout,
             sampler,
+            pcf_sampler,
         })
     }
 
@@ -216,6 +265,7 @@ impl Composite {
                 (3, R::TextureView(shadow_map)),
                 (4, R::Sampler(&self.sampler)),
                 (5, R::TextureView(transmittance)),
+                (6, R::Sampler(&self.pcf_sampler)),
             ],
         )
     }

@@ -1,7 +1,8 @@
 #program gi.composite
 #import shaders/common.wgsl
 // The GI variant of the opaque pass (composed after common.wgsl): direct light with shadows
-// from each light's RSM depth (a point light's cube map), plus the upsampled indirect light times the albedo, at the
+// from each light's RSM depth (a point light's cube map; one hard tap, or k × k filtered
+// taps, Reeves et al. 1987), plus the upsampled indirect light times the albedo, at the
 // fragment's pixel; no ambient term. In mode shadowed the indirect light is scaled by
 // 1 − f, f = clamp(luminance(blocked.rgb) / blocked.a, 0, 1) the blocked fraction of the
 // shadow rays (blocked.rgb their blocked light, blocked.a their unshadowed luminance, both
@@ -22,7 +23,7 @@ struct GiShade {
     shadow: array<vec4<f32>, MAX_LIGHTS>,
     // x: output view (0 final, 1 direct, 2 indirect, 3 blocked: the part of the indirect light
     // taken away, albedo × gathered × f); y: 1 when the blocked fraction is taken away (mode
-    // shadowed).
+    // shadowed); z: the direct-shadow filter k (k × k taps; 1 one hard tap).
     view: vec4<u32>,
 }
 
@@ -34,6 +35,8 @@ struct GiShade {
 // Per RSM layer, the transmittance of the transparent layers in front of each texel's surface
 // (gi/transmittance.rs): 1 where nothing filters the light.
 @group(2) @binding(5) var gi_transmittance: texture_2d_array<f32>;
+// The same comparison with bilinear filtering, for the filtered shadow's taps.
+@group(2) @binding(6) var gi_pcf_sampler: sampler_comparison;
 
 const VIEW_FINAL: u32 = 0u;
 const VIEW_DIRECT: u32 = 1u;
@@ -65,10 +68,13 @@ fn cube_face(d: vec3<f32>) -> u32 {
     return select(5u, 4u, d.z >= 0.0);
 }
 
+#import gi/shadow_filter.wgsl
+
 // The fraction of light `i` that reaches `world` (offset along the normal by 1.5 shadow-map
 // texels), per channel: the transmittance map's texel where the light reaches it, 0 in its
 // shadow; 1 outside its map. A point light (six layers) reads the face of its cube map that
-// sees the offset point, clamped to that face.
+// sees the offset point, clamped to that face. With a filter (gi.view.z > 1) it is the mean
+// of filtered_visibility's taps; with 1, one hard tap.
 fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let shadow = gi.shadow[i];
     var texel = shadow.x;
@@ -92,6 +98,12 @@ fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     var uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
     if cube {
         uv = clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0));
+    }
+    let taps = gi.view.z;
+    if taps > 1u {
+        let size = vec2<f32>(textureDimensions(gi_shadow_map));
+        let gradient = plane_depth_gradient(layer, p, n, ndc, texel, size);
+        return filtered_visibility(layer, uv, ndc.z, gradient, taps);
     }
     let visible = textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, ndc.z);
     let size = vec2<i32>(textureDimensions(gi_transmittance));

@@ -291,6 +291,7 @@ impl GiFrame {
             &self.rsm.views,
             self.view,
             self.settings.mode == GiMode::Shadowed,
+            self.settings.shadow_filter,
         );
         self.opaque_group = Some(self.composite.bind_group(
             ctx,
