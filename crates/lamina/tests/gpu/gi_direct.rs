@@ -1,6 +1,7 @@
-//! The GI composite's direct light (`gi/composite.wgsl`: one shadow-map tap per light from the
-//! RSM depth, Dachsbacher & Stamminger, "Reflective Shadow Maps", I3D 2005) against an
-//! independent CPU truth: each pixel's receiver from `reference::indirect::cpu_receivers`, its
+//! The GI composite's direct light (`gi/composite.wgsl`: one hard shadow-map tap per light from
+//! the RSM depth, Dachsbacher & Stamminger, "Reflective Shadow Maps", I3D 2005, or with
+//! `shadow_filter` > 1 percentage-closer filtered taps, whose penumbra `gi_pcf` measures)
+//! against an independent CPU truth: each pixel's receiver from `reference::indirect::cpu_receivers`, its
 //! visibility toward the light from the exact BVH (`Bvh::segment_blocked` over
 //! `reference::indirect::blocker_bvh`, ends offset along the normal), and the closed form
 //! `albedo × radiance × max(N·L, 0)` (`gi::light_radiance_at` for the spot).
@@ -11,7 +12,10 @@
 //! one farther: pixel (16, 27), on the floor's far silhouette, which the GPU does not rasterize
 //! and the CPU ray hits (background there is black, so it reads as shadowed); the lit pixels'
 //! RMSE is under one sRGB step. No acne, peter-panning or misprojection was found, so
-//! `composite.wgsl` is unchanged.
+//! `composite.wgsl` is unchanged. The hard-shadow bounds are checked with `shadow_filter` 1
+//! (one hard tap, as when they were set) and, unchanged, with filter 3 (the default): the
+//! filtered penumbra crosses one half where the map's edge lies, so the lit/shadowed split at
+//! one half stays as close to the exact shadow.
 
 use crate::common;
 
@@ -28,6 +32,9 @@ const SIZE: u32 = 96;
 const RSM: u32 = 64;
 /// How far the visibility segment's receiver end is moved along the normal.
 const OFFSET: f32 = 1e-3;
+/// Pixels from a shadow edge beyond which a filtered shadow's penumbra has ended: a 3 × 3
+/// filter reaches 2.5 texels of the 64² map from the edge, about 2.5 pixels each here.
+pub(crate) const PENUMBRA_PX: i32 = 8;
 
 /// A floor at y = 0 and a plate at y = 0.8 (both facing up), lit by `light`.
 fn scene(light: Light) -> Scene {
@@ -80,14 +87,18 @@ pub(crate) struct Measured {
     pub within_4: usize,
     /// RMSE in sRGB8 steps over the pixels both call lit.
     pub lit_rmse: f64,
+    /// The same over those more than [`PENUMBRA_PX`] from a CPU shadow edge, outside a
+    /// filtered shadow's penumbra.
+    pub lit_rmse_far: f64,
     /// Pixels the CPU calls shadowed.
     pub shadowed: usize,
     /// Per pixel, row-major: the considered ones.
     pub pixels: Vec<Option<Pixel>>,
 }
 
-/// Renders the `direct` view of `scene` (one light) and compares it with the CPU truth.
-pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
+/// Renders the `direct` view of `scene` (one light) with the direct-shadow filter
+/// `shadow_filter` and compares it with the CPU truth.
+pub(crate) fn measure(name: &str, scene: &Scene, shadow_filter: u32) -> Measured {
     let ctx = context();
     let s = lamina::Settings {
         gi: GiSettings {
@@ -96,6 +107,7 @@ pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
             kernel: 16,
             rays: 4,
             grid: 8,
+            shadow_filter,
             ..GiSettings::default()
         },
         output: OutputView::Direct,
@@ -151,11 +163,13 @@ pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
         near_edge: 0,
         within_4: 0,
         lit_rmse: 0.0,
+        lit_rmse_far: 0.0,
         shadowed: 0,
         pixels: Vec::new(),
     };
     m.pixels = (0..gpu.len()).map(|_| None).collect();
     let (mut sum_sq, mut lit) = (0.0f64, 0usize);
+    let (mut far_sq, mut far) = (0.0f64, 0usize);
     let mut expected = vec![[0.0f32; 3]; gpu.len()];
     for (i, t) in truth.iter().enumerate() {
         let Some((unshadowed, visible)) = *t else {
@@ -190,22 +204,29 @@ pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
             }
         } else if visible {
             let (a, e) = (encode(&[gpu[i]]), encode(&[unshadowed]));
-            for k in 0..3 {
-                sum_sq += (f64::from(a[k]) - f64::from(e[k])).powi(2);
-            }
+            let sq: f64 = (0..3)
+                .map(|k| (f64::from(a[k]) - f64::from(e[k])).powi(2))
+                .sum();
+            sum_sq += sq;
             lit += 1;
+            if !near_edge(i, visible, PENUMBRA_PX) {
+                far_sq += sq;
+                far += 1;
+            }
         }
     }
     m.lit_rmse = (sum_sq / (3 * lit.max(1)) as f64).sqrt();
+    m.lit_rmse_far = (far_sq / (3 * far.max(1)) as f64).sqrt();
     eprintln!(
-        "{name}: {} pixels considered, {} shadowed by the CPU, {} disagree ({} within 2 px of an edge, {} within 2–4 px, {} farther), lit RMSE {:.3} sRGB steps over {lit} pixels",
+        "{name}: {} pixels considered, {} shadowed by the CPU, {} disagree ({} within 2 px of an edge, {} within 2–4 px, {} farther), lit RMSE {:.3} sRGB steps over {lit} pixels, {:.3} over the {far} more than {PENUMBRA_PX} px from an edge",
         m.considered,
         m.shadowed,
         m.disagree,
         m.near_edge,
         m.within_4,
         m.disagree - m.near_edge - m.within_4,
-        m.lit_rmse
+        m.lit_rmse,
+        m.lit_rmse_far
     );
     let dir = output_dir();
     for (suffix, data) in [
@@ -219,7 +240,9 @@ pub(crate) fn measure(name: &str, scene: &Scene) -> Measured {
 }
 
 /// Checks the bounds shared by both lights; `name`'s images are under `target/test-output/`.
-fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64) {
+/// A hard shadow (`filtered` false) must meet `max_rmse` over every pixel both call lit, a
+/// filtered one over those outside its penumbra (inside it the light ramps, by design).
+fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64, filtered: bool) {
     let where_ = output_dir().join(format!("{name}.actual.png"));
     assert!(
         m.considered > 2000 && m.shadowed > 200,
@@ -238,17 +261,19 @@ fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64) {
         m.near_edge,
         where_.display()
     );
+    let rmse = if filtered { m.lit_rmse_far } else { m.lit_rmse };
     assert!(
-        m.lit_rmse <= max_rmse,
-        "{name}: lit RMSE {:.3} > {max_rmse} (see {})",
-        m.lit_rmse,
+        rmse <= max_rmse,
+        "{name}: lit RMSE {rmse:.3} > {max_rmse} (see {})",
         where_.display()
     );
 }
 
-/// Measured: 5601 pixels considered, 349 shadowed, 113 disagree (104 within 2 px of an edge, 8
-/// within 2–4, 1 farther), lit RMSE 0.685 sRGB steps. Bounds: 210 near the edge (2×), 52 within
-/// 2–4 px, 2 farther, RMSE 1.5.
+/// Measured with filter 1: 5601 pixels considered, 349 shadowed, 113 disagree (104 within 2 px
+/// of an edge, 8 within 2–4, 1 farther), lit RMSE 0.685 sRGB steps (0.752 beyond 8 px of an
+/// edge); with filter 3 (the default): 112 disagree (110, 1, 1), lit RMSE 0.752 beyond 8 px
+/// (3.730 over all lit pixels, the penumbra's ramp included). Bounds, both: 210 near the edge
+/// (2×), 52 within 2–4 px, 2 farther, RMSE 1.5 (filtered: beyond 8 px).
 #[test]
 fn a_directional_lights_shadow_matches_exact_visibility() {
     let scene = scene(Light::Directional {
@@ -256,13 +281,20 @@ fn a_directional_lights_shadow_matches_exact_visibility() {
         color: [1.0, 1.0, 1.0],
         intensity: 1.2,
     });
-    let m = measure("gi_direct_directional", &scene);
-    check("gi_direct_directional", &m, 210, 1.5);
+    for (filter, name) in [
+        (1, "gi_direct_directional"),
+        (3, "gi_direct_directional_pcf"),
+    ] {
+        let m = measure(name, &scene, filter);
+        check(name, &m, 210, 1.5, filter > 1);
+    }
 }
 
-/// Measured: 5537 pixels considered, 642 shadowed, 128 disagree (120 within 2 px of an edge, 7
-/// within 2–4, 1 farther), lit RMSE 0.554 sRGB steps. Bounds: 240 near the edge (2×), 60 within
-/// 2–4 px, 2 farther, RMSE 1.5.
+/// Measured with filter 1: 5537 pixels considered, 642 shadowed, 128 disagree (120 within 2 px
+/// of an edge, 7 within 2–4, 1 farther), lit RMSE 0.554 sRGB steps (0.611 beyond 8 px); with
+/// filter 3 (the default): 135 disagree (131, 3, 1), lit RMSE 0.611 beyond 8 px (3.333 over
+/// all). Bounds, both: 240 near the edge (2×), 60 within 2–4 px, 2 farther, RMSE 1.5
+/// (filtered: beyond 8 px).
 #[test]
 fn a_spot_lights_shadow_matches_exact_visibility() {
     let scene = scene(Light::Spot {
@@ -272,6 +304,8 @@ fn a_spot_lights_shadow_matches_exact_visibility() {
         intensity: 8.0,
         cone_degrees: 45.0,
     });
-    let m = measure("gi_direct_spot", &scene);
-    check("gi_direct_spot", &m, 240, 1.5);
+    for (filter, name) in [(1, "gi_direct_spot"), (3, "gi_direct_spot_pcf")] {
+        let m = measure(name, &scene, filter);
+        check(name, &m, 240, 1.5, filter > 1);
+    }
 }

@@ -18,6 +18,7 @@ mod gi_glass;
 mod gi_grid;
 mod gi_grid_trace;
 mod gi_indirect;
+mod gi_pcf;
 mod gi_point;
 mod gi_proxies;
 mod gi_reach;
