@@ -243,8 +243,8 @@ pub const MAX_RSM_SIZE: u32 = 4096;
 pub const MAX_GRID: u32 = 128;
 /// Largest accepted shadow ray count per pixel.
 pub const MAX_RAYS: u32 = 256;
-/// The default [`GiSettings::shadow_filter`]: one hard tap, as before the filter existed.
-pub const DEFAULT_SHADOW_FILTER: u32 = 1;
+/// The default [`GiSettings::shadow_filter`]: 3 × 3 taps, a penumbra 3 texels wide.
+pub const DEFAULT_SHADOW_FILTER: u32 = 3;
 /// Largest accepted [`GiSettings::shadow_filter`] (81 taps per light and fragment).
 pub const MAX_SHADOW_FILTER: u32 = 9;
 
