@@ -16,7 +16,9 @@ pub fn flag_hint(error: &Error) -> Option<&'static str> {
         Setting::Msaa => "--msaa",
         Setting::Alloc => "--alloc",
         Setting::NodeLayout => "--nodes",
-        Setting::Gi => "--gi, --kernel, --dither, --rays, --grid, --blocker-budget",
+        Setting::Gi => {
+            "--gi, --kernel, --dither, --rays, --grid, --blocker-budget, --shadow-filter"
+        }
         Setting::RsmSize => "--rsm-size",
         Setting::OutputView => "--output-view",
         Setting::Soak => "--soak",

@@ -75,6 +75,11 @@ pub struct GiArgs {
     /// scene under N is binned exactly. 1 to 50000000 [default: 8192, or the scene's].
     #[arg(long, value_name = "N")]
     pub blocker_budget: Option<u32>,
+    /// Direct-shadow filter K: percentage-closer filtering with K×K bilinear shadow-map taps
+    /// one texel apart, a penumbra K texels wide; 1 is one hard tap. 1 to 9 [default: 3, or
+    /// the scene's].
+    #[arg(long, value_name = "K")]
+    pub shadow_filter: Option<u32>,
 }
 
 impl GiArgs {
@@ -89,6 +94,7 @@ impl GiArgs {
             rays: self.rays.unwrap_or(base.rays),
             grid: self.grid.unwrap_or(base.grid),
             blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
+            shadow_filter: self.shadow_filter.unwrap_or(base.shadow_filter),
             ..base
         };
         settings.validate()?;
@@ -122,5 +128,18 @@ mod tests {
             ..GiArgs::default()
         };
         assert_eq!(budget.apply(base, None).expect("valid").blocker_budget, 500);
+        let hard = GiArgs {
+            shadow_filter: Some(1),
+            ..GiArgs::default()
+        };
+        assert_eq!(hard.apply(base, None).expect("valid").shadow_filter, 1);
+        let bad = GiArgs {
+            shadow_filter: Some(0),
+            ..GiArgs::default()
+        };
+        assert!(bad
+            .apply(base, None)
+            .unwrap_err()
+            .contains("shadow-filter = 0"));
     }
 }

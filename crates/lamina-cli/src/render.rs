@@ -317,7 +317,7 @@ fn describe(
 ) {
     if gi.mode != GiMode::Off {
         eprintln!(
-            "GI {}: RSM {}² per light, kernel {}×{}, dither {}×{}, {} rays, grid {}³, view {}",
+            "GI {}: RSM {}² per light, kernel {}×{}, dither {}×{}, {} rays, grid {}³, shadow filter {}×{}, view {}",
             gi.mode,
             gi.rsm_size,
             gi.kernel,
@@ -326,6 +326,8 @@ fn describe(
             gi.dither,
             gi.rays,
             gi.grid,
+            gi.shadow_filter,
+            gi.shadow_filter,
             args.output_view
         );
     } else {

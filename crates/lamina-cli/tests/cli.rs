@@ -250,6 +250,68 @@ fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
     );
 }
 
+/// `--shadow-filter` is documented in `--help`, 0 or an absurd filter is refused by name before
+/// any device is opened, by `render` and `bench` alike, and a valid one reaches the renderer
+/// (the render's settings line names it).
+#[test]
+fn a_shadow_filter_of_zero_or_absurd_size_is_a_clear_error() {
+    for command in ["render", "bench"] {
+        let help = common::stdout(&lamina(&[command, "--help"]));
+        assert!(help.contains("--shadow-filter <K>"), "{command}: {help}");
+        assert!(help.contains("percentage-closer"), "{command}: {help}");
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("x.png");
+    let out = out.to_str().expect("utf-8 path");
+    for k in ["0", "10"] {
+        let needle = format!("shadow-filter = {k} is out of range 1..=9");
+        assert_fails_with(
+            &[
+                "render",
+                "--scene",
+                "cornell",
+                "--shadow-filter",
+                k,
+                "-o",
+                out,
+            ],
+            &needle,
+        );
+        assert_fails_with(
+            &[
+                "bench",
+                "--gi",
+                "shadowed",
+                "--scene",
+                "cornell",
+                "--shadow-filter",
+                k,
+            ],
+            &needle,
+        );
+    }
+    assert_fails_with(
+        &["render", "--shadow-filter=-1", "-o", out],
+        "invalid value '-1' for '--shadow-filter <K>'",
+    );
+    let o = lamina(&[
+        "render",
+        "--scene",
+        "cornell",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--shadow-filter",
+        "5",
+        "-o",
+        out,
+    ]);
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("shadow filter 5×5"), "{err}");
+}
+
 /// `lamina` with `args` and no Vulkan driver, so that wgpu falls back to GL.
 fn lamina_on_gl(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_lamina"))

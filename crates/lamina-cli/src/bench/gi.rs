@@ -39,7 +39,7 @@ pub const GI_PASSES: [&str; 6] = [
 /// What `--gi-sweep` varies, and its values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
-    /// The flag name: rsm-size, kernel, dither, rays, grid or blocker-budget.
+    /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget or shadow-filter.
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -58,12 +58,13 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         "rays",
         "grid",
         "blocker-budget",
+        "shadow-filter",
     ]
     .contains(&name)
     {
         return Err(format!(
-            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid or \
-             blocker-budget)"
+            "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid, \
+             blocker-budget or shadow-filter)"
         ));
     }
     let values = values
@@ -108,6 +109,7 @@ impl GiSweep {
             "dither" => s.dither = value,
             "rays" => s.rays = value,
             "blocker-budget" => s.blocker_budget = value,
+            "shadow-filter" => s.shadow_filter = value,
             _ => s.grid = value,
         }
         s
@@ -151,6 +153,8 @@ pub struct GiRow {
     pub grid: u32,
     /// The blocker triangle budget.
     pub blocker_budget: u32,
+    /// The direct-shadow filter width K (K×K taps).
+    pub shadow_filter: u32,
     /// Blocker triangles the grid binned (the proxies; 0 where nothing was binned).
     pub blockers: u32,
     /// Triangles of the full blocker meshes they stand for.
@@ -385,6 +389,7 @@ pub fn measure_scene(
             rays: gi.rays,
             grid: gi.grid,
             blocker_budget: gi.blocker_budget,
+            shadow_filter: gi.shadow_filter,
             blockers: timed.blockers.0,
             blocker_source: timed.blockers.1,
             pass_ms,
@@ -571,6 +576,8 @@ mod tests {
         let s = parse_sweep("kernel=16, 32,80").expect("valid");
         assert_eq!(s.values, vec![16, 32, 80]);
         assert_eq!(s.apply(GiSettings::default(), 16).kernel, 16);
+        let filter = parse_sweep("shadow-filter=1,3,5").expect("valid");
+        assert_eq!(filter.apply(GiSettings::default(), 5).shadow_filter, 5);
         assert!(parse_sweep("colour=1")
             .unwrap_err()
             .contains("not a GI setting"));

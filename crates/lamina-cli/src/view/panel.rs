@@ -223,6 +223,13 @@ fn gi(ui: &mut egui::Ui, gi: &mut GiSettings) {
     ui.add(egui::Slider::new(&mut gi.dither, 1..=gi.kernel.min(16)).text("dither N"));
     ui.add(egui::Slider::new(&mut gi.rays, 1..=64).text("shadow rays"));
     ui.add(egui::Slider::new(&mut gi.grid, 4..=128).text("grid G"));
+    ui.add(
+        egui::Slider::new(
+            &mut gi.shadow_filter,
+            1..=lamina_core::gi::MAX_SHADOW_FILTER,
+        )
+        .text("shadow filter K"),
+    );
 }
 
 fn statistics(ui: &mut egui::Ui, stats: &Stats) {
