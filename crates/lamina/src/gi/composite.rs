@@ -39,28 +39,30 @@
 //!   the point's distance for perspective maps) and compares depth without further bias.
 //! - Filtered direct shadows ([`GiSettings::shadow_filter`] `k > 1`): percentage-closer
 //!   filtering (Reeves, Salesin & Cook, "Rendering Antialiased Shadows with Depth Maps",
-//!   SIGGRAPH 1987), the mean of `k × k` comparisons one texel apart, each bilinear (the
-//!   comparison sampler's linear filter weights its four texels' results), so across a
-//!   straight edge the light ramps linearly over `k` texels and is 0.5 where the map's edge
-//!   lies. `k = 1` is the one nearest tap, exactly as before filtering was added.
-//! - Each filtered tap compares the depth of the offset point's tangent plane at the tap where
-//!   that is nearer the light than the point, else the point's own depth: a one-sided
-//!   receiver-plane depth (as Isidoro's bias, GDC 2006, but from the normal; depth is affine
-//!   in the map coordinate over a plane, so two tangent points give its gradient exactly). A
-//!   planar receiver then passes every tap however steep and however wide the filter, with the
-//!   same 1.5-texel offset: its texels lie `1.5 / sin θ` texels of its slope behind the offset
-//!   plane, more than a bilinear tap reaches (√2). Where the plane falls away from the light
-//!   it is not carried on behind another surface. At a concave corner where it rises toward
-//!   the light, the taps beyond the corner read the other surface, nearer the light than the
-//!   plane's continuation: a line about a texel wide along the corner darkens (PCF's own
-//!   artefact; a one-pixel line in `gi_point`'s room). Where the offset point's plane is seen
-//!   edge-on from the light the gradient is undefined and the taps compare the point's own
-//!   depth.
-//! - Filtered taps are clamped to the map, a cube map's to the point's face: within `k/2`
-//!   texels of a face's border the border texels weigh more and the next face is not read (an
-//!   approximation: a penumbra across a face's border is cut there). In a spot or directional
-//!   map a point near the border stays as dark as the hard tap leaves it. Each tap's light is
-//!   multiplied by the transmittance at its texel.
+//!   SIGGRAPH 1987), the mean of `k × k` bilinear taps one texel apart around the offset
+//!   point's map coordinate. The taps are summed over the `(k + 1)²` texels under them, each
+//!   weighed by its share of the taps (`1 − f, 1, …, 1, f` per axis) and given 0 or 1 on its
+//!   own, so across a straight edge the light ramps linearly over `k` texels and is 0.5 where
+//!   the map's edge lies. `k = 1` is the one nearest tap, exactly as before filtering was
+//!   added. Texels are clamped to the map, a cube map's to the point's face (within `k/2`
+//!   texels of a face's border the border texels weigh more and the next face is not read: a
+//!   penumbra across a face's border is cut there). Each texel's light is multiplied by the
+//!   transmittance at it.
+//! - A filtered texel is told apart by the surface the RSM saw there (its position and its
+//!   normal facing the light, `gi_rsm_position` / `gi_rsm_normal`): the receiver's own surface
+//!   (within a twentieth of a texel of its tangent plane) lights it, so no receiver shadows
+//!   itself however steep and however wide the filter; a surface with the receiver on its
+//!   lit side cannot come between the receiver and the light (a planar facet blocks a point
+//!   only from behind its plane), so a wall meeting the floor in a room lit from inside does
+//!   not darken the corner; an empty texel (nothing seen) counts as the hard tap counts the
+//!   point, so a point in the shadow of an occluder standing at the edge of its floor takes
+//!   no light from the void beyond (the `glass` window wall). Any other texel is compared
+//!   with the receiver's tangent plane at the texel (a receiver-plane depth, as in Isidoro's
+//!   bias, GDC 2006, but from the normal: depth is affine in the map coordinate over a plane,
+//!   so two tangent points give its gradient exactly; where the plane is seen edge-on the
+//!   gradient is undefined and the point's own depth is used). The plane goes through the
+//!   surface point, not the offset one, so the lowest part of an occluder standing on the
+//!   receiver is not taken for lit.
 //! - A point light's shadow map is its cube map (six layers, Gerasimov, "Omnidirectional
 //!   Shadow Mapping", GPU Gems 2004): the test picks the face of the largest component of the
 //!   offset point's direction from the light (`cube_face`, the rule of
@@ -68,7 +70,7 @@
 //!   direction falls between faces. A directional or spot light reads its one layer as before.
 //! - Light through transparent surfaces: each light's direct light is multiplied by the
 //!   transmittance map ([`super::transmittance`]) at the shadow test's texel and layer (one
-//!   `textureLoad` of the texel the comparison sampler's nearest tap reads, per tap when
+//!   `textureLoad` of the texel the comparison sampler's nearest tap reads, each texel when
 //!   filtered), so a pane tints or dims the light behind it; outside a map it is 1, as the
 //!   visibility is.
 //! - Unlit meshes show their base colour in the final and direct views and nothing in the
@@ -153,10 +155,8 @@ pub struct Composite {
     pub pipelines: MeshPipelines,
     uniforms: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
-    /// The hard tap's comparison sampler (nearest).
+    /// The shadow test's comparison sampler (nearest).
     sampler: wgpu::Sampler,
-    /// The filtered taps' comparison sampler (bilinear).
-    pcf_sampler: wgpu::Sampler,
 }
 
 impl Composite {
@@ -169,6 +169,11 @@ impl Composite {
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty,
             count: None,
+        };
+        let rsm_array = wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2Array,
+            multisampled: false,
         };
         let layout = binding::layout(
             device,
@@ -189,18 +194,9 @@ impl Composite {
                     4,
                     wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                 ),
-                fragment(
-                    5,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2Array,
-                        multisampled: false,
-                    },
-                ),
-                fragment(
-                    6,
-                    wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                ),
+                fragment(5, rsm_array),
+                fragment(6, rsm_array),
+                fragment(7, rsm_array),
             ],
         );
         let pipelines = ScenePipeline {
@@ -224,31 +220,24 @@ impl Composite {
             compare: Some(wgpu::CompareFunction::LessEqual),
             ..Default::default()
         });
-        let pcf_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("gi.composite.pcf_sampler"),
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
         Ok(Self {
             pipelines,
             uniforms,
             layout,
             sampler,
-            pcf_sampler,
         })
     }
 
     /// Writes `shade` and returns the `@group(2)` bind group over the upsampled `indirect`
-    /// and `blocked` light, the RSM depth array and the transmittance maps.
+    /// and `blocked` light, the RSM's `[position, normal, flux, depth]` array views
+    /// (`Rsm::array_views`) and the transmittance maps.
     pub fn bind_group(
         &self,
         ctx: &Context,
         shade: &GiShade,
         indirect: &wgpu::TextureView,
         blocked: &wgpu::TextureView,
-        shadow_map: &wgpu::TextureView,
+        rsm: &[wgpu::TextureView; 4],
         transmittance: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         ctx.queue
@@ -262,10 +251,11 @@ impl Composite {
                 (0, self.uniforms.as_entire_binding()),
                 (1, R::TextureView(indirect)),
                 (2, R::TextureView(blocked)),
-                (3, R::TextureView(shadow_map)),
+                (3, R::TextureView(&rsm[3])),
                 (4, R::Sampler(&self.sampler)),
                 (5, R::TextureView(transmittance)),
-                (6, R::Sampler(&self.pcf_sampler)),
+                (6, R::TextureView(&rsm[0])),
+                (7, R::TextureView(&rsm[1])),
             ],
         )
     }

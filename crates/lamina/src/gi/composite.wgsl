@@ -35,8 +35,11 @@ struct GiShade {
 // Per RSM layer, the transmittance of the transparent layers in front of each texel's surface
 // (gi/transmittance.rs): 1 where nothing filters the light.
 @group(2) @binding(5) var gi_transmittance: texture_2d_array<f32>;
-// The same comparison with bilinear filtering, for the filtered shadow's taps.
-@group(2) @binding(6) var gi_pcf_sampler: sampler_comparison;
+// Per RSM layer, the world position each texel saw (w: 1 where it saw a surface), for the
+// filtered shadow.
+@group(2) @binding(6) var gi_rsm_position: texture_2d_array<f32>;
+// Per RSM layer, the normal of the surface each texel saw, facing the light.
+@group(2) @binding(7) var gi_rsm_normal: texture_2d_array<f32>;
 
 const VIEW_FINAL: u32 = 0u;
 const VIEW_DIRECT: u32 = 1u;
@@ -99,13 +102,11 @@ fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     if cube {
         uv = clamp(uv, vec2<f32>(0.0), vec2<f32>(1.0));
     }
+    let visible = textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, ndc.z);
     let taps = gi.view.z;
     if taps > 1u {
-        let size = vec2<f32>(textureDimensions(gi_shadow_map));
-        let gradient = plane_depth_gradient(layer, p, n, ndc, texel, size);
-        return filtered_visibility(layer, uv, ndc.z, gradient, taps);
+        return filtered_light(layer, world, n, uv, texel, taps, visible);
     }
-    let visible = textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, ndc.z);
     let size = vec2<i32>(textureDimensions(gi_transmittance));
     let tap = clamp(vec2<i32>(uv * vec2<f32>(size)), vec2<i32>(0), size - vec2<i32>(1));
     return visible * textureLoad(gi_transmittance, tap, i32(layer), 0).rgb;

@@ -298,7 +298,7 @@ impl GiFrame {
             &shade,
             &self.indirect.view,
             &self.blocked.view,
-            &self.rsm.array_views[3],
+            &self.rsm.array_views,
             &self.rsm.transmittance.array_view,
         ));
         Ok(())

@@ -1,7 +1,24 @@
 // Filtered direct shadows for the GI composite (composed into composite.wgsl after its
 // bindings): percentage-closer filtering (Reeves, Salesin & Cook, "Rendering Antialiased
-// Shadows with Depth Maps", SIGGRAPH 1987) of the RSM depth with a one-sided receiver-plane
-// depth per tap; see composite.rs (Implementation details).
+// Shadows with Depth Maps", SIGGRAPH 1987) of the RSM depth, each texel compared with the
+// receiver's plane unless the surface it saw cannot shadow the receiver; see composite.rs
+// (Implementation details).
+
+// The receiver at a filtered shadow test, in one shadow-map layer.
+struct Receiver {
+    // World position and unit normal (facing the light).
+    world: vec3<f32>,
+    n: vec3<f32>,
+    // Its map position in texels and its map depth.
+    texel: vec2<f32>,
+    depth: f32,
+    // Depth change of its tangent plane per texel along u and v.
+    gradient: vec2<f32>,
+    // Largest distance from the tangent plane at which an RSM position is the receiver's own.
+    tol: f32,
+    // What the hard tap gives the point (0 or 1).
+    hard: f32,
+}
 
 // The depth change of the plane through `p` with normal `n`, per shadow-map texel along u and
 // v of `layer`'s map (`ndc`: p's; `step`: a length near one texel at p). Depth is affine in
@@ -30,29 +47,84 @@ fn plane_depth_gradient(layer: u32, p: vec3<f32>, n: vec3<f32>, ndc: vec3<f32>, 
     return vec2<f32>(dz.x * d2.y - dz.y * d1.y, dz.y * d1.x - dz.x * d2.x) / det;
 }
 
-// Percentage-closer filtering (Reeves, Salesin & Cook, SIGGRAPH 1987) of shadow-map `layer`:
-// the mean of `taps × taps` bilinear depth comparisons one texel apart, centred on `uv`, each
-// tap's light times the transmittance at its texel. A tap compares min(z + gradient · offset,
-// z): the receiver's plane where it comes nearer the light than the point (so that a wide
-// filter does not shadow a sloped receiver with its own depth), the point's depth where the
-// plane falls away (so that the plane is not carried on behind another surface, as where a
-// wall meets the floor). Across a straight edge the light ramps linearly over `taps` texels.
-// Taps are clamped to the map (a cube map's to the face: the neighbouring face is not read),
-// so a point inside the map near its border is shadowed as the hard tap shadows it.
-fn filtered_visibility(layer: u32, uv: vec2<f32>, z: f32, gradient: vec2<f32>, taps: u32) -> vec3<f32> {
-    let size = vec2<f32>(textureDimensions(gi_shadow_map));
+// How much light one texel of shadow-map `layer` lets through to receiver `r`, from the
+// surface the texel saw (its RSM position and normal, the normal facing the light):
+// - none seen (coverage 0): what the hard tap gives the point;
+// - the receiver's own surface (within `r.tol` of its tangent plane, and facing as it does):
+//   all; nothing of the receiver shadows itself, however steep it is;
+// - a surface with the receiver on its lit side (or within a rounding error, a thousandth
+//   of a texel, of its plane): all; a facet can only come between a point and the light when
+//   the point is behind its plane (a wall meeting the receiver's floor at a corner, with the
+//   light in the room);
+// - else the comparison of the texel's depth with the receiver's plane at the texel (PCF).
+fn texel_light(layer: u32, texel: vec2<i32>, size: vec2<i32>, r: Receiver) -> f32 {
+    let surface = textureLoad(gi_rsm_position, texel, i32(layer), 0);
+    if surface.w < 0.5 {
+        return r.hard;
+    }
+    let to_receiver = r.world - surface.xyz;
+    let normal = textureLoad(gi_rsm_normal, texel, i32(layer), 0).xyz;
+    if abs(dot(to_receiver, r.n)) <= r.tol && dot(normal, r.n) > 0.9 {
+        return 1.0;
+    }
+    if dot(to_receiver, normal) >= -0.02 * r.tol {
+        return 1.0;
+    }
+    let centre = vec2<f32>(texel) + vec2<f32>(0.5);
+    let plane = r.depth + dot(r.gradient, centre - r.texel);
+    let uv = centre / vec2<f32>(size);
+    return textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, clamp(plane, 0.0, 1.0));
+}
+
+// Percentage-closer filtering of light `layer` for receiver `r`: the mean of `taps × taps`
+// bilinear taps one texel apart centred on `uv` (the offset point's map coordinate), computed
+// over the (taps + 1)² texels under them, each weighed by how much of the taps it feeds
+// (1 − f, 1, …, 1, f per axis), lit as `texel_light` says and times its transmittance.
+// Across a straight edge the light ramps linearly over `taps` texels. Texels are clamped to
+// the map (a cube map's to the face: the neighbouring face is not read).
+fn filtered_visibility(layer: u32, uv: vec2<f32>, r: Receiver, taps: u32) -> vec3<f32> {
+    let size = vec2<i32>(textureDimensions(gi_shadow_map));
     let t_size = vec2<i32>(textureDimensions(gi_transmittance));
-    let centre = 0.5 * f32(taps - 1u);
+    // The first tap's position in texel centres: texel `base + j` weighs 1 − f, 1, …, 1, f.
+    let start = uv * vec2<f32>(size) - vec2<f32>(0.5 + 0.5 * f32(taps - 1u));
+    let base = vec2<i32>(floor(start));
+    let f = start - floor(start);
     var sum = vec3<f32>(0.0);
-    for (var y = 0u; y < taps; y++) {
-        for (var x = 0u; x < taps; x++) {
-            let offset = vec2<f32>(f32(x), f32(y)) - vec2<f32>(centre);
-            let at = clamp(uv + offset / size, vec2<f32>(0.0), vec2<f32>(1.0));
-            let depth = clamp(min(z + dot(gradient, (at - uv) * size), z), 0.0, 1.0);
-            let visible = textureSampleCompareLevel(gi_shadow_map, gi_pcf_sampler, at, layer, depth);
-            let tap = clamp(vec2<i32>(at * vec2<f32>(t_size)), vec2<i32>(0), t_size - vec2<i32>(1));
-            sum += visible * textureLoad(gi_transmittance, tap, i32(layer), 0).rgb;
+    for (var j = 0u; j <= taps; j++) {
+        let wy = select(select(1.0, f.y, j == taps), 1.0 - f.y, j == 0u);
+        for (var i = 0u; i <= taps; i++) {
+            let wx = select(select(1.0, f.x, i == taps), 1.0 - f.x, i == 0u);
+            let texel = clamp(base + vec2<i32>(i32(i), i32(j)), vec2<i32>(0), size - vec2<i32>(1));
+            let light = texel_light(layer, texel, size, r);
+            if light > 0.0 {
+                let t = clamp(texel * t_size / size, vec2<i32>(0), t_size - vec2<i32>(1));
+                sum += (wx * wy * light) * textureLoad(gi_transmittance, t, i32(layer), 0).rgb;
+            }
         }
     }
     return sum / f32(taps * taps);
+}
+
+// The filtered visibility of light `layer` at `world` (normal `n`, facing the light; `uv`:
+// its offset point's map coordinate; `texel`: a texel's world size there; `hard`: the hard
+// tap's result).
+fn filtered_light(layer: u32, world: vec3<f32>, n: vec3<f32>, uv: vec2<f32>, texel: f32, taps: u32, hard: f32) -> vec3<f32> {
+    let clip = gi.light_view_proj[layer] * vec4<f32>(world, 1.0);
+    if !(clip.w > 0.0) {
+        return vec3<f32>(hard);
+    }
+    let ndc = clip.xyz / clip.w;
+    let size = vec2<f32>(textureDimensions(gi_shadow_map));
+    let r = Receiver(
+        world,
+        n,
+        vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5) * size,
+        ndc.z,
+        plane_depth_gradient(layer, world, n, ndc, texel, size),
+        // A twentieth of a texel: far above the RSM positions' rounding, far below any
+        // surface that stands on the receiver and could shadow it.
+        0.05 * texel,
+        hard,
+    );
+    return filtered_visibility(layer, uv, r, taps);
 }

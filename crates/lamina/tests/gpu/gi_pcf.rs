@@ -1,7 +1,7 @@
 //! Filtered direct shadows (percentage-closer filtering, Reeves, Salesin & Cook, "Rendering
 //! Antialiased Shadows with Depth Maps", SIGGRAPH 1987: `GiSettings::shadow_filter` k, k × k
-//! bilinear compare taps one shadow-map texel apart, each against the receiver's plane) against
-//! closed forms, not against images the code wrote.
+//! bilinear taps one shadow-map texel apart, each texel lit or not by the surface the RSM saw
+//! there, `gi/shadow_filter.wgsl`) against closed forms, not against images the code wrote.
 //!
 //! Scene: a floor at y = 0 and, 0.8 above it, a plate whose one edge in view is the straight
 //! line x = 0 (the plate runs to x = 3 and past the floor in z), lit by a directional, a spot
@@ -24,8 +24,9 @@
 //! vertical), so the penumbra is `k h / cos θ` wide there.
 //!
 //! Each case renders the filter-k image and the filter-1 (hard) image: away from the penumbra
-//! they must be byte-identical. A last test lights a bare floor at grazing angles, where taps
-//! compared against the point's own depth would shadow it, and asks the same.
+//! they must be byte-identical. Two more tests light a bare floor at grazing angles, where
+//! taps compared against the receiver's depth would shadow it, and a floor behind a wall that
+//! stands on its edge, where a filter that looks past the wall's foot would light it.
 
 use crate::common;
 
@@ -208,7 +209,9 @@ impl Edge {
 
     /// The lit-side coordinate `σ s` of `p`'s offset point in texels (`p` of normal `n`),
     /// where it lies in the map (and in the face), and whether the whole footprint of `k`
-    /// taps lies in it too.
+    /// taps lies in the map and on the floor. (Past the floor's front and back edges the map
+    /// sees nothing, which counts as shadow for a point in shadow, `composite.rs`; the ramp
+    /// `V(s)` is that of a floor that goes on under the footprint.)
     fn coordinate(&self, light: &Light, p: Vec3, n: Vec3, k: u32) -> Option<(f32, bool)> {
         let offset = offset_point(light, &self.projection, p, n);
         if let (Some(f), Light::Point { position, .. }) = (self.face, light) {
@@ -217,9 +220,16 @@ impl Edge {
             }
         }
         let uv = self.projection.rsm_uv(offset.into())?;
-        let margin = (k as f32 * 0.5 + 1.0) / RSM as f32;
-        let inside = uv.iter().all(|&u| u >= margin && u <= 1.0 - margin);
-        Some((self.sigma * uv[self.axis] * RSM as f32, inside))
+        let reach = k as f32 * 0.5 + 1.0;
+        let margin = reach / RSM as f32;
+        let in_map = uv.iter().all(|&u| u >= margin && u <= 1.0 - margin);
+        let along = 1 - self.axis;
+        let on_floor = [-2.0, 2.0].into_iter().all(|z| {
+            self.projection
+                .rsm_uv([p.x, 0.0, z])
+                .is_none_or(|e| (e[along] - uv[along]).abs() * RSM as f32 >= reach + 0.5)
+        });
+        Some((self.sigma * uv[self.axis] * RSM as f32, in_map && on_floor))
     }
 }
 
@@ -489,11 +499,10 @@ fn a_point_penumbra_is_k_texels_wide_in_its_cube_face() {
 /// footprint reaches 4 texels from the point, where a floor at 75° lies `4 tan 75°` = 15
 /// texels of depth nearer the light than the point; the 1.5-texel normal offset alone covers
 /// about `1.5 / cos 75°` = 5.8 of them, and each tap's receiver-plane depth covers the rest.
-/// Measured on lavapipe: identical in every case; with the taps compared against the point's
-/// own depth instead (no receiver plane), 6188, 5989 and 6194 pixels darken. The spot's cone
-/// is 45°: with a 70° cone a 48² map's texel is so wide (0.53 m at 4.7 m) that the 1.5-texel
-/// offset lifts far points to the light's height, where their plane is seen edge-on and the
-/// taps fall back to the point's own depth (`composite.rs`).
+/// Measured on lavapipe: identical in every case; with every texel compared against the
+/// receiver's plane (the own-surface and lit-side rules of `texel_light` off), 6163 of the 75°
+/// floor's pixels darken. The spot's cone is 45°: with a 70° cone a 48² map's texel is so wide
+/// (0.53 m at 4.7 m) that its far floor is a texel's reach from the map's edge.
 #[test]
 fn a_steep_receiver_is_not_shadowed_by_a_wide_filter() {
     let ctx = context();
@@ -569,6 +578,81 @@ fn a_steep_receiver_is_not_shadowed_by_a_wide_filter() {
             differ,
             0,
             "{name}: filter 7 darkens the bare floor (see {})",
+            path.display()
+        );
+    }
+}
+
+/// A wall standing on the edge of its floor, lit from behind and above (a directional light
+/// travelling (1, −0.8, 0), the floor ending at the wall, so the map sees nothing past the
+/// wall's foot): the floor in the wall's shadow, from the wall to 0.65 short of the shadow's
+/// edge (a 7 × 7 footprint reaches about 0.5 across the floor), is black with every filter,
+/// as with the hard tap. Measured on lavapipe: 0 of those 1461 pixels lit with filters 1, 3,
+/// 5 and 7; this filter's first form (hardware bilinear taps against a one-sided plane through
+/// the offset point) lit 280, 549 and 816 of them with filters 3, 5 and 7, as it lit a
+/// dotted line along the foot of `glass`'s window wall.
+#[test]
+fn the_floor_behind_a_wall_on_its_edge_takes_no_light() {
+    let ctx = context();
+    let mut floor = quad([0.0; 3], 2.0, Material::with_alpha([0.8, 0.7, 0.6], 1.0));
+    floor.transform_by(&Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2));
+    let wall = parallelogram(
+        "wall",
+        [-2.0, 0.0, -2.0],
+        [0.0, 1.0, 0.0],
+        [0.0, 0.0, 4.0],
+        Material::with_alpha([0.6; 3], 1.0),
+    );
+    let scene = Scene {
+        camera: Camera {
+            eye: [-1.0, 3.5, 1.5],
+            target: [-1.0, 0.0, 0.0],
+            up: [0.0, 1.0, 0.0],
+            fov_y_degrees: 50.0,
+            near: 0.5,
+            far: 30.0,
+        },
+        meshes: vec![floor, wall],
+        lights: vec![Light::Directional {
+            direction: [1.0, -0.8, 0.0],
+            color: [1.0; 3],
+            intensity: 1.0,
+        }],
+        background: [0.0; 3],
+        gi: None,
+    };
+    // The wall's shadow reaches x = −2 + 1 / 0.8 = −0.75.
+    let receivers = cpu_receivers(&scene, &scene.camera, SIZE, SIZE);
+    let strip: Vec<usize> = (0..receivers.len())
+        .filter(|&i| {
+            receivers[i].as_ref().is_some_and(|r| {
+                // Off the wall's foot by a millimetre: a point on the wall's plane is on
+                // its lit face.
+                r.position.y.abs() < 1e-4 && (-1.999..-1.4).contains(&r.position.x)
+            })
+        })
+        .collect();
+    assert!(
+        strip.len() > 1000,
+        "only {} floor pixels in the shadow",
+        strip.len()
+    );
+    for k in [1, 3, 5, 7] {
+        let image = render(&ctx, &scene, k);
+        let lit = strip
+            .iter()
+            .filter(|&&i| image[4 * i..4 * i + 3].iter().any(|&b| b > 0))
+            .count();
+        eprintln!(
+            "filter {k}: {lit} of {} shadowed floor pixels lit",
+            strip.len()
+        );
+        let path = output_dir().join(format!("gi_pcf_contact_k{k}.png"));
+        lamina::image::write_png(&path, SIZE, SIZE, &image).expect("write test image");
+        assert_eq!(
+            lit,
+            0,
+            "filter {k} lights the wall's shadow (see {})",
             path.display()
         );
     }

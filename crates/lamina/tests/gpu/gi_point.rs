@@ -338,13 +338,12 @@ fn direct_counts(m: &Measured, size: usize) -> DirectCounts {
 /// `back` 8372 pixels compared, 183 shadowed by the CPU (the plate's shadow on the ceiling,
 /// above the light), 6 lit/shadowed disagreements, all within 2 px of the shadow's edge, lit
 /// RMSE 0.282 sRGB8 steps; view `front` 7959 compared, none shadowed, none disagree, lit RMSE
-/// 0.274; per wall (both views) the GPU's direct light is 0.9986–1.0008 of Lambert's. With shadow
-/// filter 3 (the default; 3 × 3, each face's taps clamped to the face): 8 and 0 disagreements,
-/// all within 2 px of the edge, lit RMSE 0.989 / 0.766 (the plate's penumbra, and a one-pixel
-/// line darker along some of the room's corners, where the taps beyond the corner read the
-/// other wall), walls 0.9937–1.0006. Bounds, both filters: 20 disagreements near a shadow
-/// edge, 2 farther, lit RMSE 1.5, each wall 1 ± 2 % over at least 150 pixels, at least 150
-/// shadowed pixels.
+/// 0.274; per wall (both views) the GPU's direct light is 0.9986–1.0008 of Lambert's. With
+/// shadow filter 3 (the default; 3 × 3, each face's texels clamped to the face): 8 and 0
+/// disagreements, all within 2 px of the edge, lit RMSE 0.934 / 0.691 (the plate's penumbra,
+/// and corner pixels the hard map left dark that the filter half lights), walls 0.9937–1.0008.
+/// Bounds, both filters: 20 disagreements near a shadow edge, 2 farther, lit RMSE 1.5, each
+/// wall 1 ± 2 % over at least 150 pixels, at least 150 shadowed pixels.
 #[test]
 fn a_point_light_lights_and_shadows_every_wall_of_a_closed_room() {
     let mut walls = [(0f64, 0f64, 0usize); 6];
