@@ -212,9 +212,9 @@ pub struct GiSettings {
     /// [`MIN_PROXY_TRIANGLES`]: crate::scene::proxy::MIN_PROXY_TRIANGLES
     pub blocker_budget: u32,
     /// Direct-shadow filter width `k`: percentage-closer filtering (Reeves, Salesin & Cook,
-    /// SIGGRAPH 1987) with `k × k` bilinear depth-compare taps one shadow-map texel apart,
-    /// each compared with the receiver's plane at the tap, so the light across a straight
-    /// occluder edge ramps linearly over `k` texels. 1 is one hard (nearest) tap.
+    /// SIGGRAPH 1987) with `k × k` bilinear taps one shadow-map texel apart, so the light
+    /// across a straight occluder edge ramps linearly over `k` texels (the GI composite,
+    /// `lamina::gi::composite`, says how each texel is tested). 1 is one hard (nearest) tap.
     pub shadow_filter: u32,
 }
 
