@@ -89,6 +89,11 @@ pub struct GiArgs {
     /// [default: they take part, or the scene's].
     #[arg(long)]
     pub no_transparent_light: bool,
+    /// Direct-shadow filter K: percentage-closer filtering with K×K bilinear shadow-map taps
+    /// one texel apart, a penumbra K texels wide; 1 is one hard tap. 1 to 9 [default: 3, or
+    /// the scene's].
+    #[arg(long, value_name = "K")]
+    pub shadow_filter: Option<u32>,
 }
 
 impl GiArgs {
@@ -106,6 +111,7 @@ impl GiArgs {
             gather_divisor: self.gather_divisor.unwrap_or(base.gather_divisor),
             shadow_divisor: self.shadow_divisor.unwrap_or(base.shadow_divisor),
             transparent_light: base.transparent_light && !self.no_transparent_light,
+            shadow_filter: self.shadow_filter.unwrap_or(base.shadow_filter),
             ..base
         };
         settings.validate()?;
@@ -165,5 +171,18 @@ mod tests {
             .apply(base, None)
             .unwrap_err()
             .contains("shadow-divisor"));
+        let hard = GiArgs {
+            shadow_filter: Some(1),
+            ..GiArgs::default()
+        };
+        assert_eq!(hard.apply(base, None).expect("valid").shadow_filter, 1);
+        let bad = GiArgs {
+            shadow_filter: Some(0),
+            ..GiArgs::default()
+        };
+        assert!(bad
+            .apply(base, None)
+            .unwrap_err()
+            .contains("shadow-filter = 0"));
     }
 }

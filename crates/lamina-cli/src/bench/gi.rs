@@ -48,7 +48,7 @@ const R2_SAMPLES: u32 = 256;
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
     /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget, gather-divisor,
-    /// shadow-divisor or transparent-light (0 off, 1 on).
+    /// shadow-divisor, shadow-filter or transparent-light (0 off, 1 on).
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -70,12 +70,13 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         "gather-divisor",
         "shadow-divisor",
         "transparent-light",
+        "shadow-filter",
     ]
     .contains(&name)
     {
         return Err(format!(
             "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid, \
-             blocker-budget, gather-divisor, shadow-divisor or transparent-light)"
+             blocker-budget, gather-divisor, shadow-divisor, shadow-filter or transparent-light)"
         ));
     }
     let values = values
@@ -123,6 +124,7 @@ impl GiSweep {
             "gather-divisor" => s.gather_divisor = value,
             "shadow-divisor" => s.shadow_divisor = value,
             "transparent-light" => s.transparent_light = value != 0,
+            "shadow-filter" => s.shadow_filter = value,
             _ => s.grid = value,
         }
         s
@@ -166,6 +168,8 @@ pub struct GiRow {
     pub grid: u32,
     /// The blocker triangle budget.
     pub blocker_budget: u32,
+    /// The direct-shadow filter width K (K×K taps).
+    pub shadow_filter: u32,
     /// Blocker triangles the grid binned (the proxies; 0 where nothing was binned).
     pub blockers: u32,
     /// Triangles of the full blocker meshes they stand for.
@@ -383,6 +387,7 @@ pub fn measure_scene(
             rays: gi.rays,
             grid: gi.grid,
             blocker_budget: gi.blocker_budget,
+            shadow_filter: gi.shadow_filter,
             blockers: timed.blockers.0,
             blocker_source: timed.blockers.1,
             pass_ms,
@@ -569,6 +574,8 @@ mod tests {
         let s = parse_sweep("kernel=16, 32,80").expect("valid");
         assert_eq!(s.values, vec![16, 32, 80]);
         assert_eq!(s.apply(GiSettings::default(), 16).kernel, 16);
+        let filter = parse_sweep("shadow-filter=1,3,5").expect("valid");
+        assert_eq!(filter.apply(GiSettings::default(), 5).shadow_filter, 5);
         assert!(parse_sweep("colour=1")
             .unwrap_err()
             .contains("not a GI setting"));

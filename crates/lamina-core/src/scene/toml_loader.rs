@@ -54,6 +54,8 @@ struct GiEntry {
     blocker_budget: Option<u32>,
     #[serde(alias = "transparent-light")]
     transparent_light: Option<bool>,
+    #[serde(alias = "shadow-filter")]
+    shadow_filter: Option<u32>,
 }
 
 /// `[camera]`.
@@ -317,6 +319,7 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         distance_guard: entry.distance_guard.unwrap_or(d.distance_guard),
         blocker_budget: entry.blocker_budget.unwrap_or(d.blocker_budget),
         transparent_light: entry.transparent_light.unwrap_or(d.transparent_light),
+        shadow_filter: entry.shadow_filter.unwrap_or(d.shadow_filter),
     };
     settings.validate()?;
     Ok(settings)

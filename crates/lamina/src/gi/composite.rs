@@ -37,6 +37,32 @@
 //! - No ambient term: the indirect light replaces it.
 //! - The shadow test offsets the point along its normal by 1.5 shadow-map texels (measured at
 //!   the point's distance for perspective maps) and compares depth without further bias.
+//! - Filtered direct shadows ([`GiSettings::shadow_filter`] `k > 1`): percentage-closer
+//!   filtering (Reeves, Salesin & Cook, "Rendering Antialiased Shadows with Depth Maps",
+//!   SIGGRAPH 1987), the mean of `k × k` bilinear taps one texel apart around the offset
+//!   point's map coordinate. The taps are summed over the `(k + 1)²` texels under them, each
+//!   weighed by its share of the taps (`1 − f, 1, …, 1, f` per axis) and given 0 or 1 on its
+//!   own, so across a straight edge the light ramps linearly over `k` texels and is 0.5 where
+//!   the map's edge lies. `k = 1` is the one nearest tap, exactly as before filtering was
+//!   added. Texels are clamped to the map, a cube map's to the point's face (within `k/2`
+//!   texels of a face's border the border texels weigh more and the next face is not read: a
+//!   penumbra across a face's border is cut there). Each texel's light is multiplied by the
+//!   transmittance at it.
+//! - A filtered texel is told apart by the surface the RSM saw there (its position and its
+//!   normal facing the light, `gi_rsm_position` / `gi_rsm_normal`): the receiver's own surface
+//!   (within a twentieth of a texel of its tangent plane) lights it, so no receiver shadows
+//!   itself however steep and however wide the filter; a surface with the receiver on its
+//!   lit side cannot come between the receiver and the light (a planar facet blocks a point
+//!   only from behind its plane), so a wall meeting the floor in a room lit from inside does
+//!   not darken the corner; an empty texel (nothing seen) counts as the hard tap counts the
+//!   point, so a point in the shadow of an occluder standing at the edge of its floor takes
+//!   no light from the void beyond (the `glass` window wall). Any other texel is compared
+//!   with the receiver's tangent plane at the texel (a receiver-plane depth, as in Isidoro's
+//!   bias, GDC 2006, but from the normal: depth is affine in the map coordinate over a plane,
+//!   so two tangent points give its gradient exactly; where the plane is seen edge-on the
+//!   gradient is undefined and the point's own depth is used). The plane goes through the
+//!   surface point, not the offset one, so the lowest part of an occluder standing on the
+//!   receiver is not taken for lit.
 //! - A point light's shadow map is its cube map (six layers, Gerasimov, "Omnidirectional
 //!   Shadow Mapping", GPU Gems 2004): the test picks the face of the largest component of the
 //!   offset point's direction from the light (`cube_face`, the rule of
@@ -44,12 +70,15 @@
 //!   direction falls between faces. A directional or spot light reads its one layer as before.
 //! - Light through transparent surfaces: each light's direct light is multiplied by the
 //!   transmittance map ([`super::transmittance`]) at the shadow test's texel and layer (one
-//!   `textureLoad` of the texel the comparison sampler's nearest tap reads), so a pane tints
-//!   or dims the light behind it; outside a map it is 1, as the visibility is.
+//!   `textureLoad` of the texel the comparison sampler's nearest tap reads, each texel when
+//!   filtered), so a pane tints or dims the light behind it; outside a map it is 1, as the
+//!   visibility is.
 //! - Unlit meshes show their base colour in the final and direct views and nothing in the
 //!   indirect and blocked views.
 //! - The grid view replaces the whole frame with the blocker heat map ([`GridBlit`]) after
 //!   this pass.
+//!
+//! [`GiSettings::shadow_filter`]: lamina_core::gi::GiSettings::shadow_filter
 
 use crate::gi::rsm::RsmView;
 use crate::gpu::profiler::PassTimer;
@@ -70,19 +99,26 @@ pub struct GiShade {
     /// Per light, x: texel world size; y: 1 for perspective; z: its first RSM layer; w: its
     /// layers (6 for a point light's cube map, else 1).
     pub shadow: [[f32; 4]; MAX_LIGHTS],
-    /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed).
+    /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed); z: the
+    /// direct-shadow filter `k` (`GiSettings::shadow_filter`).
     pub view: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 16);
 
 impl GiShade {
-    /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view` and
-    /// whether the blocked fraction is taken away (mode shadowed).
-    pub fn new(views: &[RsmView], view: OutputView, shadowed: bool) -> Self {
+    /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view`,
+    /// whether the blocked fraction is taken away (mode shadowed) and the direct-shadow filter
+    /// `shadow_filter` (taps per side, `GiSettings::shadow_filter`; 0 counts as 1).
+    pub fn new(views: &[RsmView], view: OutputView, shadowed: bool, shadow_filter: u32) -> Self {
         let mut shade = Self {
             light_view_proj: [[[0.0; 4]; 4]; MAX_RSM_LAYERS],
             shadow: [[0.0; 4]; MAX_LIGHTS],
-            view: [view_code(view), u32::from(shadowed), 0, 0],
+            view: [
+                view_code(view),
+                u32::from(shadowed),
+                shadow_filter.max(1),
+                0,
+            ],
         };
         for (layer, v) in views.iter().enumerate().take(MAX_RSM_LAYERS) {
             let Some(slot) = shade.shadow.get_mut(v.light) else {
@@ -119,6 +155,7 @@ pub struct Composite {
     pub pipelines: MeshPipelines,
     uniforms: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
+    /// The shadow test's comparison sampler (nearest).
     sampler: wgpu::Sampler,
 }
 
@@ -132,6 +169,11 @@ impl Composite {
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty,
             count: None,
+        };
+        let rsm_array = wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2Array,
+            multisampled: false,
         };
         let layout = binding::layout(
             device,
@@ -152,14 +194,9 @@ impl Composite {
                     4,
                     wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                 ),
-                fragment(
-                    5,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2Array,
-                        multisampled: false,
-                    },
-                ),
+                fragment(5, rsm_array),
+                fragment(6, rsm_array),
+                fragment(7, rsm_array),
             ],
         );
         let pipelines = ScenePipeline {
@@ -192,14 +229,15 @@ impl Composite {
     }
 
     /// Writes `shade` and returns the `@group(2)` bind group over the upsampled `indirect`
-    /// and `blocked` light, the RSM depth array and the transmittance maps.
+    /// and `blocked` light, the RSM's `[position, normal, flux, depth]` array views
+    /// (`Rsm::array_views`) and the transmittance maps.
     pub fn bind_group(
         &self,
         ctx: &Context,
         shade: &GiShade,
         indirect: &wgpu::TextureView,
         blocked: &wgpu::TextureView,
-        shadow_map: &wgpu::TextureView,
+        rsm: &[wgpu::TextureView; 4],
         transmittance: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
         ctx.queue
@@ -213,9 +251,11 @@ impl Composite {
                 (0, self.uniforms.as_entire_binding()),
                 (1, R::TextureView(indirect)),
                 (2, R::TextureView(blocked)),
-                (3, R::TextureView(shadow_map)),
+                (3, R::TextureView(&rsm[3])),
                 (4, R::Sampler(&self.sampler)),
                 (5, R::TextureView(transmittance)),
+                (6, R::TextureView(&rsm[0])),
+                (7, R::TextureView(&rsm[1])),
             ],
         )
     }

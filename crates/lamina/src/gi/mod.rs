@@ -301,13 +301,14 @@ impl GiFrame {
             &self.rsm.views,
             self.view,
             self.settings.mode == GiMode::Shadowed,
+            self.settings.shadow_filter,
         );
         self.opaque_group = Some(self.composite.bind_group(
             ctx,
             &shade,
             &self.indirect.view,
             &self.blocked.view,
-            &self.rsm.array_views[3],
+            &self.rsm.array_views,
             &self.rsm.transmittance.array_view,
         ));
         Ok(())

@@ -267,6 +267,7 @@ fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
         distance_guard: 0.5,
         blocker_budget: 100,
         transparent_light: false,
+        shadow_filter: 7,
     };
     let other = common::render(
         &ctx,

@@ -19,6 +19,7 @@ mod gi_grid;
 mod gi_grid_trace;
 mod gi_indirect;
 mod gi_lit_glass;
+mod gi_pcf;
 mod gi_point;
 mod gi_proxies;
 mod gi_reach;
