@@ -147,14 +147,18 @@ fn glass_irradiance(world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 // Lambertian shading from the frame's lights plus ambient — with GI on, in a scene with
 // transparent meshes, the glass probes' indirect light instead of the ambient term (it is the
 // one bounce, as on opaque surfaces) — two-sided, since transparent surfaces show their back
-// faces. The probes are read either way and selected, not branched on (see base_color).
+// faces. It branches on the probes' header, which lives in a storage buffer: lavapipe does not
+// specialise shaders on those (unlike uniforms, see base_color), and a frame without lit
+// glass then reads no probe.
 fn shade(albedo: vec3<f32>, world: vec3<f32>, normal_in: vec3<f32>) -> vec3<f32> {
     if draw.flags.x > 0.5 {
         return albedo;
     }
     let n = eye_facing(normal_in, world);
-    let lit_glass = glass_probes.origin.w > 0.5;
-    var light = select(frame.ambient.rgb, glass_irradiance(world, n), lit_glass);
+    var light = frame.ambient.rgb;
+    if glass_probes.origin.w > 0.5 {
+        light = glass_irradiance(world, n);
+    }
     let count = min(u32(frame.viewport.z), MAX_LIGHTS);
     for (var i = 0u; i < count; i++) {
         let s = sample_light(frame.lights[i], world);
