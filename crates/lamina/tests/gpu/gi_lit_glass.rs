@@ -8,7 +8,7 @@ use crate::common;
 use common::{context, linear, settings};
 use glam::Vec3;
 use lamina::Renderer;
-use lamina_core::gi::{GiMode, GiSettings, GLASS_PROBES};
+use lamina_core::gi::{GiMode, GiSettings, OutputView, GLASS_PROBES};
 use lamina_core::reference::indirect::Receiver;
 use lamina_core::reference::one_bounce::{one_bounce, Estimator, OneBounceSettings};
 use lamina_core::scene::procedural::parallelogram;
@@ -225,4 +225,101 @@ fn the_panes_underside_receives_the_floors_bounce_as_r2_says() {
         lo >= 0.115 && hi <= 0.125,
         "GI off: the pane should show the ambient 0.12, found {lo}..{hi}"
     );
+}
+
+/// A transparent teapot (α 1 `over`, white) standing on the floor beyond the spot's reach, seen
+/// from the lit side: all its light is the floor's bounce, through the probes, on a curved
+/// surface whose normals the ambient cube only approximates. Every pixel the teapot covers
+/// (its front surface: R1's CPU G-buffer of the same scene with the teapot opaque) against R2
+/// at that point and normal. Measured on lavapipe (R2 with 4096 cosine-weighted rays): 818
+/// pixels; R2 lights 599 of them above 0.05 and the GPU gives each at least half of R2's light
+/// (bound: all); RMSE 25.98 sRGB8 steps (bound 32), max 158; the mean 1.32 × R2's (bound
+/// ± 0.4). Brighter than R2 because the probes see every VPL — the teapot's own body does not
+/// shadow its underside or the inside of its handle — and the ambient cube blurs the cosine
+/// lobe on oblique normals; the flat pane above is within 1.2 %.
+#[test]
+fn a_transparent_teapot_receives_the_bounce_where_r2_says() {
+    let mut scene = scene();
+    let mut teapot = lamina_core::scene::procedural::builtin_mesh(
+        "teapot",
+        Material {
+            base_color: [1.0; 4],
+            alpha_mode: AlphaMode::Blend,
+            ..Material::default()
+        },
+    )
+    .expect("teapot");
+    teapot.transform([2.9, 0.0, 0.0], [0.3; 3], 0.0);
+    scene.meshes[1] = teapot;
+    scene.camera = Camera {
+        eye: [1.0, 1.1, 1.6],
+        target: [2.9, 0.45, 0.0],
+        ..Camera::default()
+    };
+    let frame = common::gi_view(&context(), &scene, gi(), OutputView::Final, (SIZE, SIZE)).0;
+    let pixels = linear(&frame.rgba8);
+    let mut opaque = scene.clone();
+    opaque.meshes[1].material.alpha_mode = AlphaMode::Opaque;
+    let receivers =
+        lamina_core::reference::indirect::cpu_receivers(&opaque, &opaque.camera, SIZE, SIZE);
+    // The teapot's pixels: receivers above the floor; their 3 × 3 neighbourhood too, so no
+    // silhouette pixel (half floor, half teapot) counts.
+    let on_teapot = |x: i32, y: i32| {
+        (0..SIZE as i32).contains(&x)
+            && (0..SIZE as i32).contains(&y)
+            && receivers[(y as u32 * SIZE + x as u32) as usize]
+                .as_ref()
+                .is_some_and(|r| r.position.y > 0.01)
+    };
+    let (mut points, mut shown) = (Vec::new(), Vec::new());
+    for y in 0..SIZE as i32 {
+        for x in 0..SIZE as i32 {
+            if (-1..=1).all(|dy| (-1..=1).all(|dx| on_teapot(x + dx, y + dy))) {
+                let r = receivers[(y as u32 * SIZE + x as u32) as usize]
+                    .clone()
+                    .expect("hit");
+                points.push(Some(r));
+                shown.push(pixels[(y as u32 * SIZE + x as u32) as usize]);
+            }
+        }
+    }
+    assert!(
+        points.len() > 300,
+        "the teapot covers {} pixels",
+        points.len()
+    );
+    let settings = OneBounceSettings {
+        samples: 4096,
+        estimator: Estimator::Hemisphere,
+        seed: 5,
+    };
+    let r2: Vec<[f32; 3]> = one_bounce(&opaque, &points, &settings)
+        .iter()
+        .map(|e| e.radiance)
+        .collect();
+    let err = lamina_core::metrics::compare_rgba8(&common::encode(&shown), &common::encode(&r2))
+        .expect("same size");
+    let gpu_mean = shown.iter().map(|p| p[1]).sum::<f32>() / shown.len() as f32;
+    let r2_mean = r2.iter().map(|p| p[1]).sum::<f32>() / r2.len() as f32;
+    // Where R2 says light arrives (above 0.05), the GPU gives at least half of it.
+    let lit: Vec<(f32, f32)> = shown
+        .iter()
+        .zip(&r2)
+        .filter(|(_, r)| r[1] > 0.05)
+        .map(|(g, r)| (g[1], r[1]))
+        .collect();
+    let dim = lit.iter().filter(|(g, r)| *g < 0.5 * r).count();
+    eprintln!(
+        "teapot: {} pixels, RMSE {:.2} sRGB8, max {}; mean GPU {gpu_mean:.4}, R2 {r2_mean:.4}; \
+         {} that R2 lights, {dim} of them under half of R2",
+        points.len(),
+        err.rmse,
+        err.max_abs,
+        lit.len()
+    );
+    assert!(lit.len() > 300, "R2 lights {} teapot pixels", lit.len());
+    assert_eq!(dim, 0, "pixels R2 lights that the GPU leaves dim");
+    assert!(err.rmse <= 32.0, "RMSE {} > 32", err.rmse);
+    let ratio = gpu_mean / r2_mean;
+    assert!((ratio - 1.0).abs() <= 0.4, "mean GPU / R2 {ratio}");
 }
