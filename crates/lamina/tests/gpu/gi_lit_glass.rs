@@ -275,10 +275,7 @@ fn a_transparent_teapot_receives_the_bounce_where_r2_says() {
     for y in 0..SIZE as i32 {
         for x in 0..SIZE as i32 {
             if (-1..=1).all(|dy| (-1..=1).all(|dx| on_teapot(x + dx, y + dy))) {
-                let r = receivers[(y as u32 * SIZE + x as u32) as usize]
-                    .clone()
-                    .expect("hit");
-                points.push(Some(r));
+                points.push(receivers[(y as u32 * SIZE + x as u32) as usize]);
                 shown.push(pixels[(y as u32 * SIZE + x as u32) as usize]);
             }
         }
