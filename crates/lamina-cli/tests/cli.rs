@@ -207,6 +207,21 @@ fn running_out_of_memory_is_a_clear_error() {
     assert!(!err.contains("panicked"), "{err}");
 }
 
+/// `lamina render` (writing to `out`) and `lamina bench --gi shadowed`, both on `cornell` with
+/// `flag value`, fail with `needle`.
+fn refused_by_render_and_bench(flag: &str, value: &str, out: &str, needle: &str) {
+    assert_fails_with(
+        &["render", "--scene", "cornell", flag, value, "-o", out],
+        needle,
+    );
+    assert_fails_with(
+        &[
+            "bench", "--gi", "shadowed", "--scene", "cornell", flag, value,
+        ],
+        needle,
+    );
+}
+
 /// `--blocker-budget` is documented in `--help`, and 0 or an absurd budget is refused by name
 /// before any device is opened, by `render` and `bench` alike.
 #[test]
@@ -219,30 +234,7 @@ fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
     let out = out.to_str().expect("utf-8 path");
     for budget in ["0", "60000000"] {
         let needle = format!("blocker-budget = {budget} is out of range 1..=50000000");
-        assert_fails_with(
-            &[
-                "render",
-                "--scene",
-                "cornell",
-                "--blocker-budget",
-                budget,
-                "-o",
-                out,
-            ],
-            &needle,
-        );
-        assert_fails_with(
-            &[
-                "bench",
-                "--gi",
-                "shadowed",
-                "--scene",
-                "cornell",
-                "--blocker-budget",
-                budget,
-            ],
-            &needle,
-        );
+        refused_by_render_and_bench("--blocker-budget", budget, out, &needle);
     }
     assert_fails_with(
         &["render", "--blocker-budget=-5", "-o", out],
@@ -265,30 +257,7 @@ fn a_shadow_filter_of_zero_or_absurd_size_is_a_clear_error() {
     let out = out.to_str().expect("utf-8 path");
     for k in ["0", "10"] {
         let needle = format!("shadow-filter = {k} is out of range 1..=9");
-        assert_fails_with(
-            &[
-                "render",
-                "--scene",
-                "cornell",
-                "--shadow-filter",
-                k,
-                "-o",
-                out,
-            ],
-            &needle,
-        );
-        assert_fails_with(
-            &[
-                "bench",
-                "--gi",
-                "shadowed",
-                "--scene",
-                "cornell",
-                "--shadow-filter",
-                k,
-            ],
-            &needle,
-        );
+        refused_by_render_and_bench("--shadow-filter", k, out, &needle);
     }
     assert_fails_with(
         &["render", "--shadow-filter=-1", "-o", out],
