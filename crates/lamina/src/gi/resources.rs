@@ -79,7 +79,7 @@ pub fn transparent_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {
 
 /// The bounds every light projection is fitted to: the opaque meshes' ([`opaque_bounds`])
 /// and, when there are opaque meshes, those of the transparent meshes that filter light
-/// ([`super::transmittance::filters_light`]), so that a pane nearer a light than every
+/// ([`GpuMesh::filters_light`](crate::raster::scene::GpuMesh::filters_light)), so that a pane nearer a light than every
 /// opaque surface is inside the light's depth range and filters its light instead of being
 /// clipped by the near plane. Without filtering meshes this is [`opaque_bounds`] exactly.
 pub fn light_bounds(scene: &GpuScene) -> Option<([f32; 3], [f32; 3])> {

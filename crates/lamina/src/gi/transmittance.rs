@@ -34,15 +34,9 @@ use crate::gi::resources::{RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_TRANSMITTANCE_
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::blend::MULTIPLY;
-use crate::raster::scene::{GpuMesh, GpuScene, SceneLayouts};
+use crate::raster::scene::{GpuScene, SceneLayouts};
 use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
 use crate::Result;
-use lamina_core::scene::BlendMode;
-
-/// True when `mesh` filters the light that crosses it: transparent and not additive.
-pub fn filters_light(mesh: &GpuMesh) -> bool {
-    mesh.transparent && mesh.blend != BlendMode::Additive
-}
 
 /// The transmittance maps (`layers` layers of `size²`) and the pipeline that fills them.
 pub struct TransmittanceMap {

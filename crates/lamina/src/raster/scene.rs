@@ -157,6 +157,11 @@ pub struct GpuMesh {
 }
 
 impl GpuMesh {
+    /// True when this mesh filters the light that crosses it: transparent and not additive
+    /// (the GI passes' transmittance maps and [`GpuScene::light_filters`]).
+    pub fn filters_light(&self) -> bool {
+        self.transparent && self.blend != lamina_core::scene::BlendMode::Additive
+    }
     /// Binds the mesh's buffers and material, then draws it.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
         pass.set_bind_group(1, &self.bind_group, &[]);
@@ -261,12 +266,12 @@ impl GpuScene {
     }
 
     /// The transparent meshes that filter the GI passes' light, in draw order: transparent and
-    /// not additive ([`crate::gi::transmittance::filters_light`]), and none when the scene was
+    /// not additive ([`GpuMesh::filters_light`]), and none when the scene was
     /// uploaded with [`Self::transparent_light`] off.
     pub fn light_filters(&self) -> impl Iterator<Item = &GpuMesh> {
         self.meshes
             .iter()
-            .filter(|m| self.transparent_light && crate::gi::transmittance::filters_light(m))
+            .filter(|m| self.transparent_light && m.filters_light())
     }
 
     /// The opaque (and alpha-masked) meshes, in draw order.

@@ -83,7 +83,7 @@ pub(super) fn load(path: &Path, budget: &mut Budget) -> Result<Vec<Mesh>> {
 }
 
 /// Loads a glTF or GLB held in memory; its buffers and images must be embedded.
-pub(super) fn load_bytes(bytes: &[u8], budget: &mut Budget) -> Result<Vec<Mesh>> {
+pub(crate) fn load_bytes(bytes: &[u8], budget: &mut Budget) -> Result<Vec<Mesh>> {
     let path = Path::new(IN_MEMORY);
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(Fail(path).err(format!(

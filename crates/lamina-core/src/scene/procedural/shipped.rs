@@ -4,6 +4,8 @@
 //! lit as a bare model file is ([`framed`]), so `--scene dragon` is what `--scene dragon.obj`
 //! was.
 
+use crate::scene::budget::Budget;
+use crate::scene::gltf_loader;
 use crate::scene::world::{framed, Scene};
 use crate::Result;
 
@@ -18,5 +20,5 @@ pub const SHIPPED: [(&str, &[u8]); 2] = [("bunny", BUNNY), ("dragon", DRAGON)];
 /// The scene of shipped mesh `name` ([`SHIPPED`]); `None` for another name.
 pub fn shipped(name: &str) -> Option<Result<Scene>> {
     let (_, bytes) = SHIPPED.iter().find(|(n, _)| *n == name)?;
-    Some(crate::scene::load_gltf_bytes(bytes).map(framed))
+    Some(gltf_loader::load_bytes(bytes, &mut Budget::default()).map(framed))
 }
