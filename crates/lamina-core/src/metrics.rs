@@ -18,12 +18,31 @@ pub struct ImageError {
 /// Compares the RGB channels of two RGBA8 buffers. Returns `None` when their lengths differ or
 /// are not whole pixels.
 pub fn compare_rgba8(a: &[u8], b: &[u8]) -> Option<ImageError> {
+    compare_pixels(a, b, |_| true)
+}
+
+/// [`compare_rgba8`] over the pixels `keep` selects (one flag per pixel, row-major), e.g. the
+/// surfaces of a frame without its background, whose matching black would dilute the RMSE;
+/// [`ImageError::worst_pixel`] indexes the whole image. `None` when the lengths differ, are not
+/// whole pixels, `keep` has another length, or it keeps no pixel.
+pub fn compare_rgba8_where(a: &[u8], b: &[u8], keep: &[bool]) -> Option<ImageError> {
+    if keep.len() * 4 != a.len() {
+        return None;
+    }
+    compare_pixels(a, b, |i| keep[i])
+}
+
+fn compare_pixels(a: &[u8], b: &[u8], keep: impl Fn(usize) -> bool) -> Option<ImageError> {
     if a.len() != b.len() || !a.len().is_multiple_of(4) || a.is_empty() {
         return None;
     }
     let mut err = ImageError::default();
-    let (mut sum_sq, mut off) = (0f64, 0usize);
+    let (mut sum_sq, mut off, mut pixels) = (0f64, 0usize, 0usize);
     for (i, (pa, pb)) in a.chunks_exact(4).zip(b.chunks_exact(4)).enumerate() {
+        if !keep(i) {
+            continue;
+        }
+        pixels += 1;
         let mut pixel_max = 0u8;
         for k in 0..3 {
             let d = pa[k].abs_diff(pb[k]);
@@ -38,7 +57,9 @@ pub fn compare_rgba8(a: &[u8], b: &[u8]) -> Option<ImageError> {
             err.worst_pixel = i;
         }
     }
-    let pixels = a.len() / 4;
+    if pixels == 0 {
+        return None;
+    }
     err.rmse = (sum_sq / (pixels * 3) as f64).sqrt();
     err.psnr = if err.rmse == 0.0 {
         f64::INFINITY
@@ -74,6 +95,28 @@ pub fn difference_heat_map(a: &[u8], b: &[u8], scale: u8) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_mask_keeps_only_its_pixels() {
+        // Pixel 0 matches, pixel 1 is off by 6 in red, pixel 2 by 30 in blue.
+        let a = [10, 20, 30, 255, 16, 0, 0, 255, 0, 0, 30, 255];
+        let b = [10, 20, 30, 255, 10, 0, 0, 255, 0, 0, 0, 255];
+        let two = compare_rgba8_where(&a, &b, &[true, true, false]).unwrap();
+        assert_eq!((two.max_abs, two.worst_pixel), (6, 1));
+        assert!((two.rmse - (36.0f64 / 6.0).sqrt()).abs() < 1e-12);
+        assert_eq!(two.pct_pixels_off, 50.0);
+        let last = compare_rgba8_where(&a, &b, &[false, false, true]).unwrap();
+        assert_eq!((last.max_abs, last.worst_pixel), (30, 2));
+        assert!((last.rmse - (900.0f64 / 3.0).sqrt()).abs() < 1e-12);
+        let all = compare_rgba8(&a, &b).unwrap();
+        assert_eq!(
+            compare_rgba8_where(&a, &b, &[true; 3]).unwrap().rmse,
+            all.rmse
+        );
+        assert!((all.rmse - (936.0f64 / 9.0).sqrt()).abs() < 1e-12);
+        assert_eq!(compare_rgba8_where(&a, &b, &[false; 3]), None);
+        assert_eq!(compare_rgba8_where(&a, &b, &[true; 2]), None);
+    }
 
     #[test]
     fn identical_images_have_no_error() {

@@ -114,8 +114,9 @@ fn mean_red(rgba: &[u8], rows: std::ops::Range<u32>) -> f64 {
 
 /// The three-level pyramid (RSM 256²: 32² cells of 8 texels, blocks of 2, K 40 so that 5 × 5
 /// cells and 5 × 5 blocks are resolved) on the same frame against R2. Measured on lavapipe:
-/// RMSE 7.67, max 122 (the wall's foot, as with two levels); far floor red 44.3 against R2's
-/// 43.5. Bounds about 1.25× those. The block ring carries little light in this frame (rows
+/// RMSE 10.45 over the 1560 surface pixels (7.45 over the whole frame, half of it background),
+/// max 119 (the wall's foot, as with two levels); far floor red 44.4 against R2's 43.5. Bounds
+/// about 1.25× those. The block ring carries little light in this frame (rows
 /// 20–27, in front of the wall's foot, where both the texels and the blocks overshoot R2): a
 /// gather that dropped it stays within these bounds, so the levels' own sums are checked in
 /// `gi_vpl_map` and the bench's R2 column on `cornell` (RSM 512², blocks of 4).
@@ -133,7 +134,7 @@ fn the_three_level_pyramid_matches_r2_on_the_wall_and_floor() {
     let err = compare(&pyramid, &expected);
     let (r2_far, far) = (mean_red(&expected, 40..46), mean_red(&pyramid, 40..46));
     eprintln!("three levels vs R2: {err:?}; far floor red {far:.1} against {r2_far:.1}");
-    assert!(err.rmse <= 9.5, "RMSE {} > 9.5", err.rmse);
+    assert!(err.rmse <= 13.0, "RMSE {} > 13", err.rmse);
     assert!(err.max_abs <= 150, "max error {} > 150", err.max_abs);
     assert!(
         (far - r2_far).abs() <= 0.1 * r2_far,
@@ -142,9 +143,10 @@ fn the_three_level_pyramid_matches_r2_on_the_wall_and_floor() {
 }
 
 /// Measured on lavapipe (64×48, RSM 64², K 16, N 2; R2 with 256 area samples per pixel):
-/// against R2 the pyramid gather's RMSE is 7.09 sRGB8 steps, the local kernel's 32.2; on the
-/// far floor (the bottom rows, 1.5–2.5 m from the wall, outside the spot's cone) R2 has a mean
-/// red of 43.5, the pyramid 44.2 (1.6 % off) and the local kernel 0.0.
+/// against R2 over the 1560 surface pixels the pyramid gather's RMSE is 9.77 sRGB8 steps, the
+/// local kernel's 45.0 (6.96 and 32.1 over the whole frame, half of it black background); on
+/// the far floor (the bottom rows, 1.5–2.5 m from the wall, outside the spot's cone) R2 has a
+/// mean red of 43.5, the pyramid 44.4 (2.1 % off) and the local kernel 0.0.
 #[test]
 fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
     let scene = wall_and_floor();
@@ -158,7 +160,8 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
         mean_red(&local, far),
     );
     // Max error measured on lavapipe: 108 (at the wall's foot); bound about 1.25× that.
-    let err_pyramid = assert_close("gi_reach_pyramid", WIDTH, HEIGHT, &pyramid, &expected, 135);
+    assert_close("gi_reach_pyramid", WIDTH, HEIGHT, &pyramid, &expected, 135);
+    let err_pyramid = compare(&pyramid, &expected);
     let err_local = compare(&local, &expected);
     eprintln!(
         "far floor red: R2 {r2_far:.1}, pyramid {pyramid_far:.1}, local {local_far:.1}\n\
@@ -188,19 +191,38 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
         "far floor: pyramid {pyramid_far:.1} against R2 {r2_far:.1}"
     );
     assert!(
-        err_pyramid.rmse <= 10.5,
-        "pyramid RMSE {} > 10.5",
+        err_pyramid.rmse <= 12.5,
+        "pyramid RMSE {} > 12.5",
         err_pyramid.rmse
     );
     assert!(
-        err_local.rmse >= 25.0,
-        "the local kernel's RMSE {} was 32.2",
+        err_local.rmse >= 36.0,
+        "the local kernel's RMSE {} was 45.0",
         err_local.rmse
     );
 }
 
+/// The error of `actual` against `expected` over the pixels that show a surface of
+/// [`wall_and_floor`] (R2's receivers): the black background, where both agree, does not
+/// dilute it.
 fn compare(actual: &[u8], expected: &[u8]) -> lamina_core::metrics::ImageError {
-    lamina_core::metrics::compare_rgba8(actual, expected).expect("same size")
+    let scene = wall_and_floor();
+    let surface: Vec<bool> =
+        lamina_core::reference::indirect::cpu_receivers(&scene, &scene.camera, WIDTH, HEIGHT)
+            .iter()
+            .map(Option::is_some)
+            .collect();
+    let all = lamina_core::metrics::compare_rgba8(actual, expected).expect("same size");
+    let err = lamina_core::metrics::compare_rgba8_where(actual, expected, &surface)
+        .expect("same size, surfaces in view");
+    eprintln!(
+        "{} of {} pixels are surfaces: RMSE {:.3} over them, {:.3} over the frame",
+        surface.iter().filter(|&&s| s).count(),
+        surface.len(),
+        err.rmse,
+        all.rmse
+    );
+    err
 }
 
 /// The mean red, green and blue (sRGB8) of `rgba` over the pixels `keep` selects.
@@ -226,7 +248,7 @@ fn pixels_facing(scene: &Scene, size: (u32, u32), normal: glam::Vec3) -> Vec<boo
 
 /// Measured on lavapipe (48², RSM 128², K 16, N 2; R2 with 256 area samples): the Cornell
 /// ceiling, outside the spot's view, has a mean indirect sRGB8 of [128.7, 121.3, 108.1] in R2,
-/// [133.1, 125.1, 112.0] with the pyramid gather (3.6 % off at most) and 0 with the local kernel.
+/// [133.5, 125.7, 112.2] with the pyramid gather (3.8 % off at most) and 0 with the local kernel.
 #[test]
 fn the_pyramid_gather_lights_the_cornell_ceiling() {
     let mut scene = lamina_core::scene::procedural::cornell();
@@ -343,7 +365,7 @@ fn kept_behind_plate(material: Material) -> (f64, f64) {
 }
 
 /// Behind an opaque grey plate. Measured on lavapipe: R2 keeps 0.195, the pyramid gather's
-/// shadow 0.141.
+/// shadow 0.142.
 #[test]
 fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
     let (r2_kept, gpu_kept) = kept_behind_plate(colored([0.5, 0.5, 0.5]));
@@ -358,7 +380,7 @@ fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
 /// Behind a half-transparent plate (`over`, α 0.5: it passes half the light that crosses it),
 /// the indirect shadow rays multiply the transmittance of the plate instead of stopping at it.
 /// R2 keeps `f + 0.5 (1 − f)` of the open case, `f` the opaque plate's kept fraction (0.195
-/// measured: 0.598 expected). Measured on lavapipe: R2 0.596, GPU 0.633 (bound: within 0.1).
+/// measured: 0.598 expected). Measured on lavapipe: R2 0.596, GPU 0.634 (bound: within 0.1).
 #[test]
 fn behind_a_half_transparent_plate_the_floor_keeps_the_fraction_r2_gives() {
     let (r2_kept, gpu_kept) = kept_behind_plate(Material::with_alpha([0.5, 0.5, 0.5], 0.5));
