@@ -485,9 +485,11 @@ fn light_through_red_glass_bounces_red() {
             err.rmse, err.max_abs
         );
         assert!(n > 800, "{n}");
-        // Measured on lavapipe (64², RSM 64², pyramid gather, 512 R2 samples): RMSE 3.87
-        // clear and 2.86 red (max 39 each, at the floor–wall edge).
-        assert!(err.rmse < 5.0, "{name}: RMSE {}", err.rmse);
+        // Measured on lavapipe (64², RSM 64², pyramid gather, 512 R2 samples), over the 2124
+        // surface pixels: RMSE 5.04 clear and 3.72 red (3.63 and 2.68 over the whole frame; max
+        // 39 each, at the floor–wall edge).
+        let surface = common::surface_error(&scene, (S, S), &frame.rgba8, &expected);
+        assert!(surface.rmse < 6.3, "{name}: RMSE {}", surface.rmse);
         means.push((gpu, cpu));
     }
     let (clear, red) = (means[0], means[1]);

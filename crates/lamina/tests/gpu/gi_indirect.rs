@@ -84,8 +84,9 @@ fn mean(rgba: &[u8]) -> f64 {
     sum as f64 / (rgba.len() / 4 * 3) as f64
 }
 
-/// Measured on lavapipe: RMSE 5.28 sRGB8 steps, max 78 (at the floor–wall edge, where the
-/// low-resolution gather and its bilateral upsample mix the two surfaces). Bound: 8.
+/// Measured on lavapipe: RMSE 6.05 sRGB8 steps over the 3116 surface pixels (5.28 over the
+/// whole frame), max 78 (at the floor–wall edge, where the low-resolution gather and its
+/// bilateral upsample mix the two surfaces). Bound: 7.5.
 #[test]
 fn indirect_view_matches_r1_unshadowed() {
     let scene = corner();
@@ -104,7 +105,12 @@ fn indirect_view_matches_r1_unshadowed() {
         100,
     );
     eprintln!("indirect vs R1 unshadowed: {err:?}");
-    assert!(err.rmse <= 8.0, "RMSE {} > 8 against R1: {err:?}", err.rmse);
+    let err = common::surface_error(&scene, (SIZE, SIZE), &actual, &expected);
+    assert!(
+        err.rmse <= 7.5,
+        "RMSE {} > 7.5 against R1: {err:?}",
+        err.rmse
+    );
 }
 
 /// Moving the wall between two frames of one renderer changes the indirect light on the floor

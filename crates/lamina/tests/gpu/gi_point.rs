@@ -481,7 +481,7 @@ fn indirect_errors(name: &str, scene: &Scene, gather: GatherMode) -> IndirectErr
         }
     }
     IndirectErrors {
-        rmse: err.rmse,
+        rmse: common::surface_error(scene, (SIZE, SIZE), &frame.rgba8, &expected).rmse,
         max: err.max_abs,
         black,
         walls,

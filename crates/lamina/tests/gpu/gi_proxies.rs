@@ -67,11 +67,12 @@ fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> (Vec
 
 /// Measured on lavapipe with the pyramid gather (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8
 /// steps), the shadowed `indirect` view against R2 (area sampling, 1024 samples per pixel):
-/// full detail (16,260 blocker triangles) RMSE 7.227, proxies (600 triangles, 3.7 %) RMSE 7.276;
+/// full detail (16,260 blocker triangles) RMSE 11.643, proxies (600 triangles, 3.7 %) RMSE
+/// 11.723, over the 1578 surface pixels (7.227 and 7.276 over the whole frame);
 /// unshadowed (mode indirect) 12.736, so the teapot's shadow is what brings the frame 5.5 closer
 /// to R2. Proxies against full detail: RMSE 0.642 (max 12), and in the `blocked` view 0.945
 /// (max 15). (With the local kernel, before the pyramid gather: 8.060, 8.066, 9.618, 0.672,
-/// 0.574.) Bounds: each against R2 within 8.5, the proxies at most 0.25 worse than full detail
+/// 0.574, over the whole frame.) Bounds: each against R2 within 14.6, the proxies at most 0.25 worse than full detail
 /// and at least 1.0 better than no shadow; proxies against full detail within 1.0 RMSE in both
 /// views.
 #[test]
@@ -142,8 +143,10 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
          proxy vs full: {e_pvf:?}\n\
          blocked view, proxy vs full: {e_blocked:?}"
     );
-    assert!(e_full.rmse <= 8.5, "full detail vs R2: {e_full:?}");
-    assert!(e_proxy.rmse <= 8.5, "proxies vs R2: {e_proxy:?}");
+    let e_full = common::surface_error(&scene, (SIZE, SIZE), &full, &r2);
+    let e_proxy = common::surface_error(&scene, (SIZE, SIZE), &proxy, &r2);
+    assert!(e_full.rmse <= 14.6, "full detail vs R2: {e_full:?}");
+    assert!(e_proxy.rmse <= 14.6, "proxies vs R2: {e_proxy:?}");
     assert!(
         e_proxy.rmse <= e_full.rmse + 0.25,
         "proxies ({}) much worse than full detail ({})",

@@ -202,27 +202,9 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
     );
 }
 
-/// The error of `actual` against `expected` over the pixels that show a surface of
-/// [`wall_and_floor`] (R2's receivers): the black background, where both agree, does not
-/// dilute it.
+/// The error of `actual` against `expected` over the surfaces of [`wall_and_floor`].
 fn compare(actual: &[u8], expected: &[u8]) -> lamina_core::metrics::ImageError {
-    let scene = wall_and_floor();
-    let surface: Vec<bool> =
-        lamina_core::reference::indirect::cpu_receivers(&scene, &scene.camera, WIDTH, HEIGHT)
-            .iter()
-            .map(Option::is_some)
-            .collect();
-    let all = lamina_core::metrics::compare_rgba8(actual, expected).expect("same size");
-    let err = lamina_core::metrics::compare_rgba8_where(actual, expected, &surface)
-        .expect("same size, surfaces in view");
-    eprintln!(
-        "{} of {} pixels are surfaces: RMSE {:.3} over them, {:.3} over the frame",
-        surface.iter().filter(|&&s| s).count(),
-        surface.len(),
-        err.rmse,
-        all.rmse
-    );
-    err
+    common::surface_error(&wall_and_floor(), (WIDTH, HEIGHT), actual, expected)
 }
 
 /// The mean red, green and blue (sRGB8) of `rgba` over the pixels `keep` selects.

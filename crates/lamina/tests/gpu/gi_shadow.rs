@@ -68,9 +68,10 @@ fn sum_where(image: &[[f32; 3]], keep: &[bool]) -> f64 {
 }
 
 /// Measured on lavapipe (thin-wall at 64², RSM 64², kernel 64, dither 4, 9 rays, grid 16³),
-/// in sRGB8 steps against R1 with exact visibility: `shadowed` RMSE 7.79 (max 112), `indirect`
-/// RMSE 17.77 (its leak behind the plate; max 103, where the low-resolution passes mix
-/// surfaces). Bounds: `shadowed` RMSE within 9, and at most two thirds of `indirect`'s.
+/// in sRGB8 steps against R1 with exact visibility over the 1603 surface pixels: `shadowed`
+/// RMSE 12.46 (max 112), `indirect` RMSE 28.41 (its leak behind the plate; max 103, where the
+/// low-resolution passes mix surfaces); over the whole frame 7.79 and 17.77. Bounds: `shadowed`
+/// RMSE within 15.5, and at most two thirds of `indirect`'s.
 #[test]
 fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
     let ctx = context();
@@ -99,9 +100,11 @@ fn shadowed_matches_r1_exact_visibility_better_than_indirect() {
         130,
     );
     eprintln!("vs R1 exact: shadowed {err_s:?}\n             indirect {err_i:?}");
+    let err_s = common::surface_error(&scene, (SIZE, SIZE), &shadowed, &expected);
+    let err_i = common::surface_error(&scene, (SIZE, SIZE), &unshadowed, &expected);
     assert!(
-        err_s.rmse <= 9.0,
-        "shadowed RMSE {} > 9: {err_s:?}",
+        err_s.rmse <= 15.5,
+        "shadowed RMSE {} > 15.5: {err_s:?}",
         err_s.rmse
     );
     assert!(

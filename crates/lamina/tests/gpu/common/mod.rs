@@ -333,6 +333,33 @@ pub fn gpu_rsm_and_vpls(
     ((f32s(&position), f16s(&normal), f16s(&flux)), vpl_levels)
 }
 
+/// The error of `actual` against `expected`, frames of `scene` from its camera at `size`, over
+/// the pixels that show a surface (R1's CPU G-buffer, which R2's images are computed at): the
+/// background, black in both GI views, would dilute the RMSE. Says both RMSEs on stderr.
+pub fn surface_error(
+    scene: &Scene,
+    (width, height): (u32, u32),
+    actual: &[u8],
+    expected: &[u8],
+) -> ImageError {
+    let surface: Vec<bool> =
+        lamina_core::reference::indirect::cpu_receivers(scene, &scene.camera, width, height)
+            .iter()
+            .map(Option::is_some)
+            .collect();
+    let all = compare_rgba8(actual, expected).expect("same size");
+    let err = lamina_core::metrics::compare_rgba8_where(actual, expected, &surface)
+        .expect("same size, surfaces in view");
+    eprintln!(
+        "{} of {} pixels are surfaces: RMSE {:.3} over them, {:.3} over the frame",
+        surface.iter().filter(|&&s| s).count(),
+        surface.len(),
+        err.rmse,
+        all.rmse
+    );
+    err
+}
+
 /// Linear RGB of an sRGB8 RGBA image, pixel by pixel.
 pub fn linear(rgba: &[u8]) -> Vec<[f32; 3]> {
     rgba.chunks_exact(4)
