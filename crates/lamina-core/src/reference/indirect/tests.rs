@@ -64,6 +64,46 @@ fn directional_rsm_flux_is_albedo_times_radiance_times_projected_area() {
     }
 }
 
+/// Moving the whole scene — the spot and its floor — moves nothing in the RSM's light: the
+/// total flux is the same, and every VPL moves with the scene. (The distance in a texel's area
+/// is the light's to the surface; the test above, with the light over the origin, cannot tell
+/// `|light − hit|` from `|light + hit|`.)
+#[test]
+fn the_spot_rsm_moves_with_its_scene() {
+    let rsm_at = |offset: Vec3| {
+        let light = Light::Spot {
+            position: (offset + Vec3::new(0.3, 3.0, -0.2)).into(),
+            direction: [0.1, -1.0, 0.05],
+            color: [1.0; 3],
+            intensity: 10.0,
+            cone_degrees: 30.0,
+        };
+        let floor = horizontal(offset, 10.0, true, coloured([0.5; 3]));
+        let scene = scene_of(vec![floor], vec![light.clone()]);
+        let (min, max) = scene.bounds().unwrap();
+        let projection = LightProjection::for_light(&light, min, max).unwrap();
+        cpu_rsm(&scene, &projection, &light, 48)
+    };
+    let here = rsm_at(Vec3::ZERO);
+    let offset = Vec3::new(4.0, 1.5, -3.0);
+    let there = rsm_at(offset);
+    let (a, b) = (total_flux(&here).x, total_flux(&there).x);
+    assert!(a > 0.0 && ((a - b) / a).abs() < 1e-6, "{a} vs {b}");
+    let (mut moved, mut flux) = (0.0f32, 0.0f32);
+    for (p, q) in here.texels.iter().zip(&there.texels) {
+        match (p, q) {
+            (Some(p), Some(q)) => {
+                moved = moved.max((p.position + offset - q.position).length());
+                flux = flux.max((p.flux - q.flux).length() / a);
+            }
+            (None, None) => {}
+            _ => panic!("a texel lit in one scene and empty in the other"),
+        }
+    }
+    eprintln!("total {a} vs {b}; worst texel moved {moved:e} m off, flux {flux:e} of the total");
+    assert!(moved < 1e-5 && flux < 4e-8, "{moved} {flux}");
+}
+
 #[test]
 fn spot_rsm_flux_matches_the_irradiance_integrated_over_the_floor() {
     let (height, intensity, cone) = (3.0f32, 10.0f32, 30.0f32);
