@@ -509,6 +509,48 @@ fn the_light_model_is_the_renderers() {
     );
 }
 
+/// The reported standard error is the sample standard deviation (divided by `n − 1`) over
+/// `√n`, scaled like the radiance: recomputed here from the very samples `estimate` draws (the
+/// same generator, seed and stream), for 40 hemisphere and 25 area samples.
+#[test]
+fn the_standard_error_is_the_unbiased_sample_deviation_over_root_n() {
+    let scene = lit_patch(1.0);
+    let r2 = OneBounce::new(&scene);
+    let x = receiver(Vec3::new(0.3, 0.0, -0.2), Vec3::Y, 0.5);
+    for (samples, estimator) in [(40, Estimator::Hemisphere), (25, Estimator::Area)] {
+        let s = OneBounceSettings {
+            samples,
+            seed: 9,
+            estimator,
+        };
+        let got = r2.estimate(&x, &s, 4);
+        let mut rng = Pcg32::new(s.seed, 4);
+        let f: Vec<f64> = (0..samples)
+            .map(|_| {
+                let v = match estimator {
+                    Estimator::Hemisphere => r2.hemisphere_sample(x.position, x.normal, &mut rng),
+                    Estimator::Area => r2.area_sample(x.position, x.normal, &mut rng),
+                };
+                f64::from(v[0])
+            })
+            .collect();
+        let n = f64::from(samples);
+        let mean = f.iter().sum::<f64>() / n;
+        let variance = f.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let scale = f64::from(x.albedo[0]) / PI64;
+        let expected = scale * (variance / n).sqrt();
+        assert!(expected > 0.0, "{samples} samples all alike");
+        assert!(
+            (f64::from(got.std_error[0]) - expected).abs() <= 1e-5 * expected,
+            "{samples}: {} vs {expected}",
+            got.std_error[0]
+        );
+        assert!(
+            (f64::from(got.radiance[0]) - scale * mean).abs() <= 1e-6 * scale * mean.abs().max(1.0)
+        );
+    }
+}
+
 #[test]
 fn the_standard_error_is_the_spread_over_seeds_and_seeds_are_deterministic() {
     let scene = lit_patch(1.0);
