@@ -98,6 +98,37 @@ fn r2_below(scene: &Scene, points: &[Vec3]) -> Vec<[f32; 3]> {
         .collect()
 }
 
+/// `scene` with every mesh opaque.
+fn opaque(scene: &Scene) -> Scene {
+    let mut opaque = scene.clone();
+    for mesh in &mut opaque.meshes {
+        mesh.material.alpha_mode = AlphaMode::Opaque;
+    }
+    opaque
+}
+
+/// The pixels of a `SIZE²` frame of `scene` whose whole 3 × 3 neighbourhood shows a surface
+/// that `keep` accepts (so no silhouette pixel counts), as R1's CPU G-buffer of `scene` with its
+/// transparent meshes made opaque sees them: each pixel's index and its receiver (the front
+/// surface, its normal facing the eye).
+fn covered_pixels(scene: &Scene, keep: impl Fn(&Receiver) -> bool) -> Vec<(usize, Receiver)> {
+    let opaque = opaque(scene);
+    let receivers =
+        lamina_core::reference::indirect::cpu_receivers(&opaque, &opaque.camera, SIZE, SIZE);
+    let size = SIZE as i32;
+    let kept = |x: i32, y: i32| {
+        (0..size).contains(&x)
+            && (0..size).contains(&y)
+            && receivers[(y * size + x) as usize]
+                .as_ref()
+                .is_some_and(&keep)
+    };
+    (0..size * size)
+        .filter(|i| (-1..=1).all(|dy| (-1..=1).all(|dx| kept(i % size + dx, i / size + dy))))
+        .filter_map(|i| Some((i as usize, receivers[i as usize]?)))
+        .collect()
+}
+
 /// The mean and the worst relative error of `gpu` against `r2` (green; the light is grey).
 fn relative_errors(gpu: &[[f32; 3]], r2: &[[f32; 3]]) -> (f32, f32) {
     let errors: Vec<f32> = gpu
@@ -172,30 +203,9 @@ fn the_panes_underside_receives_the_floors_bounce_as_r2_says() {
     // The image: every pixel whose 3×3 neighbourhood shows the pane, against R2 at the point
     // of the pane it shows.
     let pixels = linear(&frame.rgba8);
-    let cam = &scene.camera;
-    let (eye, target) = (Vec3::from(cam.eye), Vec3::from(cam.target));
-    let forward = (target - eye).normalize();
-    let right = forward.cross(Vec3::from(cam.up)).normalize();
-    let up = right.cross(forward);
-    let half = (cam.fov_y_degrees.to_radians() * 0.5).tan();
-    let on_pane = |x: i32, y: i32| -> Option<Vec3> {
-        let ndc = |v: i32| (v as f32 + 0.5) / SIZE as f32 * 2.0 - 1.0;
-        let dir = forward + right * ndc(x) * half - up * ndc(y) * half;
-        let t = (PANE_Y - eye.y) / dir.y;
-        let hit = eye + dir * t;
-        (hit.x > PANE_X[0] && hit.x < PANE_X[1] && hit.z > PANE_Z[0] && hit.z < PANE_Z[1])
-            .then_some(hit)
-    };
-    let (mut points, mut shown) = (Vec::new(), Vec::new());
-    for y in 1..SIZE as i32 - 1 {
-        for x in 1..SIZE as i32 - 1 {
-            let inside = (-1..=1).all(|dy| (-1..=1).all(|dx| on_pane(x + dx, y + dy).is_some()));
-            if let (true, Some(hit)) = (inside, on_pane(x, y)) {
-                points.push(hit);
-                shown.push(pixels[(y as u32 * SIZE + x as u32) as usize]);
-            }
-        }
-    }
+    let covered = covered_pixels(&scene, |r| (r.position.y - PANE_Y).abs() < 1e-3);
+    let points: Vec<Vec3> = covered.iter().map(|(_, r)| r.position).collect();
+    let shown: Vec<[f32; 3]> = covered.iter().map(|&(i, _)| pixels[i]).collect();
     assert!(
         points.len() > 500,
         "the pane fills the view: {}",
@@ -258,28 +268,10 @@ fn a_transparent_teapot_receives_the_bounce_where_r2_says() {
     };
     let frame = common::gi_view(&context(), &scene, gi(), OutputView::Final, (SIZE, SIZE)).0;
     let pixels = linear(&frame.rgba8);
-    let mut opaque = scene.clone();
-    opaque.meshes[1].material.alpha_mode = AlphaMode::Opaque;
-    let receivers =
-        lamina_core::reference::indirect::cpu_receivers(&opaque, &opaque.camera, SIZE, SIZE);
-    // The teapot's pixels: receivers above the floor; their 3 × 3 neighbourhood too, so no
-    // silhouette pixel (half floor, half teapot) counts.
-    let on_teapot = |x: i32, y: i32| {
-        (0..SIZE as i32).contains(&x)
-            && (0..SIZE as i32).contains(&y)
-            && receivers[(y as u32 * SIZE + x as u32) as usize]
-                .as_ref()
-                .is_some_and(|r| r.position.y > 0.01)
-    };
-    let (mut points, mut shown) = (Vec::new(), Vec::new());
-    for y in 0..SIZE as i32 {
-        for x in 0..SIZE as i32 {
-            if (-1..=1).all(|dy| (-1..=1).all(|dx| on_teapot(x + dx, y + dy))) {
-                points.push(receivers[(y as u32 * SIZE + x as u32) as usize]);
-                shown.push(pixels[(y as u32 * SIZE + x as u32) as usize]);
-            }
-        }
-    }
+    // The teapot's pixels: receivers above the floor.
+    let covered = covered_pixels(&scene, |r| r.position.y > 0.01);
+    let points: Vec<Option<Receiver>> = covered.iter().map(|&(_, r)| Some(r)).collect();
+    let shown: Vec<[f32; 3]> = covered.iter().map(|&(i, _)| pixels[i]).collect();
     assert!(
         points.len() > 300,
         "the teapot covers {} pixels",
@@ -290,7 +282,8 @@ fn a_transparent_teapot_receives_the_bounce_where_r2_says() {
         estimator: Estimator::Hemisphere,
         seed: 5,
     };
-    let r2: Vec<[f32; 3]> = one_bounce(&opaque, &points, &settings)
+    // R2 of the scene with the teapot opaque: a surface that reflects and blocks.
+    let r2: Vec<[f32; 3]> = one_bounce(&opaque(&scene), &points, &settings)
         .iter()
         .map(|e| e.radiance)
         .collect();
