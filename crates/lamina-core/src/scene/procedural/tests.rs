@@ -454,18 +454,13 @@ fn the_light_and_the_block_move_and_time_zero_is_the_default() {
 /// 2 MiB each may weigh, and load without a warning.
 #[test]
 fn the_shipped_meshes_are_the_benchmark_models() {
-    for (name, triangles, bytes) in [
-        (
-            "bunny",
-            69_451,
-            include_bytes!("../../../../../assets/bunny.glb").len(),
-        ),
-        (
-            "dragon",
-            100_000,
-            include_bytes!("../../../../../assets/dragon.glb").len(),
-        ),
-    ] {
+    assert_eq!(super::shipped::SHIPPED.len(), 2);
+    for ((name, triangles), (shipped, file)) in [("bunny", 69_451), ("dragon", 100_000)]
+        .into_iter()
+        .zip(super::shipped::SHIPPED)
+    {
+        assert_eq!(name, shipped);
+        let bytes = file.len();
         let (scene, warnings) = crate::scene::warnings::collect_warnings(|| builtin(name));
         let scene = scene.expect("shipped mesh");
         assert!(warnings.is_empty(), "{name}: {warnings:?}");
