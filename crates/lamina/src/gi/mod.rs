@@ -329,10 +329,11 @@ impl GiFrame {
         self.gbuffer
             .encode(ctx, encoder, scene, frame_bind_group, timer);
         self.rsm.encode(encoder, scene, timer);
-        if self.settings.gather == GatherMode::Pyramid || self.glass_light.active() {
+        let pyramid = self.settings.gather == GatherMode::Pyramid;
+        if pyramid || self.glass_light.active() {
             let [position, normal, flux, _] = &self.rsm.array_views;
             self.vpl_map
-                .encode(ctx, encoder, [position, normal, flux], timer);
+                .encode(ctx, encoder, [position, normal, flux], pyramid, timer);
         }
         self.glass_light
             .encode(ctx, encoder, &self.vpl_map.cells, timer);

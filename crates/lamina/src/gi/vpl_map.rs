@@ -190,17 +190,20 @@ impl VplMap {
     }
 
     /// Records the reductions (timestamp scope `gi.vpl_map`) of the RSM `rsm` (`D2Array` views
-    /// of position, normal and flux) written earlier in the same submission.
+    /// of position, normal and flux) written earlier in the same submission: the cells, and the
+    /// blocks too when `with_blocks` (only the pyramid gather reads them; the glass probes read
+    /// the cells).
     pub fn encode(
         &self,
         ctx: &Context,
         encoder: &mut wgpu::CommandEncoder,
         rsm: [&wgpu::TextureView; 3],
+        with_blocks: bool,
         timer: &PassTimer,
     ) {
         use wgpu::BindingResource as R;
         let groups: Vec<_> = std::iter::once(&self.cells)
-            .chain(&self.blocks)
+            .chain(self.blocks.iter().filter(|_| with_blocks))
             .map(|level| {
                 let group = binding::group(
                     &ctx.device,

@@ -293,7 +293,7 @@ pub fn gpu_rsm_and_vpls(
             let mut encoder = ctx.device.create_command_encoder(&Default::default());
             rsm.encode(&mut encoder, &gpu_scene, &timer);
             let [position, normal, flux, _] = &rsm.array_views;
-            vpls.encode(ctx, &mut encoder, [position, normal, flux], &timer);
+            vpls.encode(ctx, &mut encoder, [position, normal, flux], true, &timer);
             let copies = [(&rsm.position, 16), (&rsm.normal, 8), (&rsm.flux, 8)]
                 .map(|(t, bytes)| TextureCopy::record(&ctx.device, &mut encoder, t, bytes));
             let level_copies: Vec<_> = levels
