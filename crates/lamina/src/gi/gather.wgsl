@@ -80,10 +80,12 @@ fn window_around(centre: vec2<i32>, radius: i32, side: i32) -> Window {
     return Window(max(centre - vec2<i32>(radius), vec2<i32>(0)), min(centre + vec2<i32>(radius), vec2<i32>(side - 1)));
 }
 
-// The units of level `level` (0 texels, 1 blocks, 2 cells) in `outer` but not in `inner`, of
-// the dithered subset, summed as VPLs.
+// The units of one level (its maps `positions`, `normals`, `fluxes`: the RSM's texels, the
+// blocks or the cells) in `outer` but not in `inner`, of the dithered subset, summed as VPLs.
 fn gather_ring(
-    level: u32,
+    positions: texture_2d_array<f32>,
+    normals: texture_2d_array<f32>,
+    fluxes: texture_2d_array<f32>,
     layer: u32,
     outer: Window,
     inner: Window,
@@ -100,17 +102,7 @@ fn gather_ring(
             if all(u >= inner.lo) && all(u <= inner.hi) {
                 continue;
             }
-            switch level {
-                case 0u: {
-                    sum += vpl_term(layer, u, p, n, r2).term;
-                }
-                case 1u: {
-                    sum += block_vpl_term(layer, u, p, n, r2).term;
-                }
-                default: {
-                    sum += cell_vpl_term(layer, u, p, n, r2).term;
-                }
-            }
+            sum += vpl_term_in(positions, normals, fluxes, layer, u, p, n, r2).term;
         }
     }
     return sum;
@@ -131,19 +123,19 @@ fn gather_light_pyramid(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32
     let all_cells = Window(vec2<i32>(0), vec2<i32>(cells - 1));
     let kernel = kernel_centre(layer, p);
     if !kernel.inside {
-        return gather_ring(2u, layer, all_cells, EMPTY, p, n, dither);
+        return gather_ring(vpl_position, vpl_normal, vpl_flux, layer, all_cells, EMPTY, p, n, dither);
     }
     let radius = max(i32(params.kernel.y) / cell - 1, 0) / 2;
     let near_cells = window_around(kernel.texel / cell, radius, cells);
-    var sum = gather_ring(2u, layer, all_cells, near_cells, p, n, dither);
+    var sum = gather_ring(vpl_position, vpl_normal, vpl_flux, layer, all_cells, near_cells, p, n, dither);
     var near_texels = refine(near_cells, cell, size);
     if block > 1 {
         let blocks = (size + block - 1) / block;
         let near_blocks = window_around(kernel.texel / block, radius, blocks);
-        sum += gather_ring(1u, layer, refine(near_cells, cell / block, blocks), near_blocks, p, n, dither);
+        sum += gather_ring(block_position, block_normal, block_flux, layer, refine(near_cells, cell / block, blocks), near_blocks, p, n, dither);
         near_texels = refine(near_blocks, block, size);
     }
-    return sum + gather_ring(0u, layer, near_texels, EMPTY, p, n, dither);
+    return sum + gather_ring(rsm_position, rsm_normal, rsm_flux, layer, near_texels, EMPTY, p, n, dither);
 }
 #endif
 

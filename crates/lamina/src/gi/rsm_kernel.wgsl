@@ -97,11 +97,6 @@ fn cell_vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) 
     return vpl_term_in(vpl_position, vpl_normal, vpl_flux, layer, t, p, n, r2);
 }
 
-// The VPL of block `t` of light `layer`'s reduced VPL map seen from the receiver (p, n).
-fn block_vpl_term(layer: u32, t: vec2<i32>, p: vec3<f32>, n: vec3<f32>, r2: f32) -> Vpl {
-    return vpl_term_in(block_position, block_normal, block_flux, layer, t, p, n, r2);
-}
-
 // The VPL at texel `t` of layer `layer` of the maps `positions`, `normals`, `fluxes`.
 fn vpl_term_in(
     positions: texture_2d_array<f32>,
