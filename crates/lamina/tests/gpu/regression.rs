@@ -3,7 +3,10 @@
 //! make claims of "unchanged" and "bit-identical" checkable: on the adapter that wrote them
 //! (`tests/regression/ADAPTER`, lavapipe) the image must be the same byte for byte. On another
 //! adapter rounding differs, so the test says so and checks only that the images are close
-//! (RMSE ≤ 2 steps). The truths live elsewhere (the exact CPU composite, closed forms, R2).
+//! (RMSE ≤ 2 steps). A CPU adapter (lavapipe) is the same adapter only on the same host CPU:
+//! LLVM compiles the shaders for the CPU it runs on, and one with other vector extensions rounds
+//! a few pixels differently, so the identity names the CPU model and a hash of its feature
+//! flags. The truths live elsewhere (the exact CPU composite, closed forms, R2).
 //!
 //! When a change is meant to alter images, rewrite them with
 //! `LAMINA_UPDATE_REGRESSION=1 cargo test --workspace --test gpu regression` and commit them
@@ -34,20 +37,45 @@ fn read_png(path: &Path) -> Option<Vec<u8>> {
     Some(buf)
 }
 
+/// Who rendered the images: the adapter's name, and for a CPU adapter the host CPU's model and
+/// an FNV-1a hash of its feature flags (from `/proc/cpuinfo`; "unknown CPU" where that is
+/// unreadable).
+fn adapter_identity(ctx: &lamina::gpu::Context) -> String {
+    if ctx.info.device_type != wgpu::DeviceType::Cpu {
+        return ctx.info.name.clone();
+    }
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |key: &str| {
+        cpuinfo
+            .lines()
+            .find_map(|l| l.split_once(':').filter(|(k, _)| k.trim() == key))
+            .map(|(_, v)| v.trim().to_owned())
+    };
+    match (field("model name"), field("flags")) {
+        (Some(model), Some(flags)) => {
+            let hash = flags.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+            });
+            format!("{} on {model}, CPU flags {hash:016x}", ctx.info.name)
+        }
+        _ => format!("{} on an unknown CPU", ctx.info.name),
+    }
+}
+
 #[test]
 fn built_in_scenes_look_as_committed() {
     let ctx = context();
+    let identity = adapter_identity(&ctx);
     let update = std::env::var_os("LAMINA_UPDATE_REGRESSION").is_some();
     let adapter_file = folder().join("ADAPTER");
     let recorded = std::fs::read_to_string(&adapter_file).unwrap_or_default();
     if update {
-        std::fs::write(&adapter_file, format!("{}\n", ctx.info.name)).expect("write ADAPTER");
+        std::fs::write(&adapter_file, format!("{identity}\n")).expect("write ADAPTER");
     }
-    let exact = update || recorded.trim() == ctx.info.name;
+    let exact = update || recorded.trim() == identity;
     if !exact {
         println!(
-            "regression: this adapter ({}) did not write the images ({}): checking RMSE ≤ {OTHER_ADAPTER_RMSE} only",
-            ctx.info.name,
+            "regression: this adapter ({identity}) did not write the images ({}): checking RMSE ≤ {OTHER_ADAPTER_RMSE} only",
             recorded.trim()
         );
     }
