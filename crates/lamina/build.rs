@@ -10,7 +10,8 @@
 //!   itself, at most once per program); `{VAR}` in the path takes the variant's value;
 //! - `#if VAR == value` … `#endif` — the lines between are kept only in that variant;
 //! - `#requires CAP` — the program needs an optional device capability (`early_depth_test`,
-//!   `sample_rate_shading`, `subgroups`); requirements of imported parts count;
+//!   `sample_rate_shading`, `subgroups`, `primitive_index`); requirements of imported parts
+//!   count;
 //! - `#library CONST` — the program is a library for an app's own shader: it has no entry
 //!   point, and the app's module defines the `u32` constant `CONST` that it reads (the bind
 //!   group index of `lamina::oit::embed`).
@@ -25,7 +26,12 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-const CAPABILITIES: &[&str] = &["early_depth_test", "sample_rate_shading", "subgroups"];
+const CAPABILITIES: &[&str] = &[
+    "early_depth_test",
+    "sample_rate_shading",
+    "subgroups",
+    "primitive_index",
+];
 
 fn main() {
     let src =
@@ -297,11 +303,12 @@ fn write_program(out: &mut String, program: &Written<'_>) {
         out,
         "    Program {{ name: {name:?}, label: {label:?}, entry: {entry:?}, defines: &[{}], \
          constants: &[{}], requires: Requires {{ early_depth_test: {}, sample_rate_shading: {}, \
-         subgroups: {} }}, library: {library:?}, source: {source:?} }},",
+         subgroups: {}, primitive_index: {} }}, library: {library:?}, source: {source:?} }},",
         defines.join(", "),
         constants.join(", "),
         has("early_depth_test"),
         has("sample_rate_shading"),
         has("subgroups"),
+        has("primitive_index"),
     );
 }

@@ -288,8 +288,12 @@ pub struct DrawUniforms {
     pub flags: [f32; 4],
     /// Linear RGB emission added to the shaded colour ([`Material::emissive`](crate::scene::Material::emissive)); w unused.
     pub emissive: [f32; 4],
+    /// x: one plus the number of transparent triangles drawn before this mesh in the scene's
+    /// draw order, so that `x + primitive_index` ranks every transparent fragment of a pixel
+    /// by draw order, from 1 (depth peeling's tie-break); 0 for opaque meshes. yzw unused.
+    pub first_triangle: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<DrawUniforms>() == 48);
+const _: () = assert!(std::mem::size_of::<DrawUniforms>() == 64);
 
 /// One vertex as the shaders read it.
 #[repr(C)]

@@ -90,7 +90,9 @@ impl Context {
             // The frame's depth-stencil buffer keeps f32 depth when the device has this.
             | wgpu::Features::DEPTH32FLOAT_STENCIL8
             // Linked-list OIT's subgroup allocation (ppll::Alloc::Subgroup).
-            | wgpu::Features::SUBGROUP;
+            | wgpu::Features::SUBGROUP
+            // Depth peeling's tie-break between fragments at equal depth.
+            | wgpu::Features::PRIMITIVE_INDEX;
         let desc = wgpu::DeviceDescriptor {
             label: Some("lamina.device"),
             required_features: adapter.features() & wanted,

@@ -19,17 +19,17 @@ pub const OVER_OPAQUE: BlendState = BlendState {
     alpha: component(F::Zero, F::One, Op::Add),
 };
 
+/// `(C, T)` over `(C, T)`: `C = src.rgb + src.a · C` and `T *= src.a`, both accumulations
+/// (premultiplied colour, transmittance), the source in front.
+pub const OVER_ACCUMULATION: BlendState = BlendState {
+    color: component(F::One, F::SrcAlpha, Op::Add),
+    alpha: component(F::Zero, F::SrcAlpha, Op::Add),
+};
+
 /// Front-to-back "under" into an accumulation `(C, T)` that starts at `(0, 0, 0, 1)`: a source
 /// `(α·c, α)` gives `C += T·α·c` and `T *= 1 − α`.
 pub const UNDER: BlendState = BlendState {
     color: component(F::DstAlpha, F::One, Op::Add),
-    alpha: component(F::Zero, F::OneMinusSrcAlpha, Op::Add),
-};
-
-/// Back-to-front "over" of premultiplied layers: `rgb = src.rgb + (1 − src.a) · rgb`,
-/// `T *= 1 − src.a` (the target's alpha is a transmittance).
-pub const OVER_PREMULTIPLIED: BlendState = BlendState {
-    color: component(F::One, F::OneMinusSrcAlpha, Op::Add),
     alpha: component(F::Zero, F::OneMinusSrcAlpha, Op::Add),
 };
 

@@ -224,11 +224,13 @@ impl GpuScene {
             height: 1,
             rgba8: vec![255; 4],
         };
+        let first_triangles = transparent_first_triangles(&scene.meshes)?;
         let meshes = ctx.scoped("uploading the scene", || {
             scene
                 .meshes
                 .iter()
-                .map(|mesh| upload_mesh(ctx, layouts, &sampler, &white, mesh))
+                .zip(first_triangles)
+                .map(|(mesh, first)| upload_mesh(ctx, layouts, &sampler, &white, mesh, first))
                 .collect::<Vec<_>>()
         })?;
         Ok(Self {
@@ -301,12 +303,36 @@ impl GpuScene {
     }
 }
 
+/// Each mesh's [`DrawUniforms::first_triangle`]: one plus the transparent triangles before it in
+/// draw order for a transparent mesh, 0 for an opaque one. An error when the transparent
+/// triangles do not fit the `u32` rank.
+fn transparent_first_triangles(meshes: &[Mesh]) -> Result<Vec<u32>> {
+    let mut next = 1u64;
+    let mut firsts = Vec::with_capacity(meshes.len());
+    for mesh in meshes {
+        if !mesh.is_transparent() {
+            firsts.push(0);
+            continue;
+        }
+        firsts.push(next as u32);
+        next += mesh.indices.len() as u64 / 3;
+        if next > u64::from(u32::MAX) {
+            return Err(Error::Scene(lamina_core::Error::InvalidScene(format!(
+                "more than {} transparent triangles; the renderer ranks at most that many",
+                u32::MAX - 1
+            ))));
+        }
+    }
+    Ok(firsts)
+}
+
 fn upload_mesh(
     ctx: &Context,
     layouts: &SceneLayouts,
     sampler: &wgpu::Sampler,
     white: &lamina_core::scene::Texture,
     mesh: &Mesh,
+    first_triangle: u32,
 ) -> GpuMesh {
     let device = &ctx.device;
     let label = |what: &str| format!("scene.{}.{what}", mesh.name);
@@ -353,6 +379,7 @@ fn upload_mesh(
             material.emissive[2],
             0.0,
         ],
+        first_triangle: [first_triangle, 0, 0, 0],
     };
     let uniform_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(&label("draw")),

@@ -29,6 +29,9 @@ struct DrawUniforms {
     flags: vec4<f32>,
     // Linear RGB emission added to the shaded colour (lamina_core::scene::Material::emissive).
     emissive: vec4<f32>,
+    // x: one plus the transparent triangles drawn before this mesh (lamina_core::layout::
+    // DrawUniforms::first_triangle): x + primitive_index ranks a pixel's fragments by draw order.
+    first_triangle: vec4<u32>,
 }
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;

@@ -30,6 +30,9 @@ pub struct Requires {
     /// Subgroup operations in fragment shaders: the `SUBGROUP` feature (naga's `SUBGROUP`
     /// capability).
     pub subgroups: bool,
+    /// `@builtin(primitive_index)`: the `PRIMITIVE_INDEX` feature (naga's `PRIMITIVE_INDEX`
+    /// capability).
+    pub primitive_index: bool,
 }
 
 /// One composed WGSL program: an entry file with its imports carried out for one variant.

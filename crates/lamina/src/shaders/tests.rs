@@ -24,6 +24,9 @@ fn validate(label: &str, module: &naga::Module, requires: crate::shaders::Requir
     if requires.subgroups {
         caps |= naga::valid::Capabilities::SUBGROUP;
     }
+    if requires.primitive_index {
+        caps |= naga::valid::Capabilities::PRIMITIVE_INDEX;
+    }
     validator(caps)
         .validate(module)
         .unwrap_or_else(|e| panic!("{label}: {e:?}"));
@@ -160,7 +163,7 @@ fn host_field_offsets_match_the_shaders() {
     );
     assert_eq!(
         struct_members(&module, "DrawUniforms"),
-        host_members!(DrawUniforms: base_color, flags, emissive)
+        host_members!(DrawUniforms: base_color, flags, emissive, first_triangle)
     );
     assert_eq!(
         struct_members(&module, "Light"),

@@ -39,4 +39,5 @@ mod shipped_meshes;
 mod sort;
 mod stencil;
 mod surface_inputs;
+mod ties;
 mod weighted_blended;

@@ -10,10 +10,15 @@
 //! # Implementation details
 //! - Every layer waits for its occlusion query on the CPU before the next is recorded, as the
 //!   original does; that round trip is part of the technique's cost.
-//! - Exact for pixels with at most `max_layers` layers, except that fragments at *exactly* the
-//!   same depth in one pixel collapse into one layer (the later is peeled away with the earlier).
-//! - Memory: two `Depth32Float` peel buffers, a layer and an accumulation target in
-//!   `Rgba16Float`: `24·W·H` bytes.
+//! - Exact for pixels with at most `max_layers` layers, fragments at *exactly* the same depth
+//!   included: each fragment also carries a rank that grows with draw order (the mesh's first
+//!   transparent triangle plus `@builtin(primitive_index)`), and layers peel in (depth, rank)
+//!   order, so coincident faces (a leaf's two sides, a decal on glass) peel one at a time, the
+//!   first drawn in front. A second, `R32Uint` target holds the layer's rank next to its depth.
+//!   Adapters without `wgpu::Features::PRIMITIVE_INDEX` rank every fragment 0: there, fragments
+//!   at equal depth collapse into one layer ([`DepthPeeling::peels_ties_apart`] says which).
+//! - Memory: two `Depth32Float` peel buffers, two `R32Uint` rank targets, a layer and an
+//!   accumulation target in `Rgba16Float`: `32·W·H` bytes.
 
 use crate::gpu::requirements::Requirement;
 use crate::gpu::{binding, readback, Context};
@@ -28,6 +33,8 @@ use crate::shaders;
 use crate::Result;
 
 const LAYER_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+/// The peeled fragment's rank (see the module documentation).
+const RANK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 
 /// What an adapter needs for depth peeling: nothing beyond the baseline.
 pub const REQUIREMENTS: &[Requirement] = &[];
@@ -36,6 +43,10 @@ pub const REQUIREMENTS: &[Requirement] = &[];
 pub struct DepthPeeling {
     max_layers: u32,
     peel_depth_views: [wgpu::TextureView; 2],
+    /// `peel_rank_views[i]`: the rank of the fragment in `peel_depth_views[i]`.
+    peel_rank_views: [wgpu::TextureView; 2],
+    /// Whether fragments at equal depth peel one at a time (the device ranks them).
+    peels_ties_apart: bool,
     layer_view: wgpu::TextureView,
     accumulation_view: wgpu::TextureView,
     /// In the variants each mesh needs (single-sided meshes cull back faces).
@@ -64,7 +75,17 @@ impl DepthPeeling {
                 "depth peeling needs max_layers ≥ 1",
             ));
         }
-        let peel_module = shaders::program("oit.depth_peeling.peel", &[])?.module(ctx)?;
+        let peels_ties_apart = ctx
+            .device
+            .features()
+            .contains(wgpu::Features::PRIMITIVE_INDEX);
+        let ties = if peels_ties_apart {
+            "primitive"
+        } else {
+            "depth"
+        };
+        let peel_module =
+            shaders::program("oit.depth_peeling.peel", &[("TIES", ties)])?.module(ctx)?;
         let under_module = shaders::program("oit.depth_peeling.under", &[])?.module(ctx)?;
         let composite_module = shaders::program("oit.depth_peeling.composite", &[])?.module(ctx)?;
         ctx.scoped("creating depth peeling", || {
@@ -85,23 +106,31 @@ impl DepthPeeling {
                 depth("oit.depth_peeling.depth.0"),
                 depth("oit.depth_peeling.depth.1"),
             ];
-            let color = |label| {
+            let color = |label, format| {
                 binding::screen_texture(
                     device,
                     label,
                     size,
-                    LAYER_FORMAT,
+                    format,
                     U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
                 )
                 .1
             };
-            let layer_view = color("oit.depth_peeling.layer");
-            let accumulation_view = color("oit.depth_peeling.accumulation");
+            let peel_rank_views = [
+                color("oit.depth_peeling.rank.0", RANK_FORMAT),
+                color("oit.depth_peeling.rank.1", RANK_FORMAT),
+            ];
+            let layer_view = color("oit.depth_peeling.layer", LAYER_FORMAT);
+            let accumulation_view = color("oit.depth_peeling.accumulation", LAYER_FORMAT);
 
             let peel_layout = binding::layout(
                 device,
                 "oit.depth_peeling.peel.layout",
-                &[binding::depth_texture(0), binding::depth_texture(1)],
+                &[
+                    binding::depth_texture(0),
+                    binding::depth_texture(1),
+                    binding::texture(2, wgpu::TextureSampleType::Uint),
+                ],
             );
             let peel_bind_groups = [1, 0].map(|previous| {
                 binding::group(
@@ -117,6 +146,10 @@ impl DepthPeeling {
                             1,
                             wgpu::BindingResource::TextureView(&peel_depth_views[previous]),
                         ),
+                        (
+                            2,
+                            wgpu::BindingResource::TextureView(&peel_rank_views[previous]),
+                        ),
                     ],
                 )
             });
@@ -125,7 +158,7 @@ impl DepthPeeling {
                 module: &peel_module,
                 fragment_entry: "fs_peel",
                 extra_layouts: &[&peel_layout],
-                targets: &[Some(LAYER_FORMAT.into())],
+                targets: &[Some(LAYER_FORMAT.into()), Some(RANK_FORMAT.into())],
                 // The peel buffers, not the frame's depth-stencil buffer.
                 depth: Some(SceneDepth {
                     format: Some(DEPTH_FORMAT),
@@ -186,10 +219,13 @@ impl DepthPeeling {
                 mapped_at_creation: false,
             });
             let memory_bytes = 2 * binding::texture_bytes(size, DEPTH_FORMAT)
+                + 2 * binding::texture_bytes(size, RANK_FORMAT)
                 + 2 * binding::texture_bytes(size, LAYER_FORMAT);
             Self {
                 max_layers: settings.max_layers,
                 peel_depth_views,
+                peel_rank_views,
+                peels_ties_apart,
                 layer_view,
                 accumulation_view,
                 peel_pipeline,
@@ -205,6 +241,12 @@ impl DepthPeeling {
                 memory_bytes,
             }
         })
+    }
+
+    /// True when fragments at exactly equal depth peel one at a time (the device has
+    /// `wgpu::Features::PRIMITIVE_INDEX`); false when they collapse into one layer.
+    pub fn peels_ties_apart(&self) -> bool {
+        self.peels_ties_apart
     }
 
     /// Layers peeled in the last frame (including the final, empty one that stopped the loop).
@@ -229,10 +271,13 @@ impl DepthPeeling {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("oit.depth_peeling.peel"),
             timestamp_writes: inputs.timer.render_pass("oit.depth_peeling.peel"),
-            color_attachments: &[Some(clear_attachment(
-                &self.layer_view,
-                wgpu::Color::TRANSPARENT,
-            ))],
+            color_attachments: &[
+                Some(clear_attachment(&self.layer_view, wgpu::Color::TRANSPARENT)),
+                Some(clear_attachment(
+                    &self.peel_rank_views[write],
+                    wgpu::Color::TRANSPARENT,
+                )),
+            ],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.peel_depth_views[write],
                 depth_ops: Some(wgpu::Operations {
@@ -288,18 +333,25 @@ impl Transparency for DepthPeeling {
         encoder: &mut wgpu::CommandEncoder,
         inputs: &PassInputs<'_>,
     ) {
-        // Start: nothing accumulated, and a "previous layer" at depth 0 so layer 0 keeps everything.
+        // Start: nothing accumulated, and a "previous layer" at depth 0 and rank 0 so layer 0
+        // keeps everything (ranks start at 1).
         encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("oit.depth_peeling.clear"),
-            color_attachments: &[Some(clear_attachment(
-                &self.accumulation_view,
-                wgpu::Color {
-                    r: 0.0,
-                    g: 0.0,
-                    b: 0.0,
-                    a: 1.0,
-                },
-            ))],
+            color_attachments: &[
+                Some(clear_attachment(
+                    &self.accumulation_view,
+                    wgpu::Color {
+                        r: 0.0,
+                        g: 0.0,
+                        b: 0.0,
+                        a: 1.0,
+                    },
+                )),
+                Some(clear_attachment(
+                    &self.peel_rank_views[1],
+                    wgpu::Color::TRANSPARENT,
+                )),
+            ],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.peel_depth_views[1],
                 depth_ops: Some(wgpu::Operations {

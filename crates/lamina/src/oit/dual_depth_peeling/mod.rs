@@ -12,8 +12,9 @@
 //! 2. **Peel** (pass `k`): every fragment compares its depth with the range of pass `k − 1`.
 //!    Outside it, the fragment was peeled before and is discarded; at the nearest depth it is
 //!    blended "under" the front accumulator (front to back); at the farthest depth it is blended
-//!    "over" the back accumulator (back to front); strictly inside, it writes `(−z, z)` into the
-//!    other depth target (ping-pong), forming the next range.
+//!    "under" the pass's back layer; strictly inside, it writes `(−z, z)` into the other depth
+//!    target (ping-pong), forming the next range. A full-screen pass then puts the back layer
+//!    over the back accumulator (back to front), as the paper's back-blending pass does.
 //! 3. **Stop test**: a full-screen pass over the new range, inside occlusion queries, counts the
 //!    pixels with layers left; the frame so far is submitted and the count read back. Peeling
 //!    stops when no pixel has a layer left, or after [`Settings::max_layers`](crate::Settings::max_layers) layers.
@@ -31,14 +32,16 @@
 //!   `wgpu::Features::FLOAT32_BLENDABLE`, and the three targets of a peel pass blend differently,
 //!   which needs the `INDEPENDENT_BLEND` downlevel flag.
 //! - Fixed-function blending instead of the paper's `MAX`-blended temporaries: only fragments at
-//!   exactly the pass's nearest (farthest) depth reach the front (back) target, so the blend only
-//!   ever mixes fragments of one layer — fragments at equal depth are all kept, composited in
-//!   rasterization order (the linked list orders such ties by colour). This removes the paper's
-//!   extra full-screen back-blending pass per layer.
-//! - Memory: `2·8·W·H + 2·16·W·H = 48·W·H` bytes, plus 48 bytes of queries and staging.
+//!   exactly the pass's nearest (farthest) depth reach the front target (back layer), so the
+//!   blend only ever mixes fragments of one depth. Fragments at equal depth are all kept, and
+//!   both ends composite them "under" in rasterization order, the first drawn in front, as
+//!   [depth peeling](crate::oit::depth_peeling) orders them (the linked list orders such ties by
+//!   their node contents instead). Blending the back end straight into its accumulator "over"
+//!   would save the back-blending pass but put the *last* drawn of a tie in front.
+//! - Memory: `2·8·W·H + 3·16·W·H = 64·W·H` bytes, plus 48 bytes of queries and staging.
 //! - Passes per frame for `n` depth layers: 1 init + `P = min(⌈n/2⌉, ⌈max_layers/2⌉)` peel
-//!   geometry passes, `P + 1` full-screen stop tests (`P` when an odd `max_layers` ends the
-//!   peeling), 1 combine. Each stop test ends a submission that the CPU waits for and reads
+//!   geometry passes, a full-screen back blend after each two-ended one, `P + 1` full-screen
+//!   stop tests (`P` when an odd `max_layers` ends the peeling), 1 combine. Each stop test ends a submission that the CPU waits for and reads
 //!   back (the round trip the original pays for its occlusion query too).
 //! - Limits: layers beyond `max_layers` are dropped (the middle of the depth range is lost first,
 //!   since layers are peeled from both ends); the pixels that lost layers are reported in
@@ -53,7 +56,7 @@ use crate::oit::config::BuildInputs;
 use crate::oit::technique::{Transparency, TransparencyStats};
 use crate::raster::blend;
 use crate::raster::formats::HDR_FORMAT;
-use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pipeline};
+use crate::raster::fullscreen::{fullscreen_pass, fullscreen_pass_into, fullscreen_pipeline};
 use crate::raster::pass::PassInputs;
 use crate::raster::scene_pipeline::{MeshPipelines, ScenePipeline};
 use crate::raster::targets::ScreenTarget;
@@ -96,6 +99,10 @@ pub struct DualDepthPeeling {
     depth: [ScreenTarget; 2],
     front: ScreenTarget,
     back: ScreenTarget,
+    /// One peel pass's back layer, before [`Self::back_pipeline`] puts it over `back`.
+    back_layer: ScreenTarget,
+    back_pipeline: wgpu::RenderPipeline,
+    back_bind_group: wgpu::BindGroup,
     /// In the variants each mesh needs (single-sided meshes cull back faces).
     init_pipeline: MeshPipelines,
     /// In the variants each mesh needs (single-sided meshes cull back faces).
@@ -125,6 +132,7 @@ impl DualDepthPeeling {
         let check_module = shaders::program("oit.dual_depth_peeling.check", &[])?.module(ctx)?;
         let combine_module =
             shaders::program("oit.dual_depth_peeling.combine", &[])?.module(ctx)?;
+        let back_module = shaders::program("oit.dual_depth_peeling.back", &[])?.module(ctx)?;
         ctx.scoped("creating dual depth peeling", || {
             let device = &ctx.device;
             let depth = [
@@ -144,6 +152,12 @@ impl DualDepthPeeling {
             let front =
                 ScreenTarget::new(device, "oit.dual_depth_peeling.front", size, ACCUM_FORMAT);
             let back = ScreenTarget::new(device, "oit.dual_depth_peeling.back", size, ACCUM_FORMAT);
+            let back_layer = ScreenTarget::new(
+                device,
+                "oit.dual_depth_peeling.back_layer",
+                size,
+                ACCUM_FORMAT,
+            );
 
             let peel_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("oit.dual_depth_peeling.peel.layout"),
@@ -187,7 +201,7 @@ impl DualDepthPeeling {
                     }),
                     Some(wgpu::ColorTargetState {
                         format: ACCUM_FORMAT,
-                        blend: Some(blend::OVER_PREMULTIPLIED),
+                        blend: Some(blend::UNDER),
                         write_mask: back_writes,
                     }),
                 ]
@@ -253,6 +267,29 @@ impl DualDepthPeeling {
                 1,
             );
 
+            let back_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("oit.dual_depth_peeling.back.layout"),
+                entries: &[binding::color_texture(0)],
+            });
+            let back_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("oit.dual_depth_peeling.back.bind_group"),
+                layout: &back_layout,
+                entries: &[binding::view(0, &back_layer.view)],
+            });
+            let back_pipeline = fullscreen_pipeline(
+                ctx,
+                &back_module,
+                "fs_back",
+                &[Some(&back_layout)],
+                wgpu::ColorTargetState {
+                    format: ACCUM_FORMAT,
+                    blend: Some(blend::OVER_ACCUMULATION),
+                    write_mask: wgpu::ColorWrites::ALL,
+                },
+                "oit.dual_depth_peeling.back.pipeline",
+                1,
+            );
+
             let queries = device.create_query_set(&wgpu::QuerySetDescriptor {
                 label: Some("oit.dual_depth_peeling.layers_left"),
                 ty: wgpu::QueryType::Occlusion,
@@ -268,7 +305,7 @@ impl DualDepthPeeling {
                 readback::staging_buffer(device, "oit.dual_depth_peeling.layers_left.readback", 16);
             let pixels = u64::from(size.0) * u64::from(size.1);
             let stats = TransparencyStats {
-                memory_bytes: pixels * (2 * 8 + 2 * 16) + 16 + 16 + 16,
+                memory_bytes: pixels * (2 * 8 + 3 * 16) + 16 + 16 + 16,
                 ..Default::default()
             };
             Self {
@@ -276,6 +313,9 @@ impl DualDepthPeeling {
                 depth,
                 front,
                 back,
+                back_layer,
+                back_pipeline,
+                back_bind_group,
                 init_pipeline,
                 peel_pipeline,
                 peel_front_only_pipeline,
@@ -377,12 +417,12 @@ impl DualDepthPeeling {
             }
             let both_ends = budget >= 2;
             let write = 1 - read;
+            let accum_load = if first {
+                clear_accumulator()
+            } else {
+                wgpu::LoadOp::Load
+            };
             {
-                let accum_load = if first {
-                    clear_accumulator()
-                } else {
-                    wgpu::LoadOp::Load
-                };
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("oit.dual_depth_peeling.peel"),
                     timestamp_writes: inputs.timer.render_pass("oit.dual_depth_peeling.peel"),
@@ -392,7 +432,10 @@ impl DualDepthPeeling {
                             clear_depth(),
                         )),
                         Some(binding::color_attachment(&self.front.view, accum_load)),
-                        Some(binding::color_attachment(&self.back.view, accum_load)),
+                        Some(binding::color_attachment(
+                            &self.back_layer.view,
+                            clear_accumulator(),
+                        )),
                     ],
                     ..Default::default()
                 });
@@ -404,6 +447,26 @@ impl DualDepthPeeling {
                 pass.set_bind_group(0, inputs.frame_bind_group, &[]);
                 pass.set_bind_group(2, &self.peel_bind_groups[read], &[]);
                 pipelines.draw(ctx, &mut pass, inputs.scene.transparent());
+            }
+            if both_ends {
+                fullscreen_pass_into(
+                    encoder,
+                    "oit.dual_depth_peeling.back",
+                    inputs,
+                    binding::color_attachment(&self.back.view, accum_load),
+                    &self.back_pipeline,
+                    &self.back_bind_group,
+                );
+            } else if first {
+                // A front-only first pass (max_layers 1) leaves the back accumulator empty.
+                encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("oit.dual_depth_peeling.clear_back"),
+                    color_attachments: &[Some(binding::color_attachment(
+                        &self.back.view,
+                        clear_accumulator(),
+                    ))],
+                    ..Default::default()
+                });
             }
             first = false;
             peel_passes += 1;

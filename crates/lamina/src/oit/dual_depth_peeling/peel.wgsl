@@ -30,7 +30,8 @@ struct PeelOut {
     @location(0) depth: vec2<f32>,
     // The nearest layer, premultiplied colour and alpha, blended "under" front to back.
     @location(1) front: vec4<f32>,
-    // The farthest layer, premultiplied colour and alpha, blended "over" back to front.
+    // The farthest layer, premultiplied colour and alpha, blended "under" into the pass's back
+    // layer in draw order (the back-blending pass puts that layer over the ones behind it).
     @location(2) back: vec4<f32>,
 }
 
