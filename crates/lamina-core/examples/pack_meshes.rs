@@ -9,7 +9,9 @@
 //! Each OBJ is read with Lamina's own loader; vertices with bit-identical positions are welded
 //! into one (the dragon's OBJ lists every triangle's corners anew), and the result is written
 //! as one glTF 2.0 binary: float positions, `u16` indices where the vertices fit, else `u32`,
-//! no normals (the loader computes smooth ones) and no material. The triangles, their order and
+//! no normals (the loader computes smooth ones) and one default material marked `doubleSided`:
+//! an OBJ has no sidedness and Lamina draws its faces from both sides, while a glTF material
+//! without the flag (or no material at all) is single-sided. The triangles, their order and
 //! every corner's coordinates are the OBJ's.
 
 use std::collections::HashMap;
@@ -73,7 +75,8 @@ fn glb(name: &str, positions: &[[f32; 3]], indices: &[u32]) -> Vec<u8> {
         "scene": 0,
         "scenes": [{ "nodes": [0] }],
         "nodes": [{ "mesh": 0, "name": name }],
-        "meshes": [{ "name": name, "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1 }] }],
+        "materials": [{ "name": name, "doubleSided": true }],
+        "meshes": [{ "name": name, "primitives": [{ "attributes": { "POSITION": 0 }, "indices": 1, "material": 0 }] }],
         "buffers": [{ "byteLength": bin.len() }],
         "bufferViews": [
             { "buffer": 0, "byteOffset": 0, "byteLength": position_bytes, "target": 34962 },

@@ -5,7 +5,7 @@ use crate::common;
 
 use common::{context, settings};
 use lamina::Renderer;
-use lamina_core::scene::{Material, Scene};
+use lamina_core::scene::{AlphaMode, Scene};
 use std::path::PathBuf;
 
 /// Where the source OBJs are: `LAMINA_ASSETS`, else `../shared/assets` beside the workspace.
@@ -16,12 +16,13 @@ fn source_folder() -> PathBuf {
     )
 }
 
-/// Linked-list fragments of `scene` with every mesh made transparent (alpha 0.5, as the bench
-/// does to a bare model), at 640 × 400.
+/// Linked-list fragments of `scene` with every mesh made transparent as the bench does to a bare
+/// model (alpha 0.5, the material's sidedness kept), at 640 × 400.
 fn fragments(scene: &Scene) -> u64 {
     let mut scene = scene.clone();
     for mesh in &mut scene.meshes {
-        mesh.material = Material::with_alpha([0.8; 3], 0.5);
+        mesh.material.base_color = [0.8, 0.8, 0.8, 0.5];
+        mesh.material.alpha_mode = AlphaMode::Blend;
     }
     let ctx = context();
     let mut renderer = Renderer::new(&ctx, settings(640, 400)).expect("renderer");
