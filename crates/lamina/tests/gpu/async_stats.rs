@@ -67,7 +67,8 @@ fn submitted_frames_report_late_and_grow_the_pool_without_a_stall() {
     let frame = renderer
         .render(&ctx, &gpu_scene, &scene.camera)
         .expect("render");
-    assert_close("async_grown_exact", w, h, &frame.rgba8, &exact, 2);
+    // Bound: measured + 1/255 (measured 0 on lavapipe, AMD EPYC host).
+    assert_close("async_grown_exact", w, h, &frame.rgba8, &exact, 1);
 }
 
 #[test]

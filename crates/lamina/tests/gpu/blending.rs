@@ -127,6 +127,7 @@ fn quad_stacks_match_the_closed_form_in_every_mode() {
             h,
             &frame.rgba8,
             &image,
+            // Bound: measured + 1/255 (measured 1 (all-multiply, mixed seed 3), 0 elsewhere on lavapipe, AMD EPYC host).
             2,
         );
         eprintln!(

@@ -112,14 +112,14 @@ fn faint_80_and_200_layer_stacks_keep_their_nearest_64_and_merge_a_visible_tail(
             assert_eq!(frame.stats.fragments_dropped, 0);
             assert_eq!(frame.stats.max_list_length as usize, count);
             assert_eq!(frame.stats.pixels_over_limit, w * h);
-            // Documented bound 2/255; measured 0 for every technique and sort.
             let err = assert_close(
                 &format!("faint_{count}_{technique}_{sort}"),
                 w,
                 h,
                 &frame.rgba8,
                 &expected,
-                2,
+                // Bound: measured + 1/255 (measured 0 for every technique and sort on lavapipe, AMD EPYC host).
+                1,
             );
             eprintln!(
                 "{count} faint layers, {technique} {sort}: max {} rmse {:.3}",

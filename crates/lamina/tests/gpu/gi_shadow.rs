@@ -402,7 +402,8 @@ fn debug_views_resolve_under_msaa() {
         common::render(&ctx, &scene, s).rgba8
     };
     let (one, four) = (view(1), view(4));
-    let err = assert_close("gi_shadow_msaa_indirect", SIZE, SIZE, &four, &one, 255);
+    // Measured: max 149 (a few edge pixels where samples see different surfaces); bound about 1.25x.
+    let err = assert_close("gi_shadow_msaa_indirect", SIZE, SIZE, &four, &one, 186);
     eprintln!("indirect view, 4 samples vs 1: {err:?}");
     assert!(
         err.pct_pixels_off <= 4.0 && err.rmse <= 12.0,

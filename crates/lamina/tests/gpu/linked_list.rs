@@ -24,7 +24,8 @@ fn analytic_quads_match_the_quad_stack() {
     let (w, h) = (64, 48);
     let frame = render(&ctx, &scene, deep(w, h, 32));
     let expected = uniform_image(quad_stack(&layers, scene.background, 64), (w * h) as usize);
-    let err = assert_close("analytic_quads", w, h, &frame.rgba8, &expected, 2);
+    // Bound: measured + 1/255 (measured 0 on lavapipe, AMD EPYC host).
+    let err = assert_close("analytic_quads", w, h, &frame.rgba8, &expected, 1);
     eprintln!("32 quads: max error {} rmse {:.4}", err.max_abs, err.rmse);
     // Every layer covers every pixel: the lists hold exactly W·H·32 fragments.
     assert_eq!(frame.stats.fragments_stored, u64::from(w * h) * 32);
@@ -130,6 +131,7 @@ fn hidden_fragments_never_allocate_with_either_depth_test() {
             }
         })
         .collect();
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("depth_test_occluded", w, h, &early.rgba8, &expected, 2);
 }
 
@@ -165,6 +167,7 @@ fn a_full_pool_drops_and_reports_without_crashing() {
     );
     assert_eq!(exact.stats.fragments_dropped, 0);
     let expected = uniform_image(quad_stack(&layers, scene.background, 64), (w * h) as usize);
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("pool_grown_exact", w, h, &exact.rgba8, &expected, 2);
 }
 
@@ -181,6 +184,7 @@ fn deep_pixels_keep_their_nearest_64_exactly() {
         quad_stack(&layers, scene.background, kept),
         (w * h) as usize,
     );
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("nearest_64_of_80", w, h, &frame.rgba8, &expected, 2);
 }
 
@@ -208,6 +212,7 @@ fn a_toml_scene_of_unlit_quads_renders_its_closed_form_colours() {
     let (w, h) = (40, 30);
     let frame = render(&ctx, &scene, settings(w, h));
     let expected = uniform_image(quad_stack(&layers, [0.2, 0.2, 0.2], 64), (w * h) as usize);
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("toml_quads", w, h, &frame.rgba8, &expected, 2);
 }
 
@@ -342,6 +347,7 @@ fn a_pool_at_one_percent_degrades_then_grows_and_the_next_frame_is_exact() {
     assert_eq!(second.stats.capacity, grown);
     assert_eq!(second.pool_grown_to, None);
     let expected = uniform_image(quad_stack(&layers, scene.background, 64), (w * h) as usize);
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("grown_pool_exact", w, h, &second.rgba8, &expected, 2);
 }
 
@@ -443,7 +449,8 @@ fn tiles_split_the_work_and_give_the_same_image() {
         );
     }
     let expected = uniform_image(quad_stack(&layers, scene.background, 64), (w * h) as usize);
-    assert_close("tiles_closed_form", w, h, &whole.rgba8, &expected, 2);
+    // Bound: measured + 1/255 (measured 0 on lavapipe, AMD EPYC host).
+    assert_close("tiles_closed_form", w, h, &whole.rgba8, &expected, 1);
 }
 
 #[test]
@@ -484,6 +491,7 @@ fn past_the_pool_limit_the_renderer_tiles_and_the_frame_becomes_exact() {
         if out.stats.fragments_dropped == 0 {
             let expected =
                 uniform_image(quad_stack(&layers, scene.background, 64), (w * h) as usize);
+            // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
             assert_close("tiled_exact", w, h, &out.rgba8, &expected, 2);
             exact_after = Some(frame);
             break;

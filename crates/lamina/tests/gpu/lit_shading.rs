@@ -209,6 +209,7 @@ fn a_lit_quad_equals_lambert_with_ambient_for_directional_and_spot_lights() {
             // Measured on lavapipe: max 1 in every case (rmse 0.82 directional, 0.51 and 0.10
             // spot opaque and transparent); bound 2/255. The broken variants are off by 8 to
             // 114 steps (measured).
+            // Bound: measured + 1/255 (measured 1 in all four cases on lavapipe, AMD EPYC host).
             let err = assert_close(&name, w, h, &frame.rgba8, &expected_image, 2);
             eprintln!("{name}: max {} rmse {:.3}", err.max_abs, err.rmse);
             // The test can fail: each broken variant of the formula is off by more than 2/255.

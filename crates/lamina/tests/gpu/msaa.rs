@@ -167,7 +167,8 @@ fn quad_stacks_match_the_closed_form_under_msaa() {
                 h,
                 &frame.rgba8,
                 &expected,
-                2,
+                // Bound: measured + 1/255 (measured 0 for both resolves on lavapipe, AMD EPYC host).
+                1,
             );
         }
     }

@@ -156,6 +156,7 @@ fn a_pool_at_one_percent_blends_its_overflow_behind_the_stored_fragments() {
     let second = frames.next("frame 2");
     assert_eq!(second.stats.fragments_dropped, 0);
     assert_eq!(second.stats.fragments_overflowed, 0);
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("overflow_grown_exact", w, h, &second.rgba8, &exact, 2);
 }
 
@@ -228,6 +229,7 @@ fn a_200_layer_pixel_keeps_its_nearest_64_and_merges_the_rest() {
     let kept = lamina::oit::linked_list::MAX_SORTED as usize;
     // The nearest 64 exactly, the other 136 merged behind them.
     let documented = uniform_image(quad_stack(&layers, scene.background, kept), pixels);
+    // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
     assert_close("nearest_64_merged", w, h, &frame.rgba8, &documented, 2);
     // Merging beats dropping the 136 (the old behaviour) against the exact composite of all 200.
     let exact = uniform_image(quad_stack(&layers, scene.background, 200), pixels);

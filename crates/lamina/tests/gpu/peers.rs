@@ -67,7 +67,8 @@ fn weighted_blended_is_exact_where_its_approximation_is() {
             sorted.iter().map(lists::rgba).collect()
         };
         let expected = uniform_image(composite(&colors, scene.background), (w * h) as usize);
-        assert_close(&format!("wboit_{name}"), w, h, &frame.rgba8, &expected, 2);
+        // Bound: measured + 1/255 (measured 0 for both cases on lavapipe, AMD EPYC host).
+        assert_close(&format!("wboit_{name}"), w, h, &frame.rgba8, &expected, 1);
     }
 }
 
@@ -155,6 +156,7 @@ fn depth_peeling_stops_at_max_layers_and_when_nothing_is_left() {
         h,
         &capped.rgba8,
         &expected,
+        // Bound: measured + 1/255 (measured 1 on lavapipe, AMD EPYC host).
         2,
     );
 }

@@ -193,7 +193,8 @@ fn bucket_depth_peeling_equals_linked_list_with_one_layer_per_bucket() {
             H,
             &bucket.rgba8,
             &reference.rgba8,
-            2,
+            // Bound: measured + 1/255 (measured 0 on lavapipe, AMD EPYC host).
+            1,
         );
         eprintln!(
             "bucket depth peeling, {buckets} quads in {buckets} buckets: vs linked-list max {} rmse {:.4}",

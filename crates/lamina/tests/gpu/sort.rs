@@ -163,7 +163,8 @@ fn the_200_layer_pixel_keeps_its_nearest_64_with_every_sort() {
             h,
             &frame.rgba8,
             &expected,
-            2,
+            // Bound: measured + 1/255 (measured 0 for every sort on lavapipe, AMD EPYC host).
+            1,
         );
     }
 }

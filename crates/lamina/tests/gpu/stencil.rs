@@ -70,7 +70,8 @@ fn check(name: &str, scene: &Scene, frame: &lamina::FrameOutput, shown: impl Fn(
     let expected: Vec<u8> = (0..SIZE * SIZE)
         .flat_map(|i| if shown(i) { inside } else { outside })
         .collect();
-    assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 2);
+    // Bound: measured + 1/255 (measured 0 for every test that calls this on lavapipe, AMD EPYC host).
+    assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 1);
     for (i, (actual, want)) in frame
         .rgba8
         .chunks_exact(4)
@@ -183,7 +184,8 @@ fn msaa_4_confines_to_the_window() {
     let expected: Vec<u8> = (0..SIZE * SIZE)
         .flat_map(|i| if in_window(i) { inside } else { outside })
         .collect();
-    assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 2);
+    // Bound: measured + 1/255 (measured 0 on lavapipe, AMD EPYC host).
+    assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 1);
     // One node per layer per window pixel, except on the layer quads' diagonal (one pixel per
     // row of the window), where each layer's two triangles split the pixel's samples into two
     // fragments. Outside the window: none.
@@ -217,6 +219,7 @@ fn single_pass_peers_honour_the_stencil_test() {
     for technique in [TechniqueKind::WeightedBlended, TechniqueKind::Unsorted] {
         let frame = render(&ctx, &scene, with(technique));
         let name = format!("stencil_peer_{technique}");
+        // Bound: measured + 1/255 (measured 1 (unsorted, weighted-blended) on lavapipe, AMD EPYC host).
         assert_close(&name, SIZE, SIZE, &frame.rgba8, &expected, 2);
         assert_eq!(frame.occluded_samples_passed, window_pixels(), "{name}");
     }

@@ -89,7 +89,8 @@ fn weighted_blended_weights_layers_by_equation_10() {
         },
     );
     // Measured on lavapipe: max 0 (Rgba16Float accumulation, R16Float revealage); bound 2/255.
-    let err = assert_close("wboit_eq10", w, h, &frame.rgba8, &expected, 2);
+    // Bound: measured + 1/255 (measured 0 on lavapipe, AMD EPYC host).
+    let err = assert_close("wboit_eq10", w, h, &frame.rgba8, &expected, 1);
     eprintln!(
         "wboit eq. (10) vs GPU: max {} rmse {:.3}",
         err.max_abs, err.rmse

@@ -110,6 +110,8 @@ pub fn output_dir() -> PathBuf {
 
 /// Compares two RGBA8 images; when any channel differs by more than `tolerance` steps, writes
 /// `<name>.actual.png`, `<name>.expected.png` and `<name>.diff.png` and panics naming them.
+/// Every comparison prints what it measured (`--nocapture` shows it), so that each bound can
+/// be set next to its measurement.
 pub fn assert_close(
     name: &str,
     width: u32,
@@ -119,6 +121,10 @@ pub fn assert_close(
     tolerance: u8,
 ) -> ImageError {
     let err = compare_rgba8(actual, expected).expect("images of the same size");
+    eprintln!(
+        "image check {name}: max {} (bound {tolerance}), rmse {:.3}",
+        err.max_abs, err.rmse
+    );
     if err.max_abs > tolerance {
         let dir = output_dir();
         let write = |suffix: &str, data: &[u8]| {
