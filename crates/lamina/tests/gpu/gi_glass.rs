@@ -40,6 +40,9 @@ const RED: Pane = (BlendMode::Multiply, [1.0, 0.2, 0.2, 0.9], [1.0, 0.28, 0.28])
 
 /// The pane's rectangle in x and z.
 const PANE_X: [f32; 2] = [-0.9, -0.1];
+/// Largest |GPU / Lambert − rule| allowed behind and beside a pane: 1.5× the worst measured,
+/// 0.0084 (sRGB8 rounding of the open floor), on two hosts.
+const GLASS_RULE_BOUND: f32 = 0.0125;
 const PANE_Z: [f32; 2] = [-0.5, 0.5];
 
 /// A horizontal transparent rectangle at height `y` over `PANE_X × PANE_Z` (or `half`-wide
@@ -279,8 +282,12 @@ fn the_transmittance_map_and_the_flux_hold_the_exact_product_of_the_panes() {
         // transmittance max error 1.07e-4 (the f16 rounding of 0.14), flux ratio 1.03e-4.
         // Seen from the light the upper pane hides the lower one: no texel sees only one.
         assert!(counted[0] > 100 && counted[2] > 100, "{counted:?}");
-        assert!(worst_t < 1e-3, "{order}: transmittance off by {worst_t}");
-        assert!(worst_flux < 2e-3, "{order}: flux ratio off by {worst_flux}");
+        // Measured 1.07e-4 on two hosts; bound: measured + about one half-float step at 0.14.
+        assert!(worst_t < 2.5e-4, "{order}: transmittance off by {worst_t}");
+        assert!(
+            worst_flux < 2.5e-4,
+            "{order}: flux ratio off by {worst_flux}"
+        );
     }
 }
 
@@ -299,14 +306,14 @@ fn direct_light_behind_a_pane_follows_the_blend_rule() {
             assert!(n_behind > 200 && n_open > 500, "{n_behind} {n_open}");
             // Measured on lavapipe, both techniques alike (the map does not depend on the
             // camera's technique): 632 pixels behind, over 0.0048, multiply 0.0082 / 0.0031 /
-            // 0.0031; 1248 open, 0.0084 (sRGB8 rounding). Bound: the issue's 0.05.
+            // 0.0031; 1248 open, 0.0084 (sRGB8 rounding). Bound: 1.5× the worst, 0.0125 (the issue asked for 0.05).
             assert!(
-                behind.iter().all(|&d| d < 0.05),
+                behind.iter().all(|&d| d < GLASS_RULE_BOUND),
                 "{technique} {}: {behind:?}",
                 p.0
             );
             assert!(
-                open.iter().all(|&d| d < 0.05),
+                open.iter().all(|&d| d < GLASS_RULE_BOUND),
                 "{technique} {}: {open:?}",
                 p.0
             );
@@ -326,7 +333,7 @@ fn without_transparent_light_the_floor_behind_a_pane_is_lit_as_if_open() {
     eprintln!("transparent light off: {n_behind} behind {behind:?}, {n_open} open {open:?}");
     assert!(n_behind > 200 && n_open > 500, "{n_behind} {n_open}");
     assert!(
-        behind.iter().chain(&open).all(|&d| d < 0.05),
+        behind.iter().chain(&open).all(|&d| d < GLASS_RULE_BOUND),
         "{behind:?} {open:?}"
     );
 }
@@ -362,9 +369,17 @@ fn a_pane_outside_the_opaque_bounds_filters_the_direct_light() {
             p.0
         );
         assert!(n_behind > 200 && n_open > 500, "{n_behind} {n_open}");
-        // The bound of the capped scene's test: the issue's 0.05.
-        assert!(behind.iter().all(|&d| d < 0.05), "{}: {behind:?}", p.0);
-        assert!(open.iter().all(|&d| d < 0.05), "{}: {open:?}", p.0);
+        // The bound of the capped scene's test: 0.0125.
+        assert!(
+            behind.iter().all(|&d| d < GLASS_RULE_BOUND),
+            "{}: {behind:?}",
+            p.0
+        );
+        assert!(
+            open.iter().all(|&d| d < GLASS_RULE_BOUND),
+            "{}: {open:?}",
+            p.0
+        );
     }
 }
 
@@ -382,8 +397,8 @@ fn two_stacked_panes_cast_the_product_in_either_draw_order() {
         eprintln!("stacked: {n_behind} pixels behind, max |GPU/Lambert − product| {behind:?}, open {open:?}");
         // Measured on lavapipe: max 0.0048 / 0.0025 / 0.0025 behind, 0.0084 open.
         assert!(n_behind > 200);
-        assert!(behind.iter().all(|&d| d < 0.05), "{behind:?}");
-        assert!(open.iter().all(|&d| d < 0.05), "{open:?}");
+        assert!(behind.iter().all(|&d| d < GLASS_RULE_BOUND), "{behind:?}");
+        assert!(open.iter().all(|&d| d < GLASS_RULE_BOUND), "{open:?}");
         images.push(gpu);
     }
     // Two factors commute exactly in floating point, whichever is stored first.

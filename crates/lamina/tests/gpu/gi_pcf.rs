@@ -410,22 +410,24 @@ fn check(name: &str, scene: &Scene, k: u32) -> (Ramp, f64) {
         "{name}: filter {k} changed pixels away from the penumbra (see {})",
         where_.display()
     );
+    // Bounds: 1.5× the worst measured over the three lights and two hosts (max |V − V(s)|
+    // 0.0086, drop 0.0092, width 0.3 % off, V = 1/2 within 0.003 texels of the map's edge).
     assert!(
-        m.max_error <= 0.03,
+        m.max_error <= 0.013,
         "{name}: V off the closed-form ramp by {} (see {})",
         m.max_error,
         where_.display()
     );
     assert!(
-        drop <= 0.015,
+        drop <= 0.014,
         "{name}: the penumbra is not monotonic (drop {drop})"
     );
     assert!(
-        (width - f64::from(k)).abs() <= 0.05 * f64::from(k),
+        (width - f64::from(k)).abs() <= 0.005 * f64::from(k),
         "{name}: penumbra {width:.3} texels wide, not {k}"
     );
     assert!(
-        (half - f64::from(map_edge)).abs() <= 0.1,
+        (half - f64::from(map_edge)).abs() <= 0.005,
         "{name}: V = 1/2 at {half:.3}, not at the map's edge {map_edge}"
     );
     assert!(
@@ -460,7 +462,8 @@ fn a_directional_penumbra_is_k_texels_wide_on_the_floor() {
             f64::from(k) * f64::from(height / RSM as f32) * f64::from(1.0 + SLOPE * SLOPE).sqrt();
         eprintln!("{name}: {on_floor:.4} world units along the floor, closed form {expected:.4}");
         assert!(
-            (on_floor / expected - 1.0).abs() <= 0.05,
+            // Measured 0.23 % and 0.26 % off; bound 1.5× that.
+            (on_floor / expected - 1.0).abs() <= 0.004,
             "{name}: the penumbra is {on_floor:.4} wide on the floor, not {expected:.4}"
         );
     }

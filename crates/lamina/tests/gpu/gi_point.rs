@@ -175,7 +175,8 @@ fn expected_texel(face: usize, x: u32, y: u32, size: u32) -> (Vec3, Vec3, [f32; 
 /// far plane, were not); 5013 texels away from the room's edges (a ray meeting a wall within
 /// 1.5 texels of another) compared: worst position error 3.8e-7 m, normal 0, flux 8.5e-4
 /// relative; the six faces' flux together 0.016 % off the closed form's sum, and in a grey
-/// room 0.011 % off `ρ I 4π`. Bounds: 1e-4 m, 1e-5, 2e-3 (half floats), 0.3 %.
+/// room 0.011 % off `ρ I 4π`. Bounds: 1e-5 m, 1e-5, 1.3e-3 (1.5× the measured half-float
+/// flux error), 0.025 % and 0.02 % (1.5–2× the totals measured).
 #[test]
 fn cube_rsm_texels_match_a_closed_form_ray_cast() {
     let ctx = context();
@@ -238,10 +239,10 @@ fn cube_rsm_texels_match_a_closed_form_ray_cast() {
         &uncovered[..uncovered.len().min(20)]
     );
     assert!(compared > 4000, "{compared} texels compared");
-    assert!(worst_p <= 1e-4, "position error {worst_p}");
+    assert!(worst_p <= 1e-5, "position error {worst_p}");
     assert!(worst_n <= 1e-5, "normal error {worst_n}");
-    assert!(worst_f <= 2e-3, "flux error {worst_f}");
-    assert!(total_error <= 3e-3, "total flux {total_error}");
+    assert!(worst_f <= 1.3e-3, "flux error {worst_f}");
+    assert!(total_error <= 2.5e-4, "total flux {total_error}");
     // A grey room: the total flux is ρ I 4π exactly (the faces' solid angles add up to 4π).
     let grey = Scene {
         meshes: scene
@@ -262,7 +263,7 @@ fn cube_rsm_texels_match_a_closed_form_ray_cast() {
         "grey room: Σ Φ = {sum:.5}, ρ I 4π = {sphere:.5} ({:.3} %)",
         100.0 * error
     );
-    assert!(error <= 3e-3, "Σ Φ {sum} vs ρ I 4π {sphere}");
+    assert!(error <= 2e-4, "Σ Φ {sum} vs ρ I 4π {sphere}");
 }
 
 /// What the direct-light test counts in one view, away from the edges between surfaces

@@ -147,7 +147,8 @@ fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32) -> (Texels, Texels, Texels) 
 
 /// Measured on lavapipe (thin-wall, 64²): of 4096 texels, 3584 away from silhouettes, all of
 /// them covered on both; worst position error 1.3e-6 world units, normal 1 − cos 0, flux
-/// 5.8e-4 relative. Bounds: 1e-4 world units, 1e-5, 2e-3 (half-float normals and flux).
+/// 5.8e-4 relative. Bounds: 1e-5 world units, 1e-5, 1e-3 (the measured half-float flux error
+/// plus a half step).
 #[test]
 fn rsm_texels_match_the_cpu_rsm() {
     let ctx = context();
@@ -206,9 +207,9 @@ fn rsm_texels_match_the_cpu_rsm() {
         "{compared} texels compared ({covered} covered): position {worst_p:e}, normal {worst_n:e}, flux {worst_f:e}"
     );
     assert!(compared > 3000 && covered > 2000, "{compared} {covered}");
-    assert!(worst_p <= 1e-4, "position error {worst_p}");
+    assert!(worst_p <= 1e-5, "position error {worst_p}");
     assert!(worst_n <= 1e-5, "normal error {worst_n}");
-    assert!(worst_f <= 2e-3, "flux error {worst_f}");
+    assert!(worst_f <= 1e-3, "flux error {worst_f}");
 }
 
 /// A square of side 2 and albedo ρ under a directional light of radiance scale E at angle θ
@@ -246,7 +247,8 @@ fn total_rsm_flux_of_a_lit_square_is_albedo_times_irradiance_times_area() {
         let expected = f64::from(albedo[k] * intensity * 4.0 * cos);
         let rel = (total - expected).abs() / expected;
         eprintln!("channel {k}: total flux {total:.5}, closed form {expected:.5} ({rel:.4})");
-        assert!(rel <= 0.005, "channel {k}: {total} vs {expected}");
+        // Measured at most 0.02 %; bound 1.5× that.
+        assert!(rel <= 3e-4, "channel {k}: {total} vs {expected}");
     }
 }
 
