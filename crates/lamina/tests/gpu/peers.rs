@@ -88,8 +88,21 @@ fn weighted_blended_error_is_measured_and_bounded() {
             "weighted-blended vs linked-list on {name}: max {} rmse {:.2} off {:.1}%",
             err.max_abs, err.rmse, err.pct_pixels_off
         );
-        // An approximation, but not garbage: the average error stays well below a blown image.
-        assert!(err.rmse < 40.0, "{name}: rmse {}", err.rmse);
+        // An approximation: its error stays at 1.5× the RMSE and 1.25× the max measured on
+        // lavapipe (whole frame, 96×64).
+        let (rmse, max): (f64, u8) = match name {
+            "teapot" => (2.18, 47),
+            "spheres" => (7.43, 61),
+            "default" => (4.27, 49),
+            "quads16" => (16.22, 20),
+            other => panic!("no measured error for {other}"),
+        };
+        assert!(err.rmse <= 1.5 * rmse, "{name}: rmse {}", err.rmse);
+        assert!(
+            f32::from(err.max_abs) <= 1.25 * f32::from(max),
+            "{name}: max {}",
+            err.max_abs
+        );
     }
 }
 

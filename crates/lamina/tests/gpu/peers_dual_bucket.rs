@@ -255,10 +255,20 @@ fn bucket_error_is_measured(names: &[&str]) {
             "bucket depth peeling {name}: vs linked-list max {} rmse {:.3} off {:.1}%; {} fragments, {} lost to collisions in {} pixels",
             err.max_abs, err.rmse, err.pct_pixels_off, s.fragments_requested, s.fragments_dropped, s.pixels_over_limit
         );
+        // Collisions lose fragments: the error stays at 1.5× the RMSE and 1.25× the max
+        // measured on lavapipe (whole frame, 8 buckets).
+        let (rmse, max): (f64, u8) = match name {
+            "default" => (2.939, 95),
+            "quads16" => (8.226, 13),
+            "teapot" => (0.688, 34),
+            "spheres" => (7.334, 120),
+            other => panic!("no measured error for {other}"),
+        };
+        assert!(err.rmse <= 1.5 * rmse, "{name}: rmse {}", err.rmse);
         assert!(
-            err.rmse.is_finite() && err.rmse < 64.0,
-            "{name}: rmse {}",
-            err.rmse
+            f32::from(err.max_abs) <= 1.25 * f32::from(max),
+            "{name}: max {}",
+            err.max_abs
         );
         // The resolve's count of bucketed fragments equals the occlusion query's count of
         // visible transparent fragments, and every one was either kept or lost.
