@@ -12,6 +12,10 @@ use lamina_core::scene::procedural::quad;
 use lamina_core::scene::{Camera, Light, Material, Scene};
 
 const SIZE: u32 = 64;
+/// Bounds of `moving_the_wall_changes_the_indirect_light`, over the surface pixels: 1.5× the
+/// RMSE measured on lavapipe after (3.35) and before (6.05) the move.
+const MOVED_RMSE: f64 = 5.0;
+const FIRST_RMSE: f64 = 9.0;
 const RSM: u32 = 32;
 
 fn colored(rgb: [f32; 3]) -> Material {
@@ -114,9 +118,9 @@ fn indirect_view_matches_r1_unshadowed() {
 }
 
 /// Moving the wall between two frames of one renderer changes the indirect light on the floor
-/// the way R1 says it does (no state left from the first frame): the frame after the move is
-/// as close to R1 of the moved scene as a fresh renderer's (RMSE ≤ 8 steps, as above; measured
-/// on lavapipe: 2.73), and much farther from R1 of the scene before the move (34.3).
+/// the way R1 says it does (no state left from the first frame): over the surface pixels the
+/// frame after the move is within [`MOVED_RMSE`] of R1 of the moved scene (measured on lavapipe:
+/// 3.35) and much farther from R1 of the scene before the move (25.7; R1 itself moved by 27.0).
 #[test]
 fn moving_the_wall_changes_the_indirect_light() {
     let ctx = context();
@@ -147,24 +151,28 @@ fn moving_the_wall_changes_the_indirect_light() {
         (image, r1)
     };
     let ((a, r1_near), (b, r1_far), (again, _)) = (frame(&near), frame(&far), frame(&near));
-    let rmse = |x: &[u8], y: &[u8]| {
-        lamina_core::metrics::compare_rgba8(x, y)
-            .expect("same size")
-            .rmse
-    };
-    let (to_far, to_near) = (rmse(&b, &r1_far), rmse(&b, &r1_near));
+    // RMSE over the surface pixels of the scene the frame shows.
+    let rmse =
+        |scene: &Scene, x: &[u8], y: &[u8]| common::surface_error(scene, (SIZE, SIZE), x, y).rmse;
+    let (to_far, to_near) = (rmse(&far, &b, &r1_far), rmse(&far, &b, &r1_near));
+    let first = rmse(&near, &a, &r1_near);
+    let moved = rmse(&far, &r1_far, &r1_near);
     eprintln!(
-        "after the move: RMSE {to_far:.2} to R1 of the moved wall, {to_near:.2} to R1 before"
+        "after the move: RMSE {to_far:.2} to R1 of the moved wall, {to_near:.2} to R1 before \
+         (R1 moved by {moved:.2}); before the move {first:.2}"
     );
     assert!(
-        to_far <= 8.0,
-        "RMSE {to_far} > 8 against R1 of the moved scene"
+        to_far <= MOVED_RMSE,
+        "RMSE {to_far} > {MOVED_RMSE} against R1 of the moved scene"
     );
     assert!(
-        to_far < to_near && rmse(&r1_far, &r1_near) > 2.0,
+        to_far < to_near && moved > 2.0,
         "the frame did not follow the move the way R1 does: {to_far} vs {to_near}"
     );
-    assert!(rmse(&a, &r1_near) <= 8.0);
+    assert!(
+        first <= FIRST_RMSE,
+        "RMSE {first} > {FIRST_RMSE} before the move"
+    );
     assert_eq!(
         a, again,
         "the first scene rendered again differs: stale state"
