@@ -46,7 +46,7 @@ use crate::gi::resources::{
 use crate::gi::transmittance::{FilterLayer, TransmittanceMap};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
-use crate::raster::scene::{GpuScene, SceneLayouts};
+use crate::raster::scene::{outside_view_sides, GpuScene, SceneLayouts};
 use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
 use crate::{Error, Result};
 use lamina_core::gi::{light_views, view_count, LightProjection, ProjectionKind};
@@ -274,8 +274,9 @@ impl Rsm {
     }
 
     /// Records one pass per layer in use (timestamp scope `gi.rsm`): clears the layer (w = 0,
-    /// depth 1) and draws the opaque meshes from the view; then the layer's transmittance
-    /// pass (`gi.rsm.filter`, [`TransmittanceMap::encode`]).
+    /// depth 1) and draws the opaque meshes from the view, skipping those whose bounds lie
+    /// outside it ([`outside_view_sides`]: most of a scene for each face of a point light's
+    /// cube); then the layer's transmittance pass (`gi.rsm.filter`, [`TransmittanceMap::encode`]).
     pub fn encode(&self, encoder: &mut wgpu::CommandEncoder, scene: &GpuScene, timer: &PassTimer) {
         for (layer, info) in self.views.iter().enumerate() {
             let (_, frame_group, _, params_group) = &self.per_layer[layer];
@@ -301,14 +302,14 @@ impl Rsm {
                     }),
                     ..Default::default()
                 });
-                if info.projection.is_some() {
+                if let Some(projection) = &info.projection {
                     pass.set_pipeline(&self.pipeline);
                     pass.set_bind_group(0, frame_group, &[]);
                     pass.set_bind_group(2, params_group, &[]);
-                    for mesh in scene
-                        .opaque()
-                        .filter(|m| crate::gi::resources::is_surface(m))
-                    {
+                    for mesh in scene.opaque().filter(|m| {
+                        crate::gi::resources::is_surface(m)
+                            && !outside_view_sides(m.bounds, &projection.view_proj)
+                    }) {
                         mesh.draw(&mut pass);
                     }
                 }
@@ -319,8 +320,13 @@ impl Rsm {
                 depth,
                 frame_group,
             };
-            self.transmittance
-                .encode(encoder, scene, target, info.projection.is_some(), timer);
+            self.transmittance.encode(
+                encoder,
+                scene,
+                target,
+                info.projection.as_ref().map(|p| &p.view_proj),
+                timer,
+            );
         }
     }
 }

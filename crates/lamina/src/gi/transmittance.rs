@@ -34,7 +34,7 @@ use crate::gi::resources::{RSM_DEPTH_FORMAT, RSM_FLUX_FORMAT, RSM_TRANSMITTANCE_
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::blend::MULTIPLY;
-use crate::raster::scene::{GpuScene, SceneLayouts};
+use crate::raster::scene::{outside_view_sides, GpuScene, SceneLayouts};
 use crate::raster::scene_pipeline::{SceneDepth, ScenePipeline};
 use crate::Result;
 
@@ -111,14 +111,15 @@ impl TransmittanceMap {
     }
 
     /// Records one view's pass (timestamp scope `gi.rsm.filter`): clears its transmittance
-    /// layer to 1 and, when `draw` (the view has a projection), multiplies the filtering
-    /// meshes' transmittances into it and into the layer's flux.
+    /// layer to 1 and, when the view has a projection (`view_proj`), multiplies the
+    /// transmittances of the filtering meshes it can see ([`outside_view_sides`]) into it and
+    /// into the layer's flux.
     pub fn encode(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         scene: &GpuScene,
         target: FilterLayer<'_>,
-        draw: bool,
+        view_proj: Option<&glam::Mat4>,
         timer: &PassTimer,
     ) {
         let Some(view) = self.layer_views.get(target.layer) else {
@@ -144,12 +145,15 @@ impl TransmittanceMap {
             }),
             ..Default::default()
         });
-        if !draw {
+        let Some(view_proj) = view_proj else {
             return;
-        }
+        };
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, target.frame_group, &[]);
-        for mesh in scene.light_filters() {
+        for mesh in scene
+            .light_filters()
+            .filter(|m| !outside_view_sides(m.bounds, view_proj))
+        {
             mesh.draw(&mut pass);
         }
     }

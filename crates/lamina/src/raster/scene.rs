@@ -448,6 +448,29 @@ fn upload_mesh(
     }
 }
 
+/// True when the world-space box `(min, max)` lies wholly outside one of the four side planes
+/// of `view_proj`'s frustum (`x ≤ w`, `x ≥ −w`, `y ≤ w`, `y ≥ −w` in clip space): none of its
+/// triangles can cover a pixel of that view, so a pass may skip it. Each plane is a half-space
+/// of world space, so the test holds for corners behind a perspective eye too; it never skips a
+/// box that reaches the view. The near and far planes are not tested.
+pub fn outside_view_sides((min, max): ([f32; 3], [f32; 3]), view_proj: &glam::Mat4) -> bool {
+    let corners: [glam::Vec4; 8] = std::array::from_fn(|corner| {
+        let pick = |axis: usize| {
+            if corner & (1 << axis) == 0 {
+                min[axis]
+            } else {
+                max[axis]
+            }
+        };
+        *view_proj * glam::Vec4::new(pick(0), pick(1), pick(2), 1.0)
+    });
+    let all_outside = |outside: fn(&glam::Vec4) -> bool| corners.iter().all(outside);
+    all_outside(|c| c.x > c.w)
+        || all_outside(|c| c.x < -c.w)
+        || all_outside(|c| c.y > c.w)
+        || all_outside(|c| c.y < -c.w)
+}
+
 /// The pixel rectangle `[x, y, width, height]` covering the screen projections of `boxes`
 /// (world-space `(min, max)`), widened by a pixel and clamped to the target; the whole target
 /// when a box reaches behind the eye, and empty when there are no boxes.
@@ -540,7 +563,7 @@ pub fn gpu_light(light: &Light) -> GpuLight {
 
 #[cfg(test)]
 mod tests {
-    use crate::raster::scene::screen_rect;
+    use crate::raster::scene::{outside_view_sides, screen_rect};
     use lamina_core::scene::Camera;
 
     fn camera() -> glam::Mat4 {
@@ -584,5 +607,23 @@ mod tests {
         let off_screen = [([100.0, 0.0, -10.0], [101.0, 1.0, -9.0])];
         let [_, _, w, _] = screen_rect(off_screen.into_iter(), &camera(), 64, 32);
         assert_eq!(w, 0, "a box right of the view clamps to nothing");
+    }
+
+    #[test]
+    fn boxes_outside_a_side_plane_are_skipped_and_boxes_that_reach_the_view_are_not() {
+        let skipped = |b: ([f32; 3], [f32; 3])| outside_view_sides(b, &camera());
+        // In front, straddling the eye plane, and larger than the view: all reach it.
+        assert!(!skipped(([-0.5, -0.5, -10.5], [0.5, 0.5, -9.5])));
+        assert!(!skipped(([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0])));
+        assert!(!skipped(([-100.0, -100.0, -50.0], [100.0, 100.0, -40.0])));
+        // Right of, left of, above and below the view, and wholly behind the eye.
+        assert!(skipped(([100.0, 0.0, -10.0], [101.0, 1.0, -9.0])));
+        assert!(skipped(([-101.0, 0.0, -10.0], [-100.0, 1.0, -9.0])));
+        assert!(skipped(([0.0, 50.0, -10.0], [1.0, 51.0, -9.0])));
+        assert!(skipped(([0.0, -51.0, -10.0], [1.0, -50.0, -9.0])));
+        assert!(skipped(([-1.0, -1.0, 5.0], [1.0, 1.0, 6.0])));
+        // A box just inside the right edge (tan 22.5° · 2 = 0.83 at 10 in front, aspect 2).
+        assert!(!skipped(([8.0, 0.0, -10.0], [8.2, 0.1, -9.9])));
+        assert!(skipped(([8.4, 0.0, -10.0], [8.6, 0.1, -9.9])));
     }
 }
