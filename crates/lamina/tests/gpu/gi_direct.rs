@@ -239,10 +239,24 @@ pub(crate) fn measure(name: &str, scene: &Scene, shadow_filter: u32) -> Measured
     m
 }
 
+/// A light's bounds: misclassified pixels within 2 px of the shadow's edge and 2–4 px from it,
+/// and the lit RMSE.
+#[derive(Clone, Copy)]
+struct Bounds {
+    near_edge: usize,
+    within_4: usize,
+    rmse: f64,
+}
+
 /// Checks the bounds shared by both lights; `name`'s images are under `target/test-output/`.
 /// A hard shadow (`filtered` false) must meet `max_rmse` over every pixel both call lit, a
 /// filtered one over those outside its penumbra (inside it the light ramps, by design).
-fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64, filtered: bool) {
+fn check(name: &str, m: &Measured, bounds: Bounds, filtered: bool) {
+    let Bounds {
+        near_edge: max_near_edge,
+        within_4: max_within_4,
+        rmse: max_rmse,
+    } = bounds;
     let where_ = output_dir().join(format!("{name}.actual.png"));
     assert!(
         m.considered > 2000 && m.shadowed > 200,
@@ -250,7 +264,7 @@ fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64, filtered
     );
     let farther = m.disagree - m.near_edge - m.within_4;
     assert!(
-        farther <= 2 && m.within_4 <= max_near_edge / 4,
+        farther <= 2 && m.within_4 <= max_within_4,
         "{name}: {} pixels 2–4 px and {farther} farther from the shadow's edge are misclassified (see {})",
         m.within_4,
         where_.display()
@@ -272,8 +286,9 @@ fn check(name: &str, m: &Measured, max_near_edge: usize, max_rmse: f64, filtered
 /// Measured with filter 1: 5601 pixels considered, 349 shadowed, 113 disagree (104 within 2 px
 /// of an edge, 8 within 2–4, 1 farther), lit RMSE 0.685 sRGB steps (0.752 beyond 8 px of an
 /// edge); with filter 3 (the default): 112 disagree (110, 1, 1), lit RMSE 0.752 beyond 8 px
-/// (3.730 over all lit pixels, the penumbra's ramp included). Bounds, both: 210 near the edge
-/// (2×), 52 within 2–4 px, 2 farther, RMSE 1.5 (filtered: beyond 8 px).
+/// (3.730 over all lit pixels, the penumbra's ramp included); the same on a second host. Bounds,
+/// both: 1.5× the worst measured, 165 near the edge, 12 within 2–4 px, RMSE 1.15 (filtered:
+/// beyond 8 px); 2 farther.
 #[test]
 fn a_directional_lights_shadow_matches_exact_visibility() {
     let scene = scene(Light::Directional {
@@ -286,15 +301,21 @@ fn a_directional_lights_shadow_matches_exact_visibility() {
         (3, "gi_direct_directional_pcf"),
     ] {
         let m = measure(name, &scene, filter);
-        check(name, &m, 210, 1.5, filter > 1);
+        let bounds = Bounds {
+            near_edge: 165,
+            within_4: 12,
+            rmse: 1.15,
+        };
+        check(name, &m, bounds, filter > 1);
     }
 }
 
 /// Measured with filter 1: 5537 pixels considered, 642 shadowed, 128 disagree (120 within 2 px
 /// of an edge, 7 within 2–4, 1 farther), lit RMSE 0.554 sRGB steps (0.611 beyond 8 px); with
 /// filter 3 (the default): 135 disagree (131, 3, 1), lit RMSE 0.611 beyond 8 px (3.333 over
-/// all). Bounds, both: 240 near the edge (2×), 60 within 2–4 px, 2 farther, RMSE 1.5
-/// (filtered: beyond 8 px).
+/// all). On a second host (AMD EPYC): 126 / 130 near the edge, 11 / 9 within 2–4 px, lit RMSE
+/// 0.543 / 0.602. Bounds, both: 1.5× the worst measured, 200 near the edge, 17 within 2–4 px,
+/// RMSE 0.95 (filtered: beyond 8 px); 2 farther.
 #[test]
 fn a_spot_lights_shadow_matches_exact_visibility() {
     let scene = scene(Light::Spot {
@@ -306,6 +327,11 @@ fn a_spot_lights_shadow_matches_exact_visibility() {
     });
     for (filter, name) in [(1, "gi_direct_spot"), (3, "gi_direct_spot_pcf")] {
         let m = measure(name, &scene, filter);
-        check(name, &m, 240, 1.5, filter > 1);
+        let bounds = Bounds {
+            near_edge: 200,
+            within_4: 17,
+            rmse: 0.95,
+        };
+        check(name, &m, bounds, filter > 1);
     }
 }
