@@ -343,8 +343,9 @@ fn direct_counts(m: &Measured, size: usize) -> DirectCounts {
 /// shadow filter 3 (the default; 3 × 3, each face's texels clamped to the face): 8 and 0
 /// disagreements, all within 2 px of the edge, lit RMSE 0.934 / 0.691 (the plate's penumbra,
 /// and corner pixels the hard map left dark that the filter half lights), walls 0.9937–1.0008.
-/// Bounds, both filters: 20 disagreements near a shadow edge, 2 farther, lit RMSE 1.5, each
-/// wall 1 ± 2 % over at least 150 pixels, at least 150 shadowed pixels.
+/// The same on a second host (AMD EPYC) within 0.01 of every RMSE. Bounds, both filters, 1.5×
+/// the worst measured: 12 disagreements near a shadow edge, 1 farther, lit RMSE 1.4, each wall
+/// 1 ± 1 % over at least 150 pixels; at least 150 shadowed pixels.
 #[test]
 fn a_point_light_lights_and_shadows_every_wall_of_a_closed_room() {
     let mut walls = [(0f64, 0f64, 0usize); 6];
@@ -362,15 +363,15 @@ fn a_point_light_lights_and_shadows_every_wall_of_a_closed_room() {
         );
         let where_ = common::output_dir().join(format!("{label}.actual.png"));
         assert!(
-            c.farther <= 2 && c.near_shadow_edge <= 20,
+            c.farther <= 1 && c.near_shadow_edge <= 12,
             "{name}: {} / {} pixels misclassified near / farther from a shadow edge (see {})",
             c.near_shadow_edge,
             c.farther,
             where_.display()
         );
         assert!(
-            rmse <= 1.5,
-            "{name}: lit RMSE {rmse:.3} > 1.5 (see {})",
+            rmse <= 1.4,
+            "{name}: lit RMSE {rmse:.3} > 1.4 (see {})",
             where_.display()
         );
         shadowed += m.shadowed;
@@ -388,7 +389,7 @@ fn a_point_light_lights_and_shadows_every_wall_of_a_closed_room() {
         assert!(*n >= 150, "wall {w}: only {n} lit pixels");
         let ratio = g / e;
         assert!(
-            (ratio - 1.0).abs() <= 0.02,
+            (ratio - 1.0).abs() <= 0.01,
             "wall {w}: GPU / Lambert {ratio:.4} (see target/test-output/gi_point_direct_*.png)"
         );
     }
@@ -440,8 +441,8 @@ fn indirect_errors(name: &str, scene: &Scene, gather: GatherMode) -> IndirectErr
     );
     let linear: Vec<[f32; 3]> = estimates.iter().map(|e| e.radiance).collect();
     let expected = encode(&linear);
-    // The max error bound the test states below (measured 75 back, 131 front).
-    let err = assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 170);
+    // The max error bound the test states below (measured 75 back, 131 front; about 1.25×).
+    let err = assert_close(name, SIZE, SIZE, &frame.rgba8, &expected, 164);
     let dir = common::output_dir();
     for (suffix, data) in [("actual", &frame.rgba8), ("expected", &expected)] {
         let path = dir.join(format!("{name}.{suffix}.png"));
@@ -497,8 +498,9 @@ fn indirect_errors(name: &str, scene: &Scene, gather: GatherMode) -> IndirectErr
 /// (0.972–1.019); the falloff from the +X wall (0.7 m from the light) to the −X wall (1.3 m):
 /// GPU 1.190, R2 1.184. The local kernel (`--gather local`, the talk's): RMSE 91.6 / 84.1,
 /// 2910 / 2780 pixels left black (each receiver sees only the kernel around its projection
-/// into its own face). Bounds: RMSE 8.5, max 170, black ≤ 8, walls 6 %, falloff ratio within
-/// 5 % of R2's; the local kernel's RMSE at least 3× the pyramid's.
+/// into its own face). The same on a second host (AMD EPYC). Bounds: RMSE 8.5 (1.4× the
+/// front's), max 164 (1.25×), black ≤ 6, walls 4.5 %, falloff ratio within 1 % of R2's (1.5–2×
+/// the measured); the local kernel's RMSE at least 3× the pyramid's.
 #[test]
 fn a_point_light_bounces_onto_every_wall_like_r2() {
     let mut walls = [(0f64, 0f64, 0usize); 6];
@@ -520,14 +522,14 @@ fn a_point_light_bounces_onto_every_wall_like_r2() {
         }
         let where_ = common::output_dir().join(format!("{label}.actual.png"));
         assert!(
-            m.rmse <= 8.5 && m.max <= 170,
+            m.rmse <= 8.5 && m.max <= 164,
             "{name}: RMSE {:.2}, max {} (see {})",
             m.rmse,
             m.max,
             where_.display()
         );
         assert!(
-            m.black <= 8,
+            m.black <= 6,
             "{name}: {} pixels R2 lights are black",
             m.black
         );
@@ -550,7 +552,7 @@ fn a_point_light_bounces_onto_every_wall_like_r2() {
         let (g, e) = (g / *n as f64, e / *n as f64);
         assert!(e > 0.0, "wall {w}: R2 has no light");
         assert!(
-            (g / e - 1.0).abs() <= 0.06,
+            (g / e - 1.0).abs() <= 0.045,
             "wall {w}: GPU mean {g:.4} vs R2 {e:.4}"
         );
     }
@@ -564,7 +566,7 @@ fn a_point_light_bounces_onto_every_wall_like_r2() {
     let (g_ratio, e_ratio) = (g_near / g_far, e_near / e_far);
     eprintln!("falloff +X / −X wall: GPU {g_ratio:.3}, R2 {e_ratio:.3}");
     assert!(
-        (g_ratio / e_ratio - 1.0).abs() <= 0.05,
+        (g_ratio / e_ratio - 1.0).abs() <= 0.01,
         "falloff GPU {g_ratio:.3} vs R2 {e_ratio:.3}"
     );
 }
