@@ -903,3 +903,118 @@ const RED: (crate::scene::BlendMode, [f32; 4], [f32; 3]) = (
     [1.0, 0.2, 0.2, 0.9],
     [1.0, 0.28, 0.28],
 );
+
+/// One bounce off a smooth-shaded triangle, against a quadrature written out from the definition
+/// (independent of R2's sampling): a triangle at height 1 facing down, albedo 0.7, whose three
+/// vertex normals lean different ways, lit from below by a point light of intensity 2 at
+/// (0.3, 0.4, 0.2); a receiver at the origin facing up, albedo 0.5. Its radiance is
+/// `ρ_p/π ∫ L_o(y) cos θ_x cos θ_y / d² dA` with `L_o(y) = ρ_L I max(0, n_s(y)·l) / d_l²` and
+/// `n_s` the normalised barycentric blend of the vertex normals, so both the light's fall-off
+/// over `y` and the interpolated normal matter: the hit points and barycentric weights of both
+/// estimators are checked, which flat test meshes cannot see.
+#[test]
+fn a_smooth_shaded_triangle_bounces_light_by_its_interpolated_normals() {
+    let (rho_l, rho_p, intensity) = (0.7f64, 0.5f64, 2.0f64);
+    let corners = [
+        Vec3::new(-1.2, 1.0, -0.9),
+        Vec3::new(1.5, 1.0, -0.4),
+        Vec3::new(-0.3, 1.0, 1.4),
+    ];
+    // Wound so that the geometric normal is −Y (facing the receiver and the light).
+    let normals = [
+        Vec3::new(1.5, -1.0, 0.0).normalize(),
+        Vec3::new(-0.3, -1.0, 0.4).normalize(),
+        Vec3::new(0.0, -1.0, -0.5).normalize(),
+    ];
+    let light_at = Vec3::new(0.3, 0.4, 0.2);
+    let mesh = Mesh {
+        name: "smooth triangle".to_owned(),
+        positions: corners.map(Into::into).to_vec(),
+        normals: normals.map(Into::into).to_vec(),
+        uvs: vec![[0.0; 2]; 3],
+        indices: vec![0, 1, 2],
+        material: Material::with_alpha([rho_l as f32; 3], 1.0),
+        colors: Vec::new(),
+    };
+    let geometric = (corners[1] - corners[0]).cross(corners[2] - corners[0]);
+    assert!(geometric.y < 0.0, "the triangle must face down");
+    let light = Light::Point {
+        position: light_at.into(),
+        color: [1.0; 3],
+        intensity: intensity as f32,
+    };
+    let scene = scene_of(vec![mesh], vec![light]);
+
+    // The truth: the midpoint rule over n² equal sub-triangles, in f64.
+    let f64v = |v: Vec3| [v.x as f64, v.y as f64, v.z as f64];
+    let (p, nv, l) = (corners.map(f64v), normals.map(f64v), f64v(light_at));
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let blend = |w: [f64; 3], v: [[f64; 3]; 3]| -> [f64; 3] {
+        std::array::from_fn(|k| w[0] * v[0][k] + w[1] * v[1][k] + w[2] * v[2][k])
+    };
+    let e1: [f64; 3] = std::array::from_fn(|k| p[1][k] - p[0][k]);
+    let e2: [f64; 3] = std::array::from_fn(|k| p[2][k] - p[0][k]);
+    let cross = [
+        e1[1] * e2[2] - e1[2] * e2[1],
+        e1[2] * e2[0] - e1[0] * e2[2],
+        e1[0] * e2[1] - e1[1] * e2[0],
+    ];
+    let area = dot(cross, cross).sqrt() / 2.0;
+    let n = 300usize;
+    let mut integral = 0.0f64;
+    let mut sub_triangle = |w: [[f64; 2]; 3]| {
+        let c = [
+            (w[0][0] + w[1][0] + w[2][0]) / 3.0,
+            (w[0][1] + w[1][1] + w[2][1]) / 3.0,
+        ];
+        let weights = [1.0 - c[0] - c[1], c[0], c[1]];
+        let y = blend(weights, p);
+        let ns = blend(weights, nv);
+        let ns_len = dot(ns, ns).sqrt();
+        let to_l: [f64; 3] = std::array::from_fn(|k| l[k] - y[k]);
+        let dl2 = dot(to_l, to_l);
+        let cos_l = (dot(ns, to_l) / (ns_len * dl2.sqrt())).max(0.0);
+        let lo = rho_l * intensity * cos_l / dl2;
+        let d2 = dot(y, y);
+        // Receiver at the origin facing +Y, surface facing −Y: both cosines are y_y / d.
+        let cos = y[1] / d2.sqrt();
+        integral += lo * cos * cos / d2 * area / (n * n) as f64;
+    };
+    let h = 1.0 / n as f64;
+    for i in 0..n {
+        for j in 0..n - i {
+            let (a, b) = (i as f64 * h, j as f64 * h);
+            sub_triangle([[a, b], [a + h, b], [a, b + h]]);
+            if j + 1 < n - i {
+                sub_triangle([[a + h, b], [a + h, b + h], [a, b + h]]);
+            }
+        }
+    }
+    let expected = rho_p / PI64 * integral;
+
+    let r2 = OneBounce::new(&scene);
+    let x = receiver(Vec3::ZERO, Vec3::Y, rho_p as f32);
+    // Measured: truth 0.40835; hemisphere 0.40827 ± 0.00085 (0.10 σ, 0.02 %), area
+    // 0.40726 ± 0.00115 (0.96 σ, 0.27 %). Bound: 3 σ and 1 %. A mutated barycentric weight or
+    // hit point misses by 5 % (25 σ) or more.
+    for (estimator, samples) in [(Estimator::Hemisphere, 400_000), (Estimator::Area, 100_000)] {
+        let got = r2.estimate(&x, &settings(samples, estimator), 7);
+        check(
+            &format!("smooth triangle {estimator:?}"),
+            got,
+            expected,
+            0.01,
+        );
+    }
+    // The same triangle flat-shaded (its vertex normals dropped) sends 13 % less (0.35498), so
+    // the test sees the interpolation.
+    let mut flat = scene.clone();
+    flat.meshes[0].normals.clear();
+    let got = OneBounce::new(&flat).estimate(&x, &settings(100_000, Estimator::Area), 7);
+    let flat_value = got.radiance[0] as f64;
+    eprintln!("flat-shaded: {flat_value:.6} against smooth {expected:.6}");
+    assert!(
+        (flat_value - expected).abs() > 0.05 * expected,
+        "flat shading ({flat_value}) is within 5 % of the smooth truth ({expected})"
+    );
+}
