@@ -90,19 +90,14 @@ fn weighted_blended_error_is_measured_and_bounded() {
         );
         // An approximation: its error stays at 1.5× the RMSE and 1.25× the max measured on
         // lavapipe (whole frame, 96×64).
-        let (rmse, max): (f64, u8) = match name {
+        let measured: (f64, u8) = match name {
             "teapot" => (2.18, 47),
             "spheres" => (7.43, 61),
             "default" => (4.27, 49),
             "quads16" => (16.22, 20),
             other => panic!("no measured error for {other}"),
         };
-        assert!(err.rmse <= 1.5 * rmse, "{name}: rmse {}", err.rmse);
-        assert!(
-            f32::from(err.max_abs) <= 1.25 * f32::from(max),
-            "{name}: max {}",
-            err.max_abs
-        );
+        common::assert_error_near_measured(name, &err, measured);
     }
 }
 

@@ -257,19 +257,14 @@ fn bucket_error_is_measured(names: &[&str]) {
         );
         // Collisions lose fragments: the error stays at 1.5× the RMSE and 1.25× the max
         // measured on lavapipe (whole frame, 8 buckets).
-        let (rmse, max): (f64, u8) = match name {
+        let measured: (f64, u8) = match name {
             "default" => (2.939, 95),
             "quads16" => (8.226, 13),
             "teapot" => (0.688, 34),
             "spheres" => (7.334, 120),
             other => panic!("no measured error for {other}"),
         };
-        assert!(err.rmse <= 1.5 * rmse, "{name}: rmse {}", err.rmse);
-        assert!(
-            f32::from(err.max_abs) <= 1.25 * f32::from(max),
-            "{name}: max {}",
-            err.max_abs
-        );
+        common::assert_error_near_measured(name, &err, measured);
         // The resolve's count of bucketed fragments equals the occlusion query's count of
         // visible transparent fragments, and every one was either kept or lost.
         assert_eq!(

@@ -155,6 +155,21 @@ pub fn assert_close(
     err
 }
 
+/// Asserts that an approximate technique's error `err` on `name` stays within 1.5× the RMSE and
+/// 1.25× the max error measured on lavapipe (`measured`: `(rmse, max)`).
+pub fn assert_error_near_measured(name: &str, err: &ImageError, (rmse, max): (f64, u8)) {
+    assert!(
+        err.rmse <= 1.5 * rmse,
+        "{name}: rmse {} > 1.5 × the measured {rmse}",
+        err.rmse
+    );
+    assert!(
+        f32::from(err.max_abs) <= 1.25 * f32::from(max),
+        "{name}: max {} > 1.25 × the measured {max}",
+        err.max_abs
+    );
+}
+
 /// A tiny deterministic PRNG (splitmix64) for shuffles.
 pub struct Rng(pub u64);
 
