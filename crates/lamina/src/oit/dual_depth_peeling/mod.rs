@@ -41,12 +41,14 @@
 //! - Memory: `2·8·W·H + 3·16·W·H = 64·W·H` bytes, plus 48 bytes of queries and staging.
 //! - Passes per frame for `n` depth layers: 1 init + `P = min(⌈n/2⌉, ⌈max_layers/2⌉)` peel
 //!   geometry passes, a full-screen back blend after each two-ended one, `P + 1` full-screen
-//!   stop tests (`P` when an odd `max_layers` ends the peeling), 1 combine. Each stop test ends a submission that the CPU waits for and reads
-//!   back (the round trip the original pays for its occlusion query too).
+//!   stop tests (`P` when an odd `max_layers` ends the peeling), 1 combine. Each stop test
+//!   ends a submission that the CPU waits for and reads back (the round trip the original pays
+//!   for its occlusion query too).
 //! - Limits: layers beyond `max_layers` are dropped (the middle of the depth range is lost first,
 //!   since layers are peeled from both ends); the pixels that lost layers are reported in
 //!   `pixels_over_limit`. With an odd `max_layers` the last pass peels the front layer only.
-//!   Layers are distinct depths: coincident fragments count as one layer.
+//!   `max_layers` counts distinct depths: fragments at one depth are all composited, and
+//!   count as one layer of the budget.
 //! - Stats: `max_list_length` is the number of layers peeled in the deepest pixel;
 //!   `fragments_*` are 0, since nothing is stored per fragment.
 
