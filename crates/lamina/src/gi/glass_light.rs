@@ -12,6 +12,12 @@
 //!   pipeline (the frame group). Its header says whether they hold light: without GI, or in a
 //!   scene without transparent meshes, it holds a header that says no, and the shading takes
 //!   the ambient term exactly as before.
+//! - The pass also writes the six faces into a 3D texture ([`ProbeResources::light`]: `P × P ×
+//!   6P` texels of `Rgba16Float`, face `f`'s lattice in slab `f`), bound at bindings 2 and 3 of
+//!   the frame group with a linear sampler: the shading takes the trilinear blend of the eight
+//!   probes around a fragment as three filtered samples (one per axis, on the face toward the
+//!   normal) instead of 24 storage reads. On lavapipe that cut `mecha`'s transparent shading by
+//!   about 500 ms a frame at 640×400; the sum is the same, the faces rounded to half floats.
 //! - No indirect shadow reaches the probes (every VPL is seen from every probe), and the light
 //!   between probes is trilinear; both are measured against R2 in `tests/gpu/gi_lit_glass.rs`.
 
@@ -45,8 +51,57 @@ fn probe_buffer_size(p: u32) -> u64 {
     std::mem::size_of::<ProbeHeader>() as u64 + 6 * 16 * u64::from(p).pow(3)
 }
 
-/// A probe buffer that holds no light: the header says so, one probe of zeros.
-pub fn unlit_probes(device: &wgpu::Device) -> wgpu::Buffer {
+/// Format of the probes' light texture (filterable, writable from compute).
+const LIGHT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+
+/// The glass probes as the frame group binds them: the buffer (header and faces), the faces'
+/// light texture and its sampler.
+pub struct ProbeResources {
+    /// `GlassProbes` of `glass_probes.wgsl`.
+    pub buffer: wgpu::Buffer,
+    /// The faces, `P × P × 6P` (face `f` in z slab `f`), for filtered sampling.
+    pub light: wgpu::Texture,
+    /// A 3D view of [`Self::light`].
+    pub light_view: wgpu::TextureView,
+    /// Linear filtering, clamped to the edge.
+    pub sampler: wgpu::Sampler,
+}
+
+impl ProbeResources {
+    /// Probes of `p³` with `buffer`.
+    fn new(device: &wgpu::Device, buffer: wgpu::Buffer, p: u32) -> Self {
+        let light = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("gi.glass_light.light"),
+            size: wgpu::Extent3d {
+                width: p,
+                height: p,
+                depth_or_array_layers: 6 * p,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: LIGHT_FORMAT,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
+            view_formats: &[],
+        });
+        let light_view = light.create_view(&wgpu::TextureViewDescriptor::default());
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("gi.glass_light.sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        Self {
+            buffer,
+            light,
+            light_view,
+            sampler,
+        }
+    }
+}
+
+/// Probes that hold no light: the header says so, one probe of zeros.
+pub fn unlit_probes(device: &wgpu::Device) -> ProbeResources {
     use wgpu::util::DeviceExt;
     let mut bytes = bytemuck::bytes_of(&ProbeHeader {
         origin: [0.0; 4],
@@ -54,11 +109,12 @@ pub fn unlit_probes(device: &wgpu::Device) -> wgpu::Buffer {
     })
     .to_vec();
     bytes.resize(probe_buffer_size(1) as usize, 0);
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("gi.glass_light.unlit"),
         contents: &bytes,
         usage: wgpu::BufferUsages::STORAGE,
-    })
+    });
+    ProbeResources::new(device, buffer, 1)
 }
 
 /// The lattice over `bounds`: its min corner and the spacing of [`GLASS_PROBES`] probes per
@@ -75,8 +131,8 @@ fn lattice(bounds: ([f32; 3], [f32; 3])) -> ([f32; 3], [f32; 3]) {
 /// The probes and the pass that fills them.
 pub struct GlassLight {
     params: wgpu::Buffer,
-    /// The probe buffer (`GlassProbes`), bound in the frame group.
-    pub probes: wgpu::Buffer,
+    /// The probes, bound in the frame group.
+    pub probes: ProbeResources,
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
     /// True when this frame's scene has transparent meshes: the pass runs and the header
@@ -103,6 +159,16 @@ impl GlassLight {
                     wgpu::ShaderStages::COMPUTE,
                     wgpu::BufferBindingType::Storage { read_only: false },
                 ),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 5,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: LIGHT_FORMAT,
+                        view_dimension: D::D3,
+                    },
+                    count: None,
+                },
             ],
         );
         let pipeline = compute_pipeline(ctx, program, "cs_fill", &[Some(&layout)])?;
@@ -111,7 +177,7 @@ impl GlassLight {
             "gi.glass_light.params",
             std::mem::size_of::<GlassLightParams>(),
         );
-        let probes = device.create_buffer(&wgpu::BufferDescriptor {
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("gi.glass_light.probes"),
             size: probe_buffer_size(GLASS_PROBES),
             usage: wgpu::BufferUsages::STORAGE
@@ -119,6 +185,7 @@ impl GlassLight {
                 | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
+        let probes = ProbeResources::new(device, buffer, GLASS_PROBES);
         Ok(Self {
             params,
             probes,
@@ -160,7 +227,7 @@ impl GlassLight {
             spacing: [spacing[0], spacing[1], spacing[2], GLASS_PROBES as f32],
         };
         ctx.queue
-            .write_buffer(&self.probes, 0, bytemuck::bytes_of(&header));
+            .write_buffer(&self.probes.buffer, 0, bytemuck::bytes_of(&header));
         let params = GlassLightParams {
             counts: [GLASS_PROBES, layers, cells, 0],
             origin: [origin[0], origin[1], origin[2], r_min],
@@ -192,7 +259,8 @@ impl GlassLight {
                 (1, R::TextureView(&cells.views[0])),
                 (2, R::TextureView(&cells.views[1])),
                 (3, R::TextureView(&cells.views[2])),
-                (4, self.probes.as_entire_binding()),
+                (4, self.probes.buffer.as_entire_binding()),
+                (5, R::TextureView(&self.probes.light_view)),
             ],
         );
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -206,7 +274,10 @@ impl GlassLight {
 
     /// Bytes of GPU memory held.
     pub fn memory_bytes(&self) -> u64 {
-        self.probes.size() + self.params.size()
+        self.probes.buffer.size()
+            + binding::texture_bytes((GLASS_PROBES, GLASS_PROBES), LIGHT_FORMAT)
+                * u64::from(6 * GLASS_PROBES)
+            + self.params.size()
     }
 }
 

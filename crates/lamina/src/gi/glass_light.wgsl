@@ -22,6 +22,8 @@ const PI: f32 = 3.14159265358979;
 @group(0) @binding(2) var vpl_normal: texture_2d_array<f32>;
 @group(0) @binding(3) var vpl_flux: texture_2d_array<f32>;
 @group(0) @binding(4) var<storage, read_write> probes: GlassProbes;
+// The same faces for filtered sampling: face f of probe (x, y, z) at texel (x, y, f·P + z).
+@group(0) @binding(5) var probe_light: texture_storage_3d<rgba16float, write>;
 
 @compute @workgroup_size(64)
 fn cs_fill(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -64,6 +66,8 @@ fn cs_fill(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let first = glass_probe_face0(c, p);
     for (var i = 0u; i < 6u; i++) {
-        probes.light[first + i] = vec4<f32>(faces[i] / PI, 0.0);
+        let light = vec4<f32>(faces[i] / PI, 0.0);
+        probes.light[first + i] = light;
+        textureStore(probe_light, vec3<u32>(c.x, c.y, i * p + c.z), light);
     }
 }

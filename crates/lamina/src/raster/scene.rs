@@ -9,8 +9,8 @@ use wgpu::util::DeviceExt;
 
 /// Bind group layouts every scene-drawing pipeline shares: group 0 (frame) and group 1 (draw).
 pub struct SceneLayouts {
-    /// `@group(0)`: the frame uniforms and, at binding 1, the glass probes (a read-only
-    /// storage buffer, [`crate::gi::glass_light`]).
+    /// `@group(0)`: the frame uniforms and, at bindings 1–3, the glass probes (a read-only
+    /// storage buffer, their light texture and its sampler, [`crate::gi::glass_light`]).
     pub frame: wgpu::BindGroupLayout,
     /// `@group(1)`: draw uniforms, base colour texture and sampler, and the draw's stencil test
     /// ([`DrawStencil`]) for shaders that test the stencil themselves.
@@ -25,7 +25,7 @@ impl SceneLayouts {
         device: &wgpu::Device,
         label: &str,
         uniforms: &wgpu::Buffer,
-        probes: &wgpu::Buffer,
+        probes: &crate::gi::glass_light::ProbeResources,
     ) -> wgpu::BindGroup {
         crate::gpu::binding::group(
             device,
@@ -33,7 +33,9 @@ impl SceneLayouts {
             &self.frame,
             &[
                 (0, uniforms.as_entire_binding()),
-                (1, probes.as_entire_binding()),
+                (1, probes.buffer.as_entire_binding()),
+                (2, wgpu::BindingResource::TextureView(&probes.light_view)),
+                (3, wgpu::BindingResource::Sampler(&probes.sampler)),
             ],
         )
     }
@@ -59,6 +61,22 @@ impl SceneLayouts {
                     wgpu::ShaderStages::FRAGMENT,
                     wgpu::BufferBindingType::Storage { read_only: true },
                 ),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D3,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
             ],
         });
         let draw = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

@@ -36,6 +36,10 @@ struct DrawUniforms {
 
 @group(0) @binding(0) var<uniform> frame: FrameUniforms;
 @group(0) @binding(1) var<storage, read> glass_probes: GlassProbes;
+// The probes' faces for filtered sampling (lamina::gi::glass_light::ProbeResources): face f of
+// probe (x, y, z) at texel (x, y, f·P + z).
+@group(0) @binding(2) var glass_light_texture: texture_3d<f32>;
+@group(0) @binding(3) var glass_light_sampler: sampler;
 @group(1) @binding(0) var<uniform> draw: DrawUniforms;
 @group(1) @binding(1) var base_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
@@ -115,18 +119,11 @@ fn eye_facing(normal_in: vec3<f32>, world: vec3<f32>) -> vec3<f32> {
     return n;
 }
 
-// The ambient cube at probe `c` toward unit `n`: its faces weighted by n's squared components.
-fn glass_probe_light(c: vec3<u32>, n: vec3<f32>) -> vec3<f32> {
-    let face = glass_probe_face0(c, u32(glass_probes.spacing.w));
-    let side = select(vec3<u32>(1u), vec3<u32>(0u), n >= vec3<f32>(0.0));
-    let w = n * n;
-    return w.x * glass_probes.light[face + side.x].rgb
-        + w.y * glass_probes.light[face + 2u + side.y].rgb
-        + w.z * glass_probes.light[face + 4u + side.z].rgb;
-}
-
-// The probes' indirect irradiance / π at `world` toward unit `n`: the eight probes around it,
-// trilinearly (clamped to the lattice).
+// The probes' indirect irradiance / π at `world` toward unit `n`: the ambient cubes (faces
+// weighted by n's squared components) of the eight probes around it, trilinearly (clamped to
+// the lattice). Each axis's face toward n is one filtered sample inside that face's slab of
+// the light texture, whose texel centres are the probes, so the filter's weights are the
+// trilinear ones and never reach a neighbouring face.
 fn glass_irradiance(world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     let p = max(glass_probes.spacing.w, 1.0);
     let f = clamp(
@@ -134,15 +131,15 @@ fn glass_irradiance(world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
         vec3<f32>(0.0),
         vec3<f32>(p - 1.0),
     );
-    let c0 = vec3<u32>(floor(f));
-    let c1 = min(c0 + vec3<u32>(1u), vec3<u32>(u32(p) - 1u));
-    let t = f - vec3<f32>(c0);
+    let side = select(vec3<f32>(1.0), vec3<f32>(0.0), n >= vec3<f32>(0.0));
+    let w = n * n;
+    let uv = (f.xy + vec2<f32>(0.5)) / p;
     var sum = vec3<f32>(0.0);
-    for (var k = 0u; k < 8u; k++) {
-        let pick = vec3<bool>((k & 1u) != 0u, (k & 2u) != 0u, (k & 4u) != 0u);
-        let c = select(c0, c1, pick);
-        let w = select(vec3<f32>(1.0) - t, t, pick);
-        sum += w.x * w.y * w.z * glass_probe_light(c, n);
+    for (var axis = 0u; axis < 3u; axis++) {
+        let face = 2.0 * f32(axis) + side[axis];
+        let z = (face * p + f.z + 0.5) / (6.0 * p);
+        let light = textureSampleLevel(glass_light_texture, glass_light_sampler, vec3<f32>(uv, z), 0.0);
+        sum += w[axis] * light.rgb;
     }
     return sum;
 }

@@ -170,9 +170,15 @@ fn the_panes_underside_receives_the_floors_bounce_as_r2_says() {
     // The probes: header, then six faces each; the first layer (y index 0) lies on the pane.
     let bytes = {
         use lamina::gpu::readback::{read_buffer, staging_buffer};
-        let staging = staging_buffer(&ctx.device, "probes", glass.probes.size());
+        let staging = staging_buffer(&ctx.device, "probes", glass.probes.buffer.size());
         let mut encoder = ctx.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(&glass.probes, 0, &staging, 0, glass.probes.size());
+        encoder.copy_buffer_to_buffer(
+            &glass.probes.buffer,
+            0,
+            &staging,
+            0,
+            glass.probes.buffer.size(),
+        );
         ctx.queue.submit([encoder.finish()]);
         read_buffer(&ctx, &staging).expect("probes")
     };
