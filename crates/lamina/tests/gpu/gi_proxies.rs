@@ -66,15 +66,14 @@ fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> (Vec
 }
 
 /// Measured on lavapipe with the pyramid gather (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8
-/// steps), the shadowed `indirect` view against R2 (area sampling, 1024 samples per pixel):
-/// full detail (16,260 blocker triangles) RMSE 11.643, proxies (600 triangles, 3.7 %) RMSE
-/// 11.723, over the 1578 surface pixels (7.227 and 7.276 over the whole frame);
-/// unshadowed (mode indirect) 12.736, so the teapot's shadow is what brings the frame 5.5 closer
-/// to R2. Proxies against full detail: RMSE 0.642 (max 12), and in the `blocked` view 0.945
-/// (max 15). (With the local kernel, before the pyramid gather: 8.060, 8.066, 9.618, 0.672,
-/// 0.574, over the whole frame.) Bounds: each against R2 within 14.6, the proxies at most 0.25 worse than full detail
-/// and at least 1.0 better than no shadow; proxies against full detail within 1.0 RMSE in both
-/// views.
+/// steps, over the 1578 surface pixels), the shadowed `indirect` view against R2 (area
+/// sampling, 1024 samples per pixel): full detail (16,260 blocker triangles) RMSE 11.64,
+/// proxies (600 triangles, 3.7 %) 11.72; unshadowed (mode indirect) 20.53, so the teapot's
+/// shadow is what brings the frame 8.8 closer to R2. Proxies against full detail: 1.03 (max
+/// 12), and in the `blocked` view 1.54 (max 15). (With the local kernel, before the pyramid
+/// gather, over the whole frame: 8.060, 8.066, 9.618, 0.672, 0.574.) Bounds: each against R2
+/// within 14.6, the proxies at most 0.25 worse than full detail and at least 5.0 better than no
+/// shadow; proxies against full detail within 1.5× the measured RMSE in both views.
 #[test]
 fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
     let ctx = context();
@@ -143,8 +142,13 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
          proxy vs full: {e_pvf:?}\n\
          blocked view, proxy vs full: {e_blocked:?}"
     );
+    // RMSE over the surface pixels, each comparison alike. Measured: full 11.64, proxies 11.72,
+    // unshadowed 20.53, proxies vs full 1.03, blocked view proxies vs full 1.54.
     let e_full = common::surface_error(&scene, (SIZE, SIZE), &full, &r2);
     let e_proxy = common::surface_error(&scene, (SIZE, SIZE), &proxy, &r2);
+    let e_unsh = common::surface_error(&scene, (SIZE, SIZE), &unshadowed, &r2);
+    let e_pvf = common::surface_error(&scene, (SIZE, SIZE), &proxy, &full);
+    let e_blocked = common::surface_error(&scene, (SIZE, SIZE), &blocked_proxy, &blocked_full);
     assert!(e_full.rmse <= 14.6, "full detail vs R2: {e_full:?}");
     assert!(e_proxy.rmse <= 14.6, "proxies vs R2: {e_proxy:?}");
     assert!(
@@ -154,14 +158,14 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         e_full.rmse
     );
     assert!(
-        e_proxy.rmse + 1.0 <= e_unsh.rmse,
+        e_proxy.rmse + 5.0 <= e_unsh.rmse,
         "the proxies' shadow does not bring the frame closer to R2: {} vs unshadowed {}",
         e_proxy.rmse,
         e_unsh.rmse
     );
-    assert!(e_pvf.rmse <= 1.0, "proxies vs full detail: {e_pvf:?}");
+    assert!(e_pvf.rmse <= 1.55, "proxies vs full detail: {e_pvf:?}");
     assert!(
-        e_blocked.rmse <= 1.0,
+        e_blocked.rmse <= 2.3,
         "blocked view, proxies vs full: {e_blocked:?}"
     );
 }
