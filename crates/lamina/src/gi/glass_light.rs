@@ -25,17 +25,10 @@ use crate::gi::compute::{compute_layout_entry, compute_pipeline, params_buffer};
 use crate::gi::vpl_map::VplLevel;
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
+use crate::raster::glass_probes::{probe_buffer_size, ProbeHeader, ProbeResources, LIGHT_FORMAT};
 use crate::raster::scene::GpuScene;
 use crate::Result;
 use lamina_core::gi::GLASS_PROBES;
-
-/// The probes' header (`GlassProbes` in `glass_probes.wgsl`, before its `light` array).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct ProbeHeader {
-    origin: [f32; 4],
-    spacing: [f32; 4],
-}
 
 /// `GlassLightParams` in `glass_light.wgsl`.
 #[repr(C)]
@@ -44,77 +37,6 @@ struct GlassLightParams {
     counts: [u32; 4],
     origin: [f32; 4],
     spacing: [f32; 4],
-}
-
-/// Bytes of a probe buffer of `p³` probes (header, then six `vec4<f32>` a probe).
-fn probe_buffer_size(p: u32) -> u64 {
-    std::mem::size_of::<ProbeHeader>() as u64 + 6 * 16 * u64::from(p).pow(3)
-}
-
-/// Format of the probes' light texture (filterable, writable from compute).
-const LIGHT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-
-/// The glass probes as the frame group binds them: the buffer (header and faces), the faces'
-/// light texture and its sampler.
-pub struct ProbeResources {
-    /// `GlassProbes` of `glass_probes.wgsl`.
-    pub buffer: wgpu::Buffer,
-    /// The faces, `P × P × 6P` (face `f` in z slab `f`), for filtered sampling.
-    pub light: wgpu::Texture,
-    /// A 3D view of [`Self::light`].
-    pub light_view: wgpu::TextureView,
-    /// Linear filtering, clamped to the edge.
-    pub sampler: wgpu::Sampler,
-}
-
-impl ProbeResources {
-    /// Probes of `p³` with `buffer`.
-    fn new(device: &wgpu::Device, buffer: wgpu::Buffer, p: u32) -> Self {
-        let light = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("gi.glass_light.light"),
-            size: wgpu::Extent3d {
-                width: p,
-                height: p,
-                depth_or_array_layers: 6 * p,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D3,
-            format: LIGHT_FORMAT,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::STORAGE_BINDING,
-            view_formats: &[],
-        });
-        let light_view = light.create_view(&wgpu::TextureViewDescriptor::default());
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("gi.glass_light.sampler"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
-        Self {
-            buffer,
-            light,
-            light_view,
-            sampler,
-        }
-    }
-}
-
-/// Probes that hold no light: the header says so, one probe of zeros.
-pub fn unlit_probes(device: &wgpu::Device) -> ProbeResources {
-    use wgpu::util::DeviceExt;
-    let mut bytes = bytemuck::bytes_of(&ProbeHeader {
-        origin: [0.0; 4],
-        spacing: [1.0, 1.0, 1.0, 1.0],
-    })
-    .to_vec();
-    bytes.resize(probe_buffer_size(1) as usize, 0);
-    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("gi.glass_light.unlit"),
-        contents: &bytes,
-        usage: wgpu::BufferUsages::STORAGE,
-    });
-    ProbeResources::new(device, buffer, 1)
 }
 
 /// The lattice over `bounds`: its min corner and the spacing of [`GLASS_PROBES`] probes per
@@ -274,10 +196,7 @@ impl GlassLight {
 
     /// Bytes of GPU memory held.
     pub fn memory_bytes(&self) -> u64 {
-        self.probes.buffer.size()
-            + binding::texture_bytes((GLASS_PROBES, GLASS_PROBES), LIGHT_FORMAT)
-                * u64::from(6 * GLASS_PROBES)
-            + self.params.size()
+        self.probes.memory_bytes() + self.params.size()
     }
 }
 
@@ -295,11 +214,5 @@ mod tests {
         // The flat z axis gets the widest spacing, so the trilinear weights stay finite.
         assert_eq!(spacing[2], spacing[1]);
         assert_eq!(lattice(([0.0; 3], [0.0; 3])).1, [1.0; 3]);
-    }
-
-    #[test]
-    fn the_header_is_what_glass_probes_wgsl_reads() {
-        assert_eq!(std::mem::size_of::<ProbeHeader>(), 32);
-        assert_eq!(probe_buffer_size(2), 32 + 6 * 16 * 8);
     }
 }

@@ -174,7 +174,7 @@ impl Rsm {
             (buffer, group)
         };
         // The RSM shades no transparent surface: its frame groups hold unlit probes.
-        let unlit = crate::gi::glass_light::unlit_probes(device);
+        let unlit = crate::raster::glass_probes::unlit_probes(device);
         let per_layer = (0..layers)
             .map(|i| {
                 let frame = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

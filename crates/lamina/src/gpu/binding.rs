@@ -55,6 +55,34 @@ pub fn texture_of(
     }
 }
 
+/// A filterable float texture of `dimension` sampled in fragment shaders (with a
+/// [`filtering_sampler`]).
+pub fn filtered_texture(
+    binding: u32,
+    dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+            view_dimension: dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+/// A filtering sampler for fragment shaders.
+pub fn filtering_sampler(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+        count: None,
+    }
+}
+
 /// An unfilterable float colour texture entry, multisampled when `multisampled`.
 pub fn color_texture_samples(binding: u32, multisampled: bool) -> wgpu::BindGroupLayoutEntry {
     texture_of(

@@ -8,6 +8,7 @@
 pub mod blend;
 pub mod formats;
 pub mod fullscreen;
+pub mod glass_probes;
 pub mod opaque_copy;
 pub mod opaque_triangles;
 pub mod pass;

@@ -19,13 +19,13 @@ pub struct SceneLayouts {
 
 impl SceneLayouts {
     /// The frame group (`@group(0)`): the frame uniforms and the glass probes
-    /// ([`crate::gi::glass_light`]; [`crate::gi::glass_light::unlit_probes`] without GI).
+    /// ([`crate::gi::glass_light`]; [`crate::raster::glass_probes::unlit_probes`] without GI).
     pub fn frame_group(
         &self,
         device: &wgpu::Device,
         label: &str,
         uniforms: &wgpu::Buffer,
-        probes: &crate::gi::glass_light::ProbeResources,
+        probes: &crate::raster::glass_probes::ProbeResources,
     ) -> wgpu::BindGroup {
         crate::gpu::binding::group(
             device,
@@ -42,63 +42,26 @@ impl SceneLayouts {
 
     /// Creates the layouts.
     pub fn new(device: &wgpu::Device) -> Self {
-        let uniform = |binding, visibility| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        use crate::gpu::binding::{buffer, filtered_texture, filtering_sampler, uniform};
         let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene.frame.layout"),
             entries: &[
                 uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
-                crate::gpu::binding::buffer(
+                buffer(
                     1,
                     wgpu::ShaderStages::FRAGMENT,
                     wgpu::BufferBindingType::Storage { read_only: true },
                 ),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D3,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                filtered_texture(2, wgpu::TextureViewDimension::D3),
+                filtering_sampler(3),
             ],
         });
         let draw = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene.draw.layout"),
             entries: &[
                 uniform(0, wgpu::ShaderStages::FRAGMENT),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                filtered_texture(1, wgpu::TextureViewDimension::D2),
+                filtering_sampler(2),
                 uniform(3, wgpu::ShaderStages::FRAGMENT),
             ],
         });

@@ -25,7 +25,7 @@ pub struct Renderer {
     /// The frame uniforms and the glass probes: the GI frame's, or [`Self::unlit_probes`].
     pub(super) frame_bind_group: wgpu::BindGroup,
     /// Glass probes that hold no light, for frames without GI.
-    pub(super) unlit_probes: crate::gi::glass_light::ProbeResources,
+    pub(super) unlit_probes: crate::raster::glass_probes::ProbeResources,
     /// The opaque pass's pipelines (stencil writers that are visible draw with them too).
     pub(super) opaque_pipelines: MeshPipelines,
     /// The opaque pass's pipelines for invisible stencil writers: no colour, no depth writes.
@@ -136,7 +136,7 @@ impl Renderer {
             // The technique and the GI passes scope their own work (nested error scopes).
             let technique = oit::create(ctx, &layouts, &targets, &settings.oit_config())?;
             let gi = gi_frame(ctx, &layouts, &settings)?;
-            let unlit_probes = crate::gi::glass_light::unlit_probes(device);
+            let unlit_probes = crate::raster::glass_probes::unlit_probes(device);
             let frame_bind_group = frame_bind_group(
                 device,
                 &layouts,
@@ -280,7 +280,7 @@ fn frame_bind_group(
     layouts: &SceneLayouts,
     uniforms: &wgpu::Buffer,
     gi: Option<&crate::gi::GiFrame>,
-    unlit: &crate::gi::glass_light::ProbeResources,
+    unlit: &crate::raster::glass_probes::ProbeResources,
 ) -> wgpu::BindGroup {
     let probes = gi.map_or(unlit, |gi| &gi.glass_light.probes);
     layouts.frame_group(device, "frame.bind_group", uniforms, probes)
