@@ -39,8 +39,9 @@
 //!   their node contents instead). Blending the back end straight into its accumulator "over"
 //!   would save the back-blending pass but put the *last* drawn of a tie in front.
 //! - Memory: `2·8·W·H + 3·16·W·H = 64·W·H` bytes, plus 48 bytes of queries and staging.
-//! - Passes per frame for `n` depth layers: 1 init + `P = min(⌈n/2⌉, ⌈max_layers/2⌉)` peel
-//!   geometry passes, a full-screen back blend after each two-ended one, `P + 1` full-screen
+//! - Passes per frame for `n` depth layers: a clear of the accumulators, 1 init +
+//!   `P = min(⌈n/2⌉, ⌈max_layers/2⌉)` peel geometry passes, a full-screen back blend after
+//!   each two-ended one, `P + 1` full-screen
 //!   stop tests (`P` when an odd `max_layers` ends the peeling), 1 combine. Each stop test
 //!   ends a submission that the CPU waits for and reads back (the round trip the original pays
 //!   for its occlusion query too).
@@ -406,11 +407,26 @@ impl DualDepthPeeling {
                 .draw(ctx, &mut pass, inputs.scene.transparent());
             pass.end_occlusion_query();
         }
+        // The accumulators start empty: the peel passes blend the front layers into one, the
+        // back-blending passes the back layers into the other.
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("oit.dual_depth_peeling.clear"),
+            color_attachments: &[
+                Some(binding::color_attachment(
+                    &self.front.view,
+                    clear_accumulator(),
+                )),
+                Some(binding::color_attachment(
+                    &self.back.view,
+                    clear_accumulator(),
+                )),
+            ],
+            ..Default::default()
+        });
         let mut left = self.layers_left(ctx, encoder, inputs, 0)?;
         let mut peeled = 0u32;
         let mut deepest = 0u32;
         let mut read = 0usize;
-        let mut first = true;
         let mut peel_passes = 0u32;
         let over_limit = loop {
             let budget = self.max_layers - peeled;
@@ -419,11 +435,6 @@ impl DualDepthPeeling {
             }
             let both_ends = budget >= 2;
             let write = 1 - read;
-            let accum_load = if first {
-                clear_accumulator()
-            } else {
-                wgpu::LoadOp::Load
-            };
             {
                 let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("oit.dual_depth_peeling.peel"),
@@ -433,7 +444,10 @@ impl DualDepthPeeling {
                             &self.depth[write].view,
                             clear_depth(),
                         )),
-                        Some(binding::color_attachment(&self.front.view, accum_load)),
+                        Some(binding::color_attachment(
+                            &self.front.view,
+                            wgpu::LoadOp::Load,
+                        )),
                         Some(binding::color_attachment(
                             &self.back_layer.view,
                             clear_accumulator(),
@@ -455,22 +469,11 @@ impl DualDepthPeeling {
                     encoder,
                     "oit.dual_depth_peeling.back",
                     inputs,
-                    binding::color_attachment(&self.back.view, accum_load),
+                    binding::color_attachment(&self.back.view, wgpu::LoadOp::Load),
                     &self.back_pipeline,
                     &self.back_bind_group,
                 );
-            } else if first {
-                // A front-only first pass (max_layers 1) leaves the back accumulator empty.
-                encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("oit.dual_depth_peeling.clear_back"),
-                    color_attachments: &[Some(binding::color_attachment(
-                        &self.back.view,
-                        clear_accumulator(),
-                    ))],
-                    ..Default::default()
-                });
             }
-            first = false;
             peel_passes += 1;
             deepest += if left.pixels_with_two > 0 && both_ends {
                 2
@@ -486,23 +489,6 @@ impl DualDepthPeeling {
             read = write;
             left = self.layers_left(ctx, encoder, inputs, read)?;
         };
-        if first {
-            // No peel pass ran, so none cleared the accumulators this frame.
-            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("oit.dual_depth_peeling.clear"),
-                color_attachments: &[
-                    Some(binding::color_attachment(
-                        &self.front.view,
-                        clear_accumulator(),
-                    )),
-                    Some(binding::color_attachment(
-                        &self.back.view,
-                        clear_accumulator(),
-                    )),
-                ],
-                ..Default::default()
-            });
-        }
         Ok((deepest, over_limit, peel_passes))
     }
 }
