@@ -946,20 +946,13 @@ fn a_smooth_shaded_triangle_bounces_light_by_its_interpolated_normals() {
     let scene = scene_of(vec![mesh], vec![light]);
 
     // The truth: the midpoint rule over n² equal sub-triangles, in f64.
-    let f64v = |v: Vec3| [v.x as f64, v.y as f64, v.z as f64];
-    let (p, nv, l) = (corners.map(f64v), normals.map(f64v), f64v(light_at));
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let blend = |w: [f64; 3], v: [[f64; 3]; 3]| -> [f64; 3] {
-        std::array::from_fn(|k| w[0] * v[0][k] + w[1] * v[1][k] + w[2] * v[2][k])
-    };
-    let e1: [f64; 3] = std::array::from_fn(|k| p[1][k] - p[0][k]);
-    let e2: [f64; 3] = std::array::from_fn(|k| p[2][k] - p[0][k]);
-    let cross = [
-        e1[1] * e2[2] - e1[2] * e2[1],
-        e1[2] * e2[0] - e1[0] * e2[2],
-        e1[0] * e2[1] - e1[1] * e2[0],
-    ];
-    let area = dot(cross, cross).sqrt() / 2.0;
+    let (p, nv, l) = (
+        corners.map(|v| v.as_dvec3()),
+        normals.map(|v| v.as_dvec3()),
+        light_at.as_dvec3(),
+    );
+    let blend = |w: [f64; 3], v: [glam::DVec3; 3]| v[0] * w[0] + v[1] * w[1] + v[2] * w[2];
+    let area = (p[1] - p[0]).cross(p[2] - p[0]).length() / 2.0;
     let n = 300usize;
     let mut integral = 0.0f64;
     let mut sub_triangle = |w: [[f64; 2]; 3]| {
@@ -969,15 +962,15 @@ fn a_smooth_shaded_triangle_bounces_light_by_its_interpolated_normals() {
         ];
         let weights = [1.0 - c[0] - c[1], c[0], c[1]];
         let y = blend(weights, p);
-        let ns = blend(weights, nv);
-        let ns_len = dot(ns, ns).sqrt();
-        let to_l: [f64; 3] = std::array::from_fn(|k| l[k] - y[k]);
-        let dl2 = dot(to_l, to_l);
-        let cos_l = (dot(ns, to_l) / (ns_len * dl2.sqrt())).max(0.0);
-        let lo = rho_l * intensity * cos_l / dl2;
-        let d2 = dot(y, y);
+        let to_l = l - y;
+        let cos_l = blend(weights, nv)
+            .normalize()
+            .dot(to_l.normalize())
+            .max(0.0);
+        let lo = rho_l * intensity * cos_l / to_l.length_squared();
+        let d2 = y.length_squared();
         // Receiver at the origin facing +Y, surface facing −Y: both cosines are y_y / d.
-        let cos = y[1] / d2.sqrt();
+        let cos = y.y / d2.sqrt();
         integral += lo * cos * cos / d2 * area / (n * n) as f64;
     };
     let h = 1.0 / n as f64;
