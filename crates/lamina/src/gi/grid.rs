@@ -22,6 +22,12 @@
 //! - **Walking.** `grid_walk.wgsl` (composed by the trace and the grid view) walks a segment
 //!   through the cells with a 3D DDA (Amanatides & Woo 1987), tests each listed triangle with
 //!   Möller–Trumbore and skips triangles still in a small per-ray mailbox ring.
+//! - **Empty space.** After the binning, three passes of `grid_clearance.wgsl` give every cell
+//!   its clearance: the Chebyshev distance in cells to the nearest listed cell, capped at
+//!   [`CLEARANCE_REACH`]` + 1` (a distance field over the cells, Cohen & Sheffer's "proximity
+//!   clouds", 1994; the L∞ distance separates into one pass per axis). The walk crosses the
+//!   empty cube around a cell of clearance `k ≥ 2` in one stride and reads no list in an empty
+//!   cell, so rays through open space take a few strides instead of a step per cell.
 //!   [`BlockerGrid::probe`] runs that walk for given segments, for tests and debugging.
 //!
 //! Readers bind [`BlockerGrid::layout`] at `@group(2)` (grid uniforms and triangles) and
@@ -41,6 +47,9 @@ use crate::{Error, Result};
 pub const BOX_ENLARGEMENT: f32 = 1e-4;
 /// Bytes per list node: the triangle index and the next pointer.
 pub const NODE_BYTES: u64 = 8;
+/// How far each clearance pass looks, in cells: clearances are exact up to this and read
+/// `CLEARANCE_REACH + 1` beyond (`REACH` in `grid_clearance.wgsl`).
+pub const CLEARANCE_REACH: u32 = 8;
 /// Cells a probe records per segment (`PROBE_CELLS` in `grid_probe.wgsl`).
 pub const PROBE_CELLS: usize = 384;
 
@@ -137,7 +146,8 @@ pub struct Probe {
     pub transmittance: [f32; 3],
     /// Ray–triangle tests the walk made (mailboxed triangles are not tested again).
     pub tests: u32,
-    /// Cells the blocked walk visited (it stops at the first hit).
+    /// Steps the blocker walk took: cells it visited, a stride over empty space counting as one
+    /// (it stops at the first hit).
     pub cells: u32,
     /// Every cell the DDA visits along the whole segment, in order (at most [`PROBE_CELLS`]).
     pub visited: Vec<u32>,
@@ -164,7 +174,138 @@ pub struct BlockerGrid {
     pipeline: wgpu::ComputePipeline,
     /// Triangles per workgroup of the build (`WORKGROUP` in `grid_build.wgsl`).
     workgroup: u32,
+    clearance: Clearance,
     bound: RefCell<Option<Bound>>,
+}
+
+/// The clearance passes (`grid_clearance.wgsl`): x from the heads into `clearance`, y from
+/// `clearance` into `scratch`, z from `scratch` back into `clearance`.
+struct Clearance {
+    /// One `u32` per cell: what the walk reads.
+    clearance: wgpu::Buffer,
+    /// One `u32` per cell: the y pass's output.
+    scratch: wgpu::Buffer,
+    layout: wgpu::BindGroupLayout,
+    /// The x, y and z passes.
+    pipelines: [wgpu::ComputePipeline; 3],
+    /// Their `@group(0)` bind groups (x reads the lists' heads, so it follows a pool change).
+    groups: [wgpu::BindGroup; 3],
+    /// Cells per workgroup (`WORKGROUP` in `grid_clearance.wgsl`).
+    workgroup: u32,
+}
+
+impl Clearance {
+    fn new(
+        ctx: &Context,
+        res: u32,
+        grid_layout: &wgpu::BindGroupLayout,
+        lists: &Lists,
+    ) -> Result<Self> {
+        let device = &ctx.device;
+        let storage = |binding, read_only| {
+            binding::buffer(
+                binding,
+                wgpu::ShaderStages::COMPUTE,
+                wgpu::BufferBindingType::Storage { read_only },
+            )
+        };
+        let layout = binding::layout(
+            device,
+            "gi.grid.clearance.layout",
+            &[storage(0, true), storage(1, false)],
+        );
+        let buffer = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 4 * u64::from(res).pow(3),
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            })
+        };
+        let (clearance, scratch) = ctx.scoped("allocating the grid's clearance", || {
+            (
+                buffer("gi.grid.clearance"),
+                buffer("gi.grid.clearance.scratch"),
+            )
+        })?;
+        let pass = |axis| -> Result<(wgpu::ComputePipeline, u32)> {
+            let program = crate::shaders::program("gi.grid.clearance", &[("AXIS", axis)])?;
+            debug_assert_eq!(program.constant("REACH")?, CLEARANCE_REACH);
+            let pipeline = crate::gi::compute::compute_pipeline(
+                ctx,
+                program,
+                "clearance_pass",
+                &[Some(&layout), None, Some(grid_layout), None],
+            )?;
+            Ok((pipeline, program.constant("WORKGROUP")?))
+        };
+        let ((x, workgroup), (y, _), (z, _)) = (pass("x")?, pass("y")?, pass("z")?);
+        let pipelines = [x, y, z];
+        let groups = Self::groups(device, &layout, &lists.heads, &clearance, &scratch);
+        Ok(Self {
+            clearance,
+            scratch,
+            layout,
+            pipelines,
+            groups,
+            workgroup,
+        })
+    }
+
+    fn groups(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        heads: &wgpu::Buffer,
+        clearance: &wgpu::Buffer,
+        scratch: &wgpu::Buffer,
+    ) -> [wgpu::BindGroup; 3] {
+        [
+            (heads, clearance),
+            (clearance, scratch),
+            (scratch, clearance),
+        ]
+        .map(|(from, to)| {
+            binding::group(
+                device,
+                "gi.grid.clearance.group",
+                layout,
+                &[(0, from.as_entire_binding()), (1, to.as_entire_binding())],
+            )
+        })
+    }
+
+    /// Follows a new pool: the x pass reads its heads.
+    fn rebind(&mut self, device: &wgpu::Device, lists: &Lists) {
+        self.groups = Self::groups(
+            device,
+            &self.layout,
+            &lists.heads,
+            &self.clearance,
+            &self.scratch,
+        );
+    }
+
+    /// Records the three passes into `pass`, after the binning, with the grid's `@group(2)`.
+    fn encode(
+        &self,
+        ctx: &Context,
+        pass: &mut wgpu::ComputePass,
+        grid_group: &wgpu::BindGroup,
+        res: u32,
+    ) {
+        let groups = u64::from(res).pow(3).div_ceil(u64::from(self.workgroup)) as u32;
+        let x = groups.min(ctx.limits().max_compute_workgroups_per_dimension.max(1));
+        pass.set_bind_group(2, grid_group, &[]);
+        for (pipeline, group) in self.pipelines.iter().zip(&self.groups) {
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, group, &[]);
+            pass.dispatch_workgroups(x, groups.div_ceil(x), 1);
+        }
+    }
+
+    fn memory_bytes(&self) -> u64 {
+        self.clearance.size() + self.scratch.size()
+    }
 }
 
 impl BlockerGrid {
@@ -200,7 +341,8 @@ impl BlockerGrid {
             &[None, None, Some(&grid_layout), Some(&write_layout)],
         )?;
         let write_group = lists.bind_group(device, &write_layout, false);
-        let read_group = lists.bind_group(device, &read_layout, true);
+        let clearance = Clearance::new(ctx, res, &grid_layout, &lists)?;
+        let read_group = Self::read_group(device, &read_layout, &lists, &clearance);
         Ok(Self {
             res,
             lists,
@@ -212,6 +354,7 @@ impl BlockerGrid {
             read_group,
             pipeline,
             workgroup,
+            clearance,
             bound: RefCell::new(None),
         })
     }
@@ -221,6 +364,25 @@ impl BlockerGrid {
         ctx.scoped("allocating the blocker grid", || {
             Lists::new(&ctx.device, "gi.grid.cells", cells, capacity, NODE_BYTES)
         })?
+    }
+
+    /// The readers' `@group(3)`: the lists' heads and nodes and the clearance.
+    fn read_group(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        lists: &Lists,
+        clearance: &Clearance,
+    ) -> wgpu::BindGroup {
+        binding::group(
+            device,
+            "gi.grid.read_group",
+            layout,
+            &[
+                (0, lists.heads.as_entire_binding()),
+                (1, lists.nodes.as_entire_binding()),
+                (2, clearance.clearance.as_entire_binding()),
+            ],
+        )
     }
 
     /// `G`.
@@ -233,13 +395,13 @@ impl BlockerGrid {
         self.lists.capacity
     }
 
-    /// Bytes of the heads, the pool, the counter and the uniforms.
+    /// Bytes of the heads, the pool, the counter, the clearance and the uniforms.
     pub fn memory_bytes(&self) -> u64 {
-        self.lists.memory_bytes() + self.uniforms.size()
+        self.lists.memory_bytes() + self.clearance.memory_bytes() + self.uniforms.size()
     }
 
-    /// Records the frame's binning of `blockers` into a grid over `bounds`: clears the lists
-    /// and runs one invocation per triangle, timed as `gi.grid`. The uniforms are written
+    /// Records the frame's binning of `blockers` into a grid over `bounds`: clears the lists,
+    /// runs one invocation per triangle and then the clearance passes, timed as `gi.grid`. The uniforms are written
     /// through `ctx.queue`, so encode at most one grid per submission.
     pub fn encode(
         &self,
@@ -270,6 +432,8 @@ impl BlockerGrid {
             pass.set_bind_group(3, &self.write_group, &[]);
             pass.dispatch_workgroups(x, groups.div_ceil(x), 1);
         }
+        self.clearance
+            .encode(ctx, &mut pass, &bound.group, self.res);
     }
 
     /// Makes the `@group(2)` bind group for `blockers`' buffer (kept while the buffer stays).
@@ -313,10 +477,29 @@ impl BlockerGrid {
         )
     }
 
-    /// The `@group(3)` layout of the read-only cell lists, visible to compute and fragment
-    /// shaders.
+    /// The `@group(3)` layout of the read-only cell lists (heads at binding 0, nodes at 1) and
+    /// the cells' clearance (binding 2), visible to compute and fragment shaders.
     pub fn lists_layout(ctx: &Context) -> wgpu::BindGroupLayout {
-        Lists::layout(&ctx.device, READERS, true)
+        let read_only = |b| {
+            binding::buffer(
+                b,
+                READERS,
+                wgpu::BufferBindingType::Storage { read_only: true },
+            )
+        };
+        binding::layout(
+            &ctx.device,
+            "gi.grid.read_layout",
+            &[read_only(0), read_only(1), read_only(2)],
+        )
+    }
+
+    /// Reads the cells' clearance back (tests and debugging): per cell (index `x + G (y + G
+    /// z)`), the Chebyshev distance in cells to the nearest listed cell, capped at
+    /// [`CLEARANCE_REACH`]` + 1`; 0 for a listed cell.
+    pub fn read_clearance(&self, ctx: &Context) -> Result<Vec<u32>> {
+        let bytes = readback::copy_and_read_buffer(ctx, &self.clearance.clearance)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 
     /// The `@group(2)` and `@group(3)` bind groups of the last [`Self::encode`]; `None` before
@@ -377,7 +560,9 @@ impl BlockerGrid {
         self.write_group = self
             .lists
             .bind_group(&ctx.device, &self.write_layout, false);
-        self.read_group = self.lists.bind_group(&ctx.device, &self.read_layout, true);
+        self.clearance.rebind(&ctx.device, &self.lists);
+        self.read_group =
+            Self::read_group(&ctx.device, &self.read_layout, &self.lists, &self.clearance);
         Ok(Some(capacity))
     }
 

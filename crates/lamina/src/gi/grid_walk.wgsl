@@ -5,10 +5,17 @@
 // Voxel Traversal Algorithm for Ray Tracing", Eurographics 1987), Möller–Trumbore ray–triangle
 // tests ("Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997) on each cell's list, and a
 // mailbox: a ring of the last MAILBOX triangles tested, so a triangle listed in several cells
-// the segment crosses is tested once. A blocker triangle passes the fraction of light its
+// the segment crosses is tested once. Empty space is crossed in strides: a cell of clearance
+// k ≥ 2 (grid_clearance.wgsl) is the centre of an empty cube 2k − 1 cells wide, and the walk
+// moves straight to the cell where the segment leaves that cube (Cohen & Sheffer's proximity
+// clouds, 1994). A blocker triangle passes the fraction of light its
 // corners' w hold (0 for an opaque one): the walk multiplies the fractions of the triangles the
 // segment crosses and stops once nothing is left. Composed after grid_types.wgsl, lists_types.wgsl and
 // lists_read.wgsl.
+
+// Per cell, the Chebyshev distance in cells to the nearest listed cell, capped (0 for a listed
+// cell): grid_clearance.wgsl's output.
+@group(3) @binding(2) var<storage, read> grid_clearance: array<u32>;
 
 // Slots in the per-ray ring of recently tested triangles.
 const MAILBOX: u32 = 8u;
@@ -106,6 +113,43 @@ fn dda_next(w: ptr<function, Dda>) -> bool {
     return true;
 }
 
+// Moves past the empty cube of the cells within `reach` of the current one (every axis), to
+// the cell where the segment leaves it; false, and the walk over, when the segment ends or
+// leaves the grid first. The cube's face on an axis is crossed at that axis's t_max plus
+// `reach` t_delta; the segment leaves through the face it reaches first (x before y before z
+// on ties, as dda_next), and every other axis advances by the boundaries it crosses before
+// then (at most `reach`: the cube holds them), those at the same t included for an axis that
+// dda_next takes first. The cells' [t_enter, exit) intervals still partition the segment: the
+// skipped ones hold no triangle.
+fn dda_skip(w: ptr<function, Dda>, reach: u32) -> bool {
+    let r = f32(reach);
+    let t_max = (*w).t_max;
+    let t_delta = (*w).t_delta;
+    let faces = min(t_max + r * t_delta, vec3<f32>(NEVER));
+    let axis = dda_axis(faces);
+    let t = faces[axis];
+    if t > (*w).t_end {
+        (*w).live = false;
+        return false;
+    }
+    // Boundaries of each axis at or before t (up to x before y before z), capped by the cube.
+    let k = vec3<i32>(0, 1, 2);
+    let crossed = (t - t_max) / t_delta;
+    let first = select(ceil(crossed), floor(crossed) + 1.0, k < vec3<i32>(axis));
+    var n = clamp(first, vec3<f32>(0.0), vec3<f32>(r));
+    n = select(n, vec3<f32>(r + 1.0), k == vec3<i32>(axis));
+    n = select(n, vec3<f32>(0.0), t_delta >= vec3<f32>(NEVER));
+    let cell = (*w).cell + (*w).step * vec3<i32>(n);
+    if any(cell < vec3<i32>(0)) || any(cell >= vec3<i32>(i32(grid.res))) {
+        (*w).live = false;
+        return false;
+    }
+    (*w).cell = cell;
+    (*w).t_enter = t;
+    (*w).t_max = t_max + n * t_delta;
+    return true;
+}
+
 // How far outside a triangle, in barycentric units, a crossing still counts: the two triangles
 // of a quad round a point on their shared diagonal differently, and without it a segment through
 // the diagonal could miss both. Errs on the side of blocking; the same value as
@@ -142,7 +186,7 @@ fn segment_crossing(o: vec3<f32>, d: vec3<f32>, a: vec3<f32>, b: vec3<f32>, c: v
 
 // What a walk found: the fraction of light per channel that the segment keeps (the product of
 // the crossed triangles' fractions), whether it keeps none (blocked), how many ray–triangle
-// tests it made and how many cells it visited.
+// tests it made and how many cells it visited (a stride over empty space counts as one).
 struct SegmentResult {
     transmittance: vec3<f32>,
     blocked: bool,
@@ -173,8 +217,18 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
     let most = 3u * grid.res + 3u;
     loop {
         r.cells += 1u;
+        let clearance = grid_clearance[grid_cell_index(w.cell)];
+        if clearance >= 2u {
+            if r.cells >= most || !dda_skip(&w, clearance - 1u) {
+                break;
+            }
+            continue;
+        }
+        var pointer = LIST_END;
+        if clearance == 0u {
+            pointer = list_first(grid_cell_index(w.cell));
+        }
         let exit = dda_exit(w);
-        var pointer = list_first(grid_cell_index(w.cell));
         while pointer != LIST_END {
             let node = list_node(pointer);
             pointer = node.next;

@@ -1,13 +1,15 @@
 //! The GPU blocker grid against the exact CPU geometry of `lamina_core::geometry`: the binned
 //! cells hold every exact overlap of `bin_triangles` (and extras only within the cell-box
 //! enlargement), the WGSL DDA visits the cells of `Grid::cells_on_segment`, the walk's blocked
-//! answer is the BVH's exact one, a triangle listed in many cells is tested once, and a pool
-//! forced tiny grows so that the next frame is complete.
+//! answer is the BVH's exact one, a triangle listed in many cells is tested once, the cells'
+//! clearance is the brute-force Chebyshev distance to the nearest listed cell and lets the walk
+//! stride over empty space with the same answers, and a pool forced tiny grows so that the next
+//! frame is complete.
 
 use crate::common;
 
 use glam::Vec3;
-use lamina::gi::grid::{BlockerGrid, GridReadback, Probe, BOX_ENLARGEMENT};
+use lamina::gi::grid::{BlockerGrid, GridReadback, Probe, BOX_ENLARGEMENT, CLEARANCE_REACH};
 use lamina::gpu::profiler::PassTimer;
 use lamina::gpu::Context;
 use lamina::raster::opaque_triangles::{blocker_triangles, BlockerTriangles};
@@ -339,6 +341,108 @@ fn transparent_blockers_multiply_each_crossed_transmittance_once() {
     );
     assert!(crossings > 1000 && most >= 4, "{crossings} {most}");
     assert_eq!(off, 0);
+}
+
+/// Two tiny triangles at opposite corners of the unit cube: a grid of almost only empty cells,
+/// most of them farther than the clearance's reach from both.
+fn specks() -> Vec<Triangle> {
+    let speck = |at: Vec3, toward: f32| {
+        [
+            at,
+            at + Vec3::X * toward * 0.01,
+            at + Vec3::new(0.0, toward, toward) * 0.01,
+        ]
+    };
+    vec![speck(Vec3::ZERO, 1.0), speck(Vec3::ONE, -1.0)]
+}
+
+/// Per cell, the Chebyshev distance in cells to the nearest cell `back` lists, capped at
+/// `CLEARANCE_REACH + 1`, by brute force over every pair of cells.
+fn brute_force_clearance(back: &GridReadback) -> Vec<u32> {
+    let g = back.res as i64;
+    let coords = |i: usize| {
+        let i = i as i64;
+        [i % g, (i / g) % g, i / (g * g)]
+    };
+    let listed: Vec<[i64; 3]> = (0..back.cells.len())
+        .filter(|i| !back.cells[*i].is_empty())
+        .map(coords)
+        .collect();
+    (0..back.cells.len())
+        .map(|i| {
+            let c = coords(i);
+            listed
+                .iter()
+                .map(|l| (0..3).map(|k| (l[k] - c[k]).abs()).max().unwrap_or(0) as u32)
+                .min()
+                .unwrap_or(u32::MAX)
+                .min(CLEARANCE_REACH + 1)
+        })
+        .collect()
+}
+
+#[test]
+fn the_clearance_is_the_chebyshev_distance_to_the_nearest_listed_cell() {
+    let ctx = common::context();
+    for (name, triangles, res) in [
+        ("teapot G=12", teapot(), 12),
+        ("cornell G=32", cornell(), 32),
+        ("two specks at opposite corners G=24", specks(), 24),
+    ] {
+        let (grid, _blockers, _cpu) = build(&ctx, &triangles, res, None);
+        let back = grid.read(&ctx).expect("read back");
+        let got = grid.read_clearance(&ctx).expect("clearance");
+        let expected = brute_force_clearance(&back);
+        let wrong = got.iter().zip(&expected).filter(|(a, b)| a != b).count();
+        let histogram: Vec<usize> = (0..=CLEARANCE_REACH + 1)
+            .map(|k| expected.iter().filter(|e| **e == k).count())
+            .collect();
+        eprintln!(
+            "{name}: cells per clearance 0..={}: {histogram:?}, {wrong} wrong",
+            CLEARANCE_REACH + 1
+        );
+        assert_eq!(wrong, 0, "{name}");
+        assert!(
+            histogram[0] > 0 && histogram[2..].iter().sum::<usize>() > 0,
+            "{name}: {histogram:?}"
+        );
+    }
+}
+
+/// In the Cornell box's open room the walk strides: it takes fewer steps than the DDA has cells
+/// and keeps the BVH's exact answer on every segment. Measured on lavapipe (G 32, 2000
+/// segments, 774 blocked): the 1226 open ones cross 6290 cells in 2581 walk steps, 0 answers
+/// off.
+#[test]
+fn strides_over_empty_space_keep_the_exact_answer_in_fewer_steps() {
+    let ctx = common::context();
+    let triangles = cornell();
+    let (grid, _blockers, cpu) = build(&ctx, &triangles, 32, None);
+    let mut rng = common::Rng(5);
+    let segs = segments(&mut rng, cpu.min, cpu.max, 2000);
+    let probes = probe(&ctx, &grid, &segs);
+    let bvh = Bvh::new(triangles.clone());
+    let (mut visited, mut steps, mut off, mut blocked) = (0, 0, 0, 0);
+    for ((a, b), probe) in segs.iter().zip(&probes) {
+        let exact = bvh.segment_blocked(*a, *b);
+        if probe.blocked != exact {
+            off += 1;
+            eprintln!("{a} → {b}: GPU blocked {}, BVH {exact}", probe.blocked);
+        }
+        blocked += usize::from(exact);
+        // Whole walks only: a blocked walk stops at its first hit.
+        if !exact {
+            visited += probe.visited.len();
+            steps += probe.cells as usize;
+        }
+    }
+    eprintln!(
+        "{} segments, {blocked} blocked; open ones: {visited} DDA cells, {steps} walk steps, {off} answers off",
+        segs.len()
+    );
+    assert_eq!(off, 0);
+    assert!(blocked > 100 && blocked < segs.len() - 100, "{blocked}");
+    assert!(steps * 2 < visited, "{steps} steps for {visited} cells");
 }
 
 #[test]
