@@ -120,7 +120,7 @@ fn dda_next(w: ptr<function, Dda>) -> bool {
 // on ties, as dda_next), and every other axis advances by the boundaries it crosses before
 // then (at most `reach`: the cube holds them), those at the same t included for an axis that
 // dda_next takes first. The cells' [t_enter, exit) intervals still partition the segment: the
-// skipped ones hold no triangle.
+// skipped ones hold no triangle. With `reach` 0 it is dda_next.
 fn dda_skip(w: ptr<function, Dda>, reach: u32) -> bool {
     let r = f32(reach);
     let t_max = (*w).t_max;
@@ -217,18 +217,14 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
     let most = 3u * grid.res + 3u;
     loop {
         r.cells += 1u;
-        let clearance = grid_clearance[grid_cell_index(w.cell)];
-        if clearance >= 2u {
-            if r.cells >= most || !dda_skip(&w, clearance - 1u) {
-                break;
-            }
-            continue;
-        }
+        let index = grid_cell_index(w.cell);
+        let clearance = grid_clearance[index];
         var pointer = LIST_END;
+        var exit = NEVER;
         if clearance == 0u {
-            pointer = list_first(grid_cell_index(w.cell));
+            pointer = list_first(index);
+            exit = dda_exit(w);
         }
-        let exit = dda_exit(w);
         while pointer != LIST_END {
             let node = list_node(pointer);
             pointer = node.next;
@@ -258,7 +254,8 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
                 }
             }
         }
-        if r.cells >= most || !dda_next(&w) {
+        // One step, or one stride over the empty cube around the cell.
+        if r.cells >= most || !dda_skip(&w, max(clearance, 1u) - 1u) {
             break;
         }
     }
