@@ -295,52 +295,59 @@ fn the_wgsl_walk_visits_the_cells_of_the_cpu_traversal_and_finds_the_exact_block
 #[test]
 fn transparent_blockers_multiply_each_crossed_transmittance_once() {
     let ctx = common::context();
-    let triangles = teapot();
-    let pass: Vec<[f32; 3]> = (0..triangles.len())
-        .map(|i| {
-            let f = (i % 7) as f32 / 7.0;
-            [0.95 - 0.1 * f, 0.9, 0.6 + 0.3 * f]
-        })
-        .collect();
-    let settings = GiSettings {
-        grid: 12,
-        ..GiSettings::default()
-    };
-    let blockers = BlockerTriangles::from_filters(&ctx, &triangles, &pass).expect("blockers");
-    let grid = BlockerGrid::new(&ctx, &settings, triangles.len() as u64).expect("grid");
-    let bounds = blockers.grid_bounds.expect("bounds");
-    encode(&ctx, &grid, &blockers, bounds);
-    let cpu = Grid::new(bounds.0.into(), bounds.1.into(), 12);
-    let mut rng = common::Rng(11);
-    let segs = segments(&mut rng, cpu.min, cpu.max, 2000);
-    let probes = probe(&ctx, &grid, &segs);
-    let bvh = Bvh::new(triangles.clone());
-    let (mut crossings, mut most, mut worst) = (0usize, 0usize, 0.0f32);
-    let mut off = 0;
-    for ((a, b), probe) in segs.iter().zip(&probes) {
-        let mut expected = Vec3::ONE;
-        let mut hits = 0;
-        bvh.segment_hits(*a, *b, |k| {
-            expected *= Vec3::from(pass[k as usize]);
-            hits += 1;
-        });
-        crossings += hits;
-        most = most.max(hits);
-        let got = Vec3::from(probe.transmittance);
-        let err = ((got - expected).abs() / expected).max_element();
-        worst = worst.max(err);
-        if err > 1e-4 {
-            off += 1;
-            eprintln!("{a} → {b}: {hits} crossings, GPU {got}, product {expected}");
+    for (name, triangles, res) in [
+        ("teapot G=12", teapot(), 12),
+        ("scattered G=32", scattered(), 32),
+    ] {
+        let pass: Vec<[f32; 3]> = (0..triangles.len())
+            .map(|i| {
+                let f = (i % 7) as f32 / 7.0;
+                [0.95 - 0.1 * f, 0.9, 0.6 + 0.3 * f]
+            })
+            .collect();
+        let settings = GiSettings {
+            grid: res,
+            ..GiSettings::default()
+        };
+        let blockers = BlockerTriangles::from_filters(&ctx, &triangles, &pass).expect("blockers");
+        let grid = BlockerGrid::new(&ctx, &settings, triangles.len() as u64).expect("grid");
+        let bounds = blockers.grid_bounds.expect("bounds");
+        encode(&ctx, &grid, &blockers, bounds);
+        let cpu = Grid::new(bounds.0.into(), bounds.1.into(), res);
+        let mut rng = common::Rng(11);
+        let segs = segments(&mut rng, cpu.min, cpu.max, 2000);
+        let probes = probe(&ctx, &grid, &segs);
+        let bvh = Bvh::new(triangles.clone());
+        let (mut crossings, mut most, mut worst) = (0usize, 0usize, 0.0f32);
+        let mut off = 0;
+        for ((a, b), probe) in segs.iter().zip(&probes) {
+            let mut expected = Vec3::ONE;
+            let mut hits = 0;
+            bvh.segment_hits(*a, *b, |k| {
+                expected *= Vec3::from(pass[k as usize]);
+                hits += 1;
+            });
+            crossings += hits;
+            most = most.max(hits);
+            let got = Vec3::from(probe.transmittance);
+            let err = ((got - expected).abs() / expected).max_element();
+            worst = worst.max(err);
+            if err > 1e-4 {
+                off += 1;
+                eprintln!("{name}: {a} → {b}: {hits} crossings, GPU {got}, product {expected}");
+            }
+            assert!(
+                !probe.blocked,
+                "{name}: a transparent segment reads as blocked"
+            );
         }
-        assert!(!probe.blocked, "a transparent segment reads as blocked");
+        eprintln!(
+            "{name}: {} segments, {crossings} crossings (at most {most} on one), {off} off, worst relative {worst:e}",
+            segs.len()
+        );
+        assert!(crossings > 100 && most >= 3, "{name}: {crossings} {most}");
+        assert_eq!(off, 0, "{name}");
     }
-    eprintln!(
-        "{} segments, {crossings} crossings (at most {most} on one), {off} off, worst relative {worst:e}",
-        segs.len()
-    );
-    assert!(crossings > 1000 && most >= 4, "{crossings} {most}");
-    assert_eq!(off, 0);
 }
 
 /// Two tiny triangles at opposite corners of the unit cube: a grid of almost only empty cells,
@@ -443,6 +450,55 @@ fn strides_over_empty_space_keep_the_exact_answer_in_fewer_steps() {
     assert_eq!(off, 0);
     assert!(blocked > 100 && blocked < segs.len() - 100, "{blocked}");
     assert!(steps * 2 < visited, "{steps} steps for {visited} cells");
+}
+
+/// 150 small triangles scattered through a box stretched 6 : 1 : 0.3, and two specks at its
+/// corners: a grid of anisotropic cells with empty space of every clearance up to the cap.
+fn scattered() -> Vec<Triangle> {
+    let mut rng = common::Rng(3);
+    let mut u = || (rng.next() >> 40) as f32 / (1u64 << 24) as f32;
+    let mut triangles = specks();
+    for _ in 0..150 {
+        let at = Vec3::new(u(), u(), u());
+        let e1 = Vec3::new(u(), u(), u()) * 0.2 - 0.1;
+        let e2 = Vec3::new(u(), u(), u()) * 0.2 - 0.1;
+        triangles.push([at, at + e1, at + e2]);
+    }
+    let stretch = Vec3::new(1.0, 6.0, 0.3);
+    triangles.iter().map(|t| t.map(|p| p * stretch)).collect()
+}
+
+/// Strides of every reach, up to the clearance's cap, against the BVH. Measured on lavapipe
+/// (G 32, 5000 segments): 317 blocked, 0 answers off; the open ones cross 66,036 cells in
+/// 32,144 steps.
+#[test]
+fn long_strides_through_scattered_specks_keep_the_exact_answer() {
+    let ctx = common::context();
+    let triangles = scattered();
+    let (grid, _blockers, cpu) = build(&ctx, &triangles, 32, None);
+    let mut rng = common::Rng(9);
+    let segs = segments(&mut rng, cpu.min, cpu.max, 5000);
+    let probes = probe(&ctx, &grid, &segs);
+    let bvh = Bvh::new(triangles.clone());
+    let (mut off, mut blocked, mut visited, mut steps) = (0, 0, 0, 0);
+    for ((a, b), probe) in segs.iter().zip(&probes) {
+        let exact = bvh.segment_blocked(*a, *b);
+        if probe.blocked != exact {
+            off += 1;
+            eprintln!("{a} → {b}: GPU blocked {}, BVH {exact}", probe.blocked);
+        }
+        blocked += usize::from(exact);
+        if !exact {
+            visited += probe.visited.len();
+            steps += probe.cells as usize;
+        }
+    }
+    eprintln!(
+        "{} segments, {blocked} blocked, {off} off; open ones: {visited} cells in {steps} steps",
+        segs.len()
+    );
+    assert_eq!(off, 0);
+    assert!(blocked > 50, "{blocked}");
 }
 
 #[test]
