@@ -15,7 +15,7 @@
 //!    per-cell linked lists, rays toward kernel texels, the light they find blocked and the
 //!    unshadowed luminance of the same rays;
 //! 5. `upsample`: a joint bilateral upsample over the `N × N` dither neighbourhood (of the
-//!    gather, and of the trace's two sums alike);
+//!    gather, and of the trace's two sums alike; one pass for both where they share a size);
 //! 6. `composite`: the opaque pass shades direct light with shadows from the RSM depth and adds
 //!    the upsampled indirect light at its pixel less its blocked fraction, so MSAA and stencil
 //!    keep working unchanged.
@@ -111,11 +111,14 @@ pub struct GiFrame {
     pub gather: gather::Gather,
     /// The glass probes: the indirect light transparent surfaces receive.
     pub glass_light: glass_light::GlassLight,
-    /// The gather upsampled to the frame size.
+    /// The gather upsampled to the frame size (output 0) and, in mode shadowed with the
+    /// shadow at the gather's divisor, in the same pass with the same weights, the trace's
+    /// sums (output 1).
     pub indirect: upsample::Upsample,
-    /// The trace's sums (blocked light, unshadowed luminance) upsampled to the frame size
-    /// (written in mode shadowed only).
-    pub blocked: upsample::Upsample,
+    /// The trace's sums (blocked light, unshadowed luminance) upsampled to the frame size in
+    /// a pass of their own, where `indirect` does not upsample them (written in mode
+    /// shadowed only).
+    pub blocked: Option<upsample::Upsample>,
     /// The GI opaque pipelines.
     pub composite: composite::Composite,
     /// The blocker grid (mode shadowed or the grid view): built at the first frame, rebuilt
@@ -171,6 +174,8 @@ impl GiFrame {
             }
             _ => None,
         };
+        // One upsample pass for both where the gather and the shadow share a size.
+        let fused = shadow.is_some() && settings.gather_divisor == settings.shadow_divisor;
         Ok(Self {
             gbuffer: gbuffer::GBuffer::new(ctx, &layouts, width, height)?,
             rsm: rsm::Rsm::new(ctx, &layouts, settings.rsm_size, 1)?,
@@ -179,20 +184,27 @@ impl GiFrame {
             glass_light: glass_light::GlassLight::new(ctx)?,
             indirect: upsample::Upsample::new(
                 ctx,
-                "indirect",
+                if fused {
+                    &["indirect", "blocked"]
+                } else {
+                    &["indirect"]
+                },
                 width,
                 height,
                 settings.gather_divisor,
                 settings.dither,
             )?,
-            blocked: upsample::Upsample::new(
-                ctx,
-                "blocked",
-                width,
-                height,
-                settings.shadow_divisor,
-                settings.dither,
-            )?,
+            blocked: match fused {
+                true => None,
+                false => Some(upsample::Upsample::new(
+                    ctx,
+                    &["blocked"],
+                    width,
+                    height,
+                    settings.shadow_divisor,
+                    settings.dither,
+                )?),
+            },
             composite: composite::Composite::new(ctx, &layouts, samples)?,
             grid: None,
             shadow,
@@ -306,8 +318,8 @@ impl GiFrame {
         self.opaque_group = Some(self.composite.bind_group(
             ctx,
             &shade,
-            &self.indirect.view,
-            &self.blocked.view,
+            &self.indirect.outputs[0].view,
+            self.blocked_view(),
             &self.rsm.array_views,
             &self.rsm.transmittance.array_view,
         ));
@@ -339,8 +351,11 @@ impl GiFrame {
             .encode(ctx, encoder, &self.vpl_map.cells, timer);
         let res = self.resources(timer);
         self.gather.encode(ctx, encoder, &res);
-        self.indirect
-            .encode(ctx, encoder, &res, self.gather.pass.view(), self.eye);
+        let gathered = self.gather.pass.view();
+        if self.indirect.outputs.len() == 1 {
+            self.indirect
+                .encode(ctx, encoder, &res, &[gathered], self.eye);
+        }
         let (Some(grid), Some(blockers)) = (&self.grid, &scene.blockers) else {
             return Ok(());
         };
@@ -349,8 +364,13 @@ impl GiFrame {
         grid.encode(ctx, encoder, blockers, bounds, timer);
         if let Some(shadow) = &self.shadow {
             shadow.encode(ctx, encoder, &res, grid)?;
-            self.blocked
-                .encode(ctx, encoder, &res, shadow.blocked_view(), self.eye);
+            let sums = shadow.blocked_view();
+            match &self.blocked {
+                Some(blocked) => blocked.encode(ctx, encoder, &res, &[sums], self.eye),
+                None => self
+                    .indirect
+                    .encode(ctx, encoder, &res, &[gathered, sums], self.eye),
+            }
         }
         if let Some((heat, _)) = &self.grid_view {
             heat.encode(
@@ -404,6 +424,14 @@ impl GiFrame {
                 grid.grow(ctx, &stats)
             }
             None => Ok(None),
+        }
+    }
+
+    /// The upsampled sums of the indirect shadow's rays (zero outside mode shadowed).
+    fn blocked_view(&self) -> &wgpu::TextureView {
+        match &self.blocked {
+            Some(blocked) => &blocked.outputs[0].view,
+            None => &self.indirect.outputs[1].view,
         }
     }
 

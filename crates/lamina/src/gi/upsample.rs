@@ -17,6 +17,10 @@
 //! `max(n·n', 0)¹⁶ × exp(−(δ/τ)²)`, with `δ` its distance from the pixel's tangent plane and `τ` 2 % of the pixel's eye distance;
 //! there is no spatial fall-off inside the neighbourhood, which keeps the subsets equally
 //! weighted. A pixel with no matching sample takes its own low-resolution pixel.
+//!
+//! The weights depend only on the G-buffer, so where the gather and the indirect shadow run
+//! at one divisor a single pass upsamples both (the `two` variant): on lavapipe the two passes
+//! cost more in the wall clock than their timestamps show (see `docs/indirect-illumination.md`).
 
 use crate::gi::compute::{compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture};
 use crate::gi::resources::{GiResources, LIGHT_FORMAT};
@@ -34,9 +38,18 @@ struct UpsampleParams {
     eye: [f32; 4],
 }
 
-/// One upsample: a low-resolution input at `frame / divisor` to a full-size output.
+/// One full-size output of an [`Upsample`].
+pub struct Upsampled {
+    /// The upsampled light (`Rgba16Float`, full frame size).
+    pub texture: wgpu::Texture,
+    /// View of `texture`.
+    pub view: wgpu::TextureView,
+}
+
+/// One upsample pass: one or two low-resolution inputs at `frame / divisor` (the `two`
+/// variant: the same weights for both, the G-buffer read once) to as many full-size outputs.
 pub struct Upsample {
-    label: &'static str,
+    labels: &'static [&'static str],
     divisor: u32,
     dither: u32,
     frame_size: (u32, u32),
@@ -45,37 +58,48 @@ pub struct Upsample {
     pipeline: wgpu::ComputePipeline,
     /// Invocations per workgroup side (`WORKGROUP` in the WGSL).
     workgroup: u32,
-    /// The upsampled light (`Rgba16Float`, full frame size).
-    pub texture: wgpu::Texture,
-    /// View of `texture`.
-    pub view: wgpu::TextureView,
+    /// One output per input, in the order of `labels`.
+    pub outputs: Vec<Upsampled>,
 }
 
 impl Upsample {
-    /// An upsample of an input at `width / divisor × height / divisor` over the `dither ×
-    /// dither` neighbourhood; `label` names its output (`gi.upsample.<label>`).
+    /// An upsample of one input per label (one or two) at `width / divisor × height /
+    /// divisor` over the `dither × dither` neighbourhood; each label names its output
+    /// (`gi.upsample.<label>`).
     pub fn new(
         ctx: &Context,
-        label: &'static str,
+        labels: &'static [&'static str],
         width: u32,
         height: u32,
         divisor: u32,
         dither: u32,
     ) -> Result<Self> {
-        let program = crate::shaders::program("gi.upsample", &[])?;
+        let inputs = match labels.len() {
+            1 => "one",
+            2 => "two",
+            n => {
+                return Err(crate::Error::invalid(
+                    crate::error::Setting::Gi,
+                    format!("an upsample takes one or two inputs, not {n}"),
+                ))
+            }
+        };
+        let program = crate::shaders::program("gi.upsample", &[("INPUTS", inputs)])?;
         let device = &ctx.device;
         use wgpu::TextureViewDimension as D;
-        let layout = binding::layout(
-            device,
-            "gi.upsample.layout",
-            &[
-                compute_layout_entry::params(0),
-                compute_layout_entry::texture(1, D::D2),
-                compute_layout_entry::texture(2, D::D2),
-                compute_layout_entry::texture(3, D::D2),
-                compute_layout_entry::storage_texture(4, LIGHT_FORMAT),
-            ],
-        );
+        let mut entries = vec![
+            compute_layout_entry::params(0),
+            compute_layout_entry::texture(1, D::D2),
+            compute_layout_entry::texture(2, D::D2),
+        ];
+        for i in 0..labels.len() as u32 {
+            entries.push(compute_layout_entry::texture(3 + 2 * i, D::D2));
+            entries.push(compute_layout_entry::storage_texture(
+                4 + 2 * i,
+                LIGHT_FORMAT,
+            ));
+        }
+        let layout = binding::layout(device, "gi.upsample.layout", &entries);
         let pipeline = compute_pipeline(ctx, program, "cs_upsample", &[Some(&layout)])?;
         let workgroup = program.constant("WORKGROUP")?;
         let params = crate::gi::compute::params_buffer(
@@ -83,10 +107,16 @@ impl Upsample {
             "gi.upsample.params",
             std::mem::size_of::<UpsampleParams>(),
         );
-        let (texture, view) =
-            light_texture(device, &format!("gi.upsample.{label}"), (width, height));
+        let outputs = labels
+            .iter()
+            .map(|label| {
+                let (texture, view) =
+                    light_texture(device, &format!("gi.upsample.{label}"), (width, height));
+                Upsampled { texture, view }
+            })
+            .collect();
         Ok(Self {
-            label,
+            labels,
             divisor,
             dither,
             frame_size: (width, height),
@@ -94,20 +124,21 @@ impl Upsample {
             layout,
             pipeline,
             workgroup,
-            texture,
-            view,
+            outputs,
         })
     }
 
-    /// Records the upsample of `low` (timestamp scope `gi.upsample`) for a camera at `eye`.
+    /// Records the upsample of `low`, one view per output and of the size the pass was made
+    /// for (timestamp scope `gi.upsample`), for a camera at `eye`.
     pub fn encode(
         &self,
         ctx: &Context,
         encoder: &mut wgpu::CommandEncoder,
         res: &GiResources,
-        low: &wgpu::TextureView,
+        low: &[&wgpu::TextureView],
         eye: [f32; 3],
     ) {
+        debug_assert_eq!(low.len(), self.outputs.len());
         let params = UpsampleParams {
             shape: [
                 self.divisor,
@@ -120,17 +151,21 @@ impl Upsample {
         ctx.queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         use wgpu::BindingResource as R;
+        let mut entries = vec![
+            (0, self.params.as_entire_binding()),
+            (1, R::TextureView(res.gbuffer_position)),
+            (2, R::TextureView(res.gbuffer_normal)),
+        ];
+        for (i, (input, output)) in low.iter().zip(&self.outputs).enumerate() {
+            let i = i as u32;
+            entries.push((3 + 2 * i, R::TextureView(input)));
+            entries.push((4 + 2 * i, R::TextureView(&output.view)));
+        }
         let group = binding::group(
             &ctx.device,
-            &format!("gi.upsample.{}.bind_group", self.label),
+            &format!("gi.upsample.{}.bind_group", self.labels.join("+")),
             &self.layout,
-            &[
-                (0, self.params.as_entire_binding()),
-                (1, R::TextureView(res.gbuffer_position)),
-                (2, R::TextureView(res.gbuffer_normal)),
-                (3, R::TextureView(low)),
-                (4, R::TextureView(&self.view)),
-            ],
+            &entries,
         );
         dispatch_pixels(
             encoder,
