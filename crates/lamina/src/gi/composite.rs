@@ -100,16 +100,24 @@ pub struct GiShade {
     /// layers (6 for a point light's cube map, else 1).
     pub shadow: [[f32; 4]; MAX_LIGHTS],
     /// x: output view; y: 1 when the blocked fraction is taken away (mode shadowed); z: the
-    /// direct-shadow filter `k` (`GiSettings::shadow_filter`).
+    /// direct-shadow filter `k` (`GiSettings::shadow_filter`); w: 1 when a mesh filters the
+    /// light (else the transmittance maps are exactly 1 and the shading skips them).
     pub view: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 16);
 
 impl GiShade {
     /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view`,
-    /// whether the blocked fraction is taken away (mode shadowed) and the direct-shadow filter
-    /// `shadow_filter` (taps per side, `GiSettings::shadow_filter`; 0 counts as 1).
-    pub fn new(views: &[RsmView], view: OutputView, shadowed: bool, shadow_filter: u32) -> Self {
+    /// whether the blocked fraction is taken away (mode shadowed), the direct-shadow filter
+    /// `shadow_filter` (taps per side, `GiSettings::shadow_filter`; 0 counts as 1) and whether
+    /// any mesh filters the light ([`crate::raster::scene::GpuScene::light_filters`]).
+    pub fn new(
+        views: &[RsmView],
+        view: OutputView,
+        shadowed: bool,
+        shadow_filter: u32,
+        filtered: bool,
+    ) -> Self {
         let mut shade = Self {
             light_view_proj: [[[0.0; 4]; 4]; MAX_RSM_LAYERS],
             shadow: [[0.0; 4]; MAX_LIGHTS],
@@ -117,7 +125,7 @@ impl GiShade {
                 view_code(view),
                 u32::from(shadowed),
                 shadow_filter.max(1),
-                0,
+                u32::from(filtered),
             ],
         };
         for (layer, v) in views.iter().enumerate().take(MAX_RSM_LAYERS) {

@@ -23,7 +23,8 @@ struct GiShade {
     shadow: array<vec4<f32>, MAX_LIGHTS>,
     // x: output view (0 final, 1 direct, 2 indirect, 3 blocked: the part of the indirect light
     // taken away, albedo × gathered × f); y: 1 when the blocked fraction is taken away (mode
-    // shadowed); z: the direct-shadow filter k (k × k taps; 1 one hard tap).
+    // shadowed); z: the direct-shadow filter k (k × k taps; 1 one hard tap); w: 1 when a mesh
+    // filters the light (else every transmittance map is exactly 1 and is not read).
     view: vec4<u32>,
 }
 
@@ -71,6 +72,16 @@ fn cube_face(d: vec3<f32>) -> u32 {
     return select(5u, 4u, d.z >= 0.0);
 }
 
+// The transmittance of texel `t` of RSM layer `layer` (the transmittance maps have the shadow
+// maps' size, gi/transmittance.rs): exactly 1 where no mesh filters the light, which then costs
+// no read.
+fn layer_transmittance(t: vec2<i32>, layer: u32) -> vec3<f32> {
+    if gi.view.w == 0u {
+        return vec3<f32>(1.0);
+    }
+    return textureLoad(gi_transmittance, t, i32(layer), 0).rgb;
+}
+
 #import gi/shadow_filter.wgsl
 
 // The fraction of light `i` that reaches `world` (offset along the normal by 1.5 shadow-map
@@ -109,7 +120,7 @@ fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     }
     let size = vec2<i32>(textureDimensions(gi_transmittance));
     let tap = clamp(vec2<i32>(uv * vec2<f32>(size)), vec2<i32>(0), size - vec2<i32>(1));
-    return visible * textureLoad(gi_transmittance, tap, i32(layer), 0).rgb;
+    return visible * layer_transmittance(tap, layer);
 }
 
 @fragment

@@ -314,6 +314,7 @@ impl GiFrame {
             self.view,
             self.settings.mode == GiMode::Shadowed,
             self.settings.shadow_filter,
+            scene.light_filters().next().is_some(),
         );
         self.opaque_group = Some(self.composite.bind_group(
             ctx,

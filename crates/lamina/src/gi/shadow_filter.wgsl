@@ -84,7 +84,6 @@ fn texel_light(layer: u32, texel: vec2<i32>, size: vec2<i32>, r: Receiver) -> f3
 // the map (a cube map's to the face: the neighbouring face is not read).
 fn filtered_visibility(layer: u32, uv: vec2<f32>, r: Receiver, taps: u32) -> vec3<f32> {
     let size = vec2<i32>(textureDimensions(gi_shadow_map));
-    let t_size = vec2<i32>(textureDimensions(gi_transmittance));
     // The first tap's position in texel centres: texel `base + j` weighs 1 − f, 1, …, 1, f.
     let start = uv * vec2<f32>(size) - vec2<f32>(0.5 + 0.5 * f32(taps - 1u));
     let base = vec2<i32>(floor(start));
@@ -97,8 +96,7 @@ fn filtered_visibility(layer: u32, uv: vec2<f32>, r: Receiver, taps: u32) -> vec
             let texel = clamp(base + vec2<i32>(i32(i), i32(j)), vec2<i32>(0), size - vec2<i32>(1));
             let light = texel_light(layer, texel, size, r);
             if light > 0.0 {
-                let t = clamp(texel * t_size / size, vec2<i32>(0), t_size - vec2<i32>(1));
-                sum += (wx * wy * light) * textureLoad(gi_transmittance, t, i32(layer), 0).rgb;
+                sum += (wx * wy * light) * layer_transmittance(texel, layer);
             }
         }
     }
