@@ -25,6 +25,10 @@
 //!   clipped at the map's edge, a ray count that does not divide it); neighbouring pixels
 //!   visit different texels of each stratum and the bilateral upsample averages them. Rays to
 //!   empty texels or with a zero term add nothing, and keep their weight out of the sum.
+//! - With the pyramid gather the "kernel" is the whole reduced map, the same for every pixel:
+//!   its strata, strides and weights are computed here once a frame ([`strata`],
+//!   [`stratum_stride`]) into a table the shader reads, so a ray costs no integer division but
+//!   its step (`(pixel · stride) mod size`, equal to [`stratum_step`]'s).
 //! - A ray is the open segment from the receiver to the VPL, both moved along their normals by
 //!   [`NORMAL_OFFSET`] of the grid's diagonal so neither surface blocks its own ray. It walks
 //!   the grid with `grid_walk.wgsl` (3D DDA, Möller–Trumbore, a mailbox of recent triangles).
@@ -41,7 +45,7 @@ use crate::gi::kernel::KernelPass;
 use crate::gi::resources::GiResources;
 use crate::gpu::Context;
 use crate::{Error, Result};
-use lamina_core::gi::GiSettings;
+use lamina_core::gi::{GatherMode, GiSettings};
 
 /// The Rec. 709 luminance weights of the trace's unshadowed sum and the composite's blocked
 /// fraction (`LUMINANCE` in `trace.wgsl` and `composite.wgsl`).
@@ -181,11 +185,49 @@ pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2])
         .collect()
 }
 
+/// `PyramidStratum` in `trace.wgsl`: a stratum of the whole reduced map, its step's strides
+/// and its ray's weight.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+struct GpuStratum {
+    origin: [u32; 2],
+    size: [u32; 2],
+    stride: [u32; 2],
+    weight: f32,
+    pad: u32,
+}
+
+/// The strata of a reduced map of `cells²` for `rays` rays, as the pyramid trace reads them
+/// (the same for every pixel: [`strata`] and [`stratum_stride`] per axis).
+fn pyramid_strata(cells: u32, rays: u32) -> Vec<GpuStratum> {
+    strata([cells, cells], rays)
+        .into_iter()
+        .map(|s| GpuStratum {
+            origin: s.offset,
+            size: s.size,
+            stride: s.size.map(stratum_stride),
+            weight: s.texels() as f32,
+            pad: 0,
+        })
+        .collect()
+}
+
+/// The pyramid trace's strata: their buffer (room for `rays` of them), written for the
+/// reduced map's size at each frame, and the layout of its `@group(1)`.
+struct StrataTable {
+    buffer: wgpu::Buffer,
+    layout: wgpu::BindGroupLayout,
+    rays: u32,
+}
+
 /// The indirect shadow pass and its `blocked` output at `frame / shadow_divisor`.
 pub struct IndirectShadow {
     /// The kernel pass; its output holds the rays' sums (`Rgba16Float`, without the
     /// receiver's albedo): rgb the blocked light, a the unshadowed luminance.
     pub pass: KernelPass,
+    /// The strata of [`GatherMode::Pyramid`] (the local kernel's vary per pixel: the shader
+    /// cuts them).
+    strata: Option<StrataTable>,
 }
 
 impl IndirectShadow {
@@ -198,6 +240,13 @@ impl IndirectShadow {
         ctx.check_size(width, height)?;
         let s = settings;
         let program = crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name())])?;
+        let strata_layout = (s.gather == GatherMode::Pyramid).then(|| {
+            crate::gpu::binding::layout(
+                &ctx.device,
+                "gi.shadow.strata.layout",
+                &[crate::gi::compute::compute_layout_entry::storage(0)],
+            )
+        });
         let pass = KernelPass::new(
             ctx,
             program,
@@ -212,14 +261,26 @@ impl IndirectShadow {
                     "cs_trace",
                     &[
                         Some(layout),
-                        None,
+                        strata_layout.as_ref(),
                         Some(&BlockerGrid::layout(ctx)),
                         Some(&BlockerGrid::lists_layout(ctx)),
                     ],
                 )
             },
         )?;
-        Ok(Self { pass })
+        let strata = strata_layout.map(|layout| {
+            let buffer = crate::gi::compute::params_buffer(
+                &ctx.device,
+                "gi.shadow.strata",
+                s.rays as usize * std::mem::size_of::<GpuStratum>(),
+            );
+            StrataTable {
+                buffer,
+                layout,
+                rays: s.rays,
+            }
+        });
+        Ok(Self { pass, strata })
     }
 
     /// The pass's size in pixels.
@@ -232,9 +293,9 @@ impl IndirectShadow {
         self.pass.view()
     }
 
-    /// Bytes of the output texture and the parameters.
+    /// Bytes of the output texture, the parameters and the pyramid strata.
     pub fn memory_bytes(&self) -> u64 {
-        self.pass.memory_bytes()
+        self.pass.memory_bytes() + self.strata.as_ref().map_or(0, |t| t.buffer.size())
     }
 
     /// Records the trace (timestamp scope `gi.shadow`) against `grid` as built earlier in the
@@ -252,8 +313,31 @@ impl IndirectShadow {
                 "the indirect shadow needs a built blocker grid",
             )
         })?;
-        self.pass
-            .record(ctx, encoder, res, &[(2, &grid_group), (3, &lists_group)]);
+        let strata_group = self.strata.as_ref().map(|table| {
+            // One stratum per ray, fewer where the map has fewer cells: the binding covers
+            // exactly those written, as the shader loops over its length.
+            let strata = pyramid_strata(res.vpl_cells.0, table.rays);
+            let bytes: &[u8] = bytemuck::cast_slice(&strata);
+            ctx.queue.write_buffer(&table.buffer, 0, bytes);
+            crate::gpu::binding::group(
+                &ctx.device,
+                "gi.shadow.strata.bind_group",
+                &table.layout,
+                &[(
+                    0,
+                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &table.buffer,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(bytes.len() as u64),
+                    }),
+                )],
+            )
+        });
+        let mut groups = vec![(2, &grid_group), (3, &lists_group)];
+        if let Some(group) = &strata_group {
+            groups.push((1, group));
+        }
+        self.pass.record(ctx, encoder, res, &groups);
         Ok(())
     }
 }
@@ -261,6 +345,37 @@ impl IndirectShadow {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The pyramid trace's table sends each pixel's rays where [`ray_texels`] does, with the
+    /// same weights, in the same order: `origin + (pixel · stride) mod size` per axis, for
+    /// reduced maps of 1 to 32 cells a side and 1 to 256 rays.
+    #[test]
+    fn the_pyramid_strata_table_picks_the_texels_of_ray_texels() {
+        for cells in [1u32, 2, 7, 16, 32] {
+            for rays in [1u32, 4, 9, 10, 64, 256] {
+                let table = pyramid_strata(cells, rays);
+                assert_eq!(table.len() as u32, rays.min(cells * cells));
+                for pixel in [
+                    [0u32, 0],
+                    [1, 0],
+                    [5, 3],
+                    [639, 399],
+                    [1279, 17],
+                    [8191, 8191],
+                ] {
+                    let expected = ray_texels([0, 0], [cells, cells], rays, pixel);
+                    let got: Vec<RayTexel> = table
+                        .iter()
+                        .map(|s| RayTexel {
+                            texel: [0, 1].map(|a| s.origin[a] + pixel[a] * s.stride[a] % s.size[a]),
+                            weight: s.weight as u32,
+                        })
+                        .collect();
+                    assert_eq!(got, expected, "{cells} cells, {rays} rays, pixel {pixel:?}");
+                }
+            }
+        }
+    }
 
     /// Every texel of the clipped kernel is in exactly one stratum, there are `min(rays,
     /// texels)` strata, none empty, and their weights sum to the kernel's texel count: for

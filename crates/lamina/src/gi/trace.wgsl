@@ -22,11 +22,28 @@
 // With GATHER == pyramid the rays follow the pyramid gather's reach: the strata cut the whole
 // reduced VPL map (vpl_map.wgsl, counts.y cells per side) and each ray goes to its cell's VPL,
 // weighted by the stratum's cell count, so receivers outside a light's map are shadowed too.
+// The strata are then the same for every pixel: trace.rs computes them once (`strata`,
+// `stratum_stride`) into `pyramid_strata`, and a ray costs no integer division but its step.
 
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
+
+#if GATHER == pyramid
+// One stratum of the whole reduced map: its first cell, its size, the stride of its step per
+// axis and its ray's weight (its cell count). `GpuStratum` in trace.rs.
+struct PyramidStratum {
+    origin: vec2<u32>,
+    size: vec2<u32>,
+    stride: vec2<u32>,
+    weight: f32,
+    pad: u32,
+}
+
+@group(1) @binding(0) var<storage, read> pyramid_strata: array<PyramidStratum>;
+#endif
+#if GATHER == local
 
 // The row bands of the strata of a kw × kh kernel cut into n ≤ kw·kh strata: the most rows
 // with rows²·kw ≤ n·kh (about square strata), clamped to ⌈n / kw⌉ ..= min(n, kh) so every band
@@ -68,6 +85,7 @@ fn stratum_step(pixel: u32, size: u32) -> u32 {
 fn split(i: u32, parts: u32, total: u32) -> vec2<u32> {
     return vec2<u32>(i * total / parts, (i + 1u) * total / parts);
 }
+#endif
 
 // The VPL term of RSM texel `t` of light `layer` at the receiver (p, n) (`vpl_term`): rgb the
 // part of it that the blockers on the segment from `p0` (the receiver moved off its surface) to
@@ -104,9 +122,18 @@ fn ray_term(
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
 // at a receiver (p, n), before the 1/π.
 fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
+    let r2 = params.guard.x * params.guard.x;
+    let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
+    let p0 = p + n * offset;
+    var sum = vec4<f32>(0.0);
 #if GATHER == pyramid
-    let lo = vec2<i32>(0);
-    let hi = vec2<i32>(i32(params.counts.y) - 1);
+    // (dither · stride) mod size is stratum_step's (dither mod size) · stride mod size: the
+    // pass's pixels times a stride of at most the map's cells stay far below 2³².
+    for (var j = 0u; j < arrayLength(&pyramid_strata); j++) {
+        let s = pyramid_strata[j];
+        let t = vec2<i32>(s.origin + dither * s.stride % s.size);
+        sum += ray_term(layer, t, p, n, p0, offset, r2) * s.weight;
+    }
 #endif
 #if GATHER == local
     let kernel = kernel_centre(layer, p);
@@ -118,7 +145,6 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let k = i32(params.kernel.y);
     let lo = max(centre - vec2<i32>(k / 2), vec2<i32>(0));
     let hi = min(centre + vec2<i32>(k - k / 2 - 1), vec2<i32>(size - 1));
-#endif
     if any(hi < lo) {
         return vec4<f32>(0.0);
     }
@@ -126,10 +152,6 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let texels = extent.x * extent.y;
     let count = min(params.kernel.z, texels);
     let rows = strata_rows(extent.x, extent.y, count);
-    let r2 = params.guard.x * params.guard.x;
-    let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
-    let p0 = p + n * offset;
-    var sum = vec4<f32>(0.0);
     for (var i = 0u; i < rows; i++) {
         let band = split(i, rows, extent.y);
         let bounds = split(i, rows, count);
@@ -142,6 +164,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
             sum += ray_term(layer, t, p, n, p0, offset, r2) * weight;
         }
     }
+#endif
     return sum;
 }
 
