@@ -416,40 +416,63 @@ fn the_clearance_is_the_chebyshev_distance_to_the_nearest_listed_cell() {
     }
 }
 
+/// What walking `count` random segments through a G-32 grid of `triangles` gave against the
+/// BVH: segments whose answer was off, segments blocked, and for the open ones (whole walks: a
+/// blocked walk stops at its first hit) the DDA cells they cross and the walk's steps.
+struct WalkTally {
+    off: usize,
+    blocked: usize,
+    visited: usize,
+    steps: usize,
+}
+
+fn walk_against_bvh(triangles: &[Triangle], seed: u64, count: usize) -> WalkTally {
+    let ctx = common::context();
+    let (grid, _blockers, cpu) = build(&ctx, triangles, 32, None);
+    let mut rng = common::Rng(seed);
+    let segs = segments(&mut rng, cpu.min, cpu.max, count);
+    let probes = probe(&ctx, &grid, &segs);
+    let bvh = Bvh::new(triangles.to_vec());
+    let mut tally = WalkTally {
+        off: 0,
+        blocked: 0,
+        visited: 0,
+        steps: 0,
+    };
+    for ((a, b), probe) in segs.iter().zip(&probes) {
+        let exact = bvh.segment_blocked(*a, *b);
+        if probe.blocked != exact {
+            tally.off += 1;
+            eprintln!("{a} → {b}: GPU blocked {}, BVH {exact}", probe.blocked);
+        }
+        tally.blocked += usize::from(exact);
+        if !exact {
+            tally.visited += probe.visited.len();
+            tally.steps += probe.cells as usize;
+        }
+    }
+    eprintln!(
+        "{count} segments, {} blocked, {} off; open ones: {} DDA cells in {} walk steps",
+        tally.blocked, tally.off, tally.visited, tally.steps
+    );
+    tally
+}
+
 /// In the Cornell box's open room the walk strides: it takes fewer steps than the DDA has cells
 /// and keeps the BVH's exact answer on every segment. Measured on lavapipe (G 32, 2000
 /// segments, 774 blocked): the 1226 open ones cross 6290 cells in 2581 walk steps, 0 answers
 /// off.
 #[test]
 fn strides_over_empty_space_keep_the_exact_answer_in_fewer_steps() {
-    let ctx = common::context();
-    let triangles = cornell();
-    let (grid, _blockers, cpu) = build(&ctx, &triangles, 32, None);
-    let mut rng = common::Rng(5);
-    let segs = segments(&mut rng, cpu.min, cpu.max, 2000);
-    let probes = probe(&ctx, &grid, &segs);
-    let bvh = Bvh::new(triangles.clone());
-    let (mut visited, mut steps, mut off, mut blocked) = (0, 0, 0, 0);
-    for ((a, b), probe) in segs.iter().zip(&probes) {
-        let exact = bvh.segment_blocked(*a, *b);
-        if probe.blocked != exact {
-            off += 1;
-            eprintln!("{a} → {b}: GPU blocked {}, BVH {exact}", probe.blocked);
-        }
-        blocked += usize::from(exact);
-        // Whole walks only: a blocked walk stops at its first hit.
-        if !exact {
-            visited += probe.visited.len();
-            steps += probe.cells as usize;
-        }
-    }
-    eprintln!(
-        "{} segments, {blocked} blocked; open ones: {visited} DDA cells, {steps} walk steps, {off} answers off",
-        segs.len()
+    let t = walk_against_bvh(&cornell(), 5, 2000);
+    assert_eq!(t.off, 0);
+    assert!(t.blocked > 100 && t.blocked < 2000 - 100, "{}", t.blocked);
+    assert!(
+        t.steps * 2 < t.visited,
+        "{} steps for {} cells",
+        t.steps,
+        t.visited
     );
-    assert_eq!(off, 0);
-    assert!(blocked > 100 && blocked < segs.len() - 100, "{blocked}");
-    assert!(steps * 2 < visited, "{steps} steps for {visited} cells");
 }
 
 /// 150 small triangles scattered through a box stretched 6 : 1 : 0.3, and two specks at its
@@ -473,32 +496,15 @@ fn scattered() -> Vec<Triangle> {
 /// 32,144 steps.
 #[test]
 fn long_strides_through_scattered_specks_keep_the_exact_answer() {
-    let ctx = common::context();
-    let triangles = scattered();
-    let (grid, _blockers, cpu) = build(&ctx, &triangles, 32, None);
-    let mut rng = common::Rng(9);
-    let segs = segments(&mut rng, cpu.min, cpu.max, 5000);
-    let probes = probe(&ctx, &grid, &segs);
-    let bvh = Bvh::new(triangles.clone());
-    let (mut off, mut blocked, mut visited, mut steps) = (0, 0, 0, 0);
-    for ((a, b), probe) in segs.iter().zip(&probes) {
-        let exact = bvh.segment_blocked(*a, *b);
-        if probe.blocked != exact {
-            off += 1;
-            eprintln!("{a} → {b}: GPU blocked {}, BVH {exact}", probe.blocked);
-        }
-        blocked += usize::from(exact);
-        if !exact {
-            visited += probe.visited.len();
-            steps += probe.cells as usize;
-        }
-    }
-    eprintln!(
-        "{} segments, {blocked} blocked, {off} off; open ones: {visited} cells in {steps} steps",
-        segs.len()
+    let t = walk_against_bvh(&scattered(), 9, 5000);
+    assert_eq!(t.off, 0);
+    assert!(t.blocked > 50, "{}", t.blocked);
+    assert!(
+        t.steps < t.visited,
+        "{} steps for {} cells",
+        t.steps,
+        t.visited
     );
-    assert_eq!(off, 0);
-    assert!(blocked > 50, "{blocked}");
 }
 
 #[test]
