@@ -103,8 +103,10 @@ pub struct GiShade {
     /// direct-shadow filter `k` (`GiSettings::shadow_filter`); w: 1 when a mesh filters the
     /// light (else the transmittance maps are exactly 1 and the shading skips them).
     pub view: [u32; 4],
+    /// x: 1 when the G-buffer decides which fragments are shaded (one sample a pixel).
+    pub gbuffer: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 16);
+const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 32);
 
 impl GiShade {
     /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view`,
@@ -127,6 +129,7 @@ impl GiShade {
                 shadow_filter.max(1),
                 u32::from(filtered),
             ],
+            gbuffer: [0; 4],
         };
         for (layer, v) in views.iter().enumerate().take(MAX_RSM_LAYERS) {
             let Some(slot) = shade.shadow.get_mut(v.light) else {
@@ -165,6 +168,8 @@ pub struct Composite {
     layout: wgpu::BindGroupLayout,
     /// The shadow test's comparison sampler (nearest).
     sampler: wgpu::Sampler,
+    /// MSAA samples of the target: with one, the G-buffer decides which fragments are shaded.
+    samples: u32,
 }
 
 impl Composite {
@@ -205,6 +210,14 @@ impl Composite {
                 fragment(5, rsm_array),
                 fragment(6, rsm_array),
                 fragment(7, rsm_array),
+                fragment(
+                    8,
+                    wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                ),
             ],
         );
         let pipelines = ScenePipeline {
@@ -233,12 +246,15 @@ impl Composite {
             uniforms,
             layout,
             sampler,
+            samples,
         })
     }
 
     /// Writes `shade` and returns the `@group(2)` bind group over the upsampled `indirect`
     /// and `blocked` light, the RSM's `[position, normal, flux, depth]` array views
-    /// (`Rsm::array_views`) and the transmittance maps.
+    /// (`Rsm::array_views`), the transmittance maps and the G-buffer's positions, which decide
+    /// the shaded fragments where the target has one sample a pixel (under MSAA a fragment
+    /// behind the surface at its pixel's centre can still own some of its samples).
     pub fn bind_group(
         &self,
         ctx: &Context,
@@ -247,9 +263,14 @@ impl Composite {
         blocked: &wgpu::TextureView,
         rsm: &[wgpu::TextureView; 4],
         transmittance: &wgpu::TextureView,
+        gbuffer_position: &wgpu::TextureView,
     ) -> wgpu::BindGroup {
+        let shade = GiShade {
+            gbuffer: [u32::from(self.samples == 1), 0, 0, 0],
+            ..*shade
+        };
         ctx.queue
-            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(shade));
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&shade));
         use wgpu::BindingResource as R;
         binding::group(
             &ctx.device,
@@ -264,6 +285,7 @@ impl Composite {
                 (5, R::TextureView(transmittance)),
                 (6, R::TextureView(&rsm[0])),
                 (7, R::TextureView(&rsm[1])),
+                (8, R::TextureView(gbuffer_position)),
             ],
         )
     }

@@ -26,6 +26,9 @@ struct GiShade {
     // shadowed); z: the direct-shadow filter k (k × k taps; 1 one hard tap); w: 1 when a mesh
     // filters the light (else every transmittance map is exactly 1 and is not read).
     view: vec4<u32>,
+    // x: 1 when the G-buffer's surface at the fragment's pixel decides visibility (one sample
+    // a pixel): a fragment behind it is overwritten later and is not shaded.
+    gbuffer: vec4<u32>,
 }
 
 @group(2) @binding(0) var<uniform> gi: GiShade;
@@ -41,6 +44,8 @@ struct GiShade {
 @group(2) @binding(6) var gi_rsm_position: texture_2d_array<f32>;
 // Per RSM layer, the normal of the surface each texel saw, facing the light.
 @group(2) @binding(7) var gi_rsm_normal: texture_2d_array<f32>;
+// The G-buffer's world positions (w: 1 where it saw a surface), the frame's visible surfaces.
+@group(2) @binding(8) var gi_g_position: texture_2d<f32>;
 
 const VIEW_FINAL: u32 = 0u;
 const VIEW_DIRECT: u32 = 1u;
@@ -123,11 +128,29 @@ fn light_visibility(i: u32, world: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return visible * layer_transmittance(tap, layer);
 }
 
+// True when a fragment at `world` lies clearly behind the surface the G-buffer saw at `pixel`
+// (a thousandth of its eye distance): the G-buffer drew the same opaque meshes with the same
+// depth and stencil rules, so that surface's fragment wins this pixel's depth test whenever it
+// comes, and what this one writes is overwritten or never shown.
+fn hidden(pixel: vec2<i32>, world: vec3<f32>) -> bool {
+    let seen = textureLoad(gi_g_position, pixel, 0);
+    if seen.w < 0.5 {
+        return false;
+    }
+    let eye = frame.eye.xyz;
+    let d = distance(seen.xyz, eye);
+    return distance(world, eye) > d * 1.001 + 1e-6;
+}
+
 @fragment
 fn fs_opaque_gi(in: VertexOut) -> @location(0) vec4<f32> {
     let c = base_color(in);
     if draw.flags.y > 0.0 && c.a < draw.flags.y {
         discard;
+    }
+    let pixel = vec2<i32>(in.clip.xy);
+    if gi.gbuffer.x == 1u && hidden(pixel, in.world) {
+        return vec4<f32>(0.0, 0.0, 0.0, 1.0);
     }
     let view = gi.view.x;
     if draw.flags.x > 0.5 {
@@ -145,7 +168,6 @@ fn fs_opaque_gi(in: VertexOut) -> @location(0) vec4<f32> {
             direct += s.radiance * (lambert * light_visibility(i, in.world, n));
         }
     }
-    let pixel = vec2<i32>(in.clip.xy);
     let gathered = textureLoad(gi_indirect, pixel, 0).rgb;
     var fraction = 0.0;
     if gi.view.y == 1u {

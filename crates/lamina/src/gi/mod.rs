@@ -323,6 +323,7 @@ impl GiFrame {
             self.blocked_view(),
             &self.rsm.array_views,
             &self.rsm.transmittance.array_view,
+            &self.gbuffer.position_view,
         ));
         Ok(())
     }
