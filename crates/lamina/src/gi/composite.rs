@@ -160,6 +160,21 @@ fn view_code(view: OutputView) -> u32 {
     }
 }
 
+/// What the GI opaque pass reads besides its uniforms.
+#[derive(Clone, Copy)]
+pub struct CompositeInputs<'a> {
+    /// The upsampled indirect light.
+    pub indirect: &'a wgpu::TextureView,
+    /// The upsampled sums of the indirect shadow's rays.
+    pub blocked: &'a wgpu::TextureView,
+    /// The RSM's `[position, normal, flux, depth]` array views (`Rsm::array_views`).
+    pub rsm: &'a [wgpu::TextureView; 4],
+    /// The transmittance maps' array view.
+    pub transmittance: &'a wgpu::TextureView,
+    /// The G-buffer's positions.
+    pub gbuffer_position: &'a wgpu::TextureView,
+}
+
 /// The GI opaque pipelines (in every stencil variant) and their `@group(2)` uniforms.
 pub struct Composite {
     /// The opaque pipelines with `fs_opaque_gi`.
@@ -250,21 +265,23 @@ impl Composite {
         })
     }
 
-    /// Writes `shade` and returns the `@group(2)` bind group over the upsampled `indirect`
-    /// and `blocked` light, the RSM's `[position, normal, flux, depth]` array views
-    /// (`Rsm::array_views`), the transmittance maps and the G-buffer's positions, which decide
-    /// the shaded fragments where the target has one sample a pixel (under MSAA a fragment
-    /// behind the surface at its pixel's centre can still own some of its samples).
+    /// Writes `shade` and returns the `@group(2)` bind group over `inputs`. The G-buffer's
+    /// positions decide the shaded fragments where the target has one sample a pixel (under
+    /// MSAA a fragment behind the surface at its pixel's centre can still own some of its
+    /// samples).
     pub fn bind_group(
         &self,
         ctx: &Context,
         shade: &GiShade,
-        indirect: &wgpu::TextureView,
-        blocked: &wgpu::TextureView,
-        rsm: &[wgpu::TextureView; 4],
-        transmittance: &wgpu::TextureView,
-        gbuffer_position: &wgpu::TextureView,
+        inputs: &CompositeInputs<'_>,
     ) -> wgpu::BindGroup {
+        let CompositeInputs {
+            indirect,
+            blocked,
+            rsm,
+            transmittance,
+            gbuffer_position,
+        } = *inputs;
         let shade = GiShade {
             gbuffer: [u32::from(self.samples == 1), 0, 0, 0],
             ..*shade

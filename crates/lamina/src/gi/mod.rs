@@ -316,15 +316,14 @@ impl GiFrame {
             self.settings.shadow_filter,
             scene.light_filters().next().is_some(),
         );
-        self.opaque_group = Some(self.composite.bind_group(
-            ctx,
-            &shade,
-            &self.indirect.outputs[0].view,
-            self.blocked_view(),
-            &self.rsm.array_views,
-            &self.rsm.transmittance.array_view,
-            &self.gbuffer.position_view,
-        ));
+        let inputs = composite::CompositeInputs {
+            indirect: &self.indirect.outputs[0].view,
+            blocked: self.blocked_view(),
+            rsm: &self.rsm.array_views,
+            transmittance: &self.rsm.transmittance.array_view,
+            gbuffer_position: &self.gbuffer.position_view,
+        };
+        self.opaque_group = Some(self.composite.bind_group(ctx, &shade, &inputs));
         Ok(())
     }
 
