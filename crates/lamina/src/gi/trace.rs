@@ -189,12 +189,12 @@ pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2])
 /// and its ray's weight.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-struct GpuStratum {
-    origin: [u32; 2],
-    size: [u32; 2],
-    stride: [u32; 2],
-    weight: f32,
-    pad: u32,
+pub(crate) struct GpuStratum {
+    pub(crate) origin: [u32; 2],
+    pub(crate) size: [u32; 2],
+    pub(crate) stride: [u32; 2],
+    pub(crate) weight: f32,
+    pub(crate) pad: u32,
 }
 
 /// The strata of a reduced map of `cells²` for `rays` rays, as the pyramid trace reads them

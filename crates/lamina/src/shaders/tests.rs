@@ -175,7 +175,17 @@ fn host_field_offsets_match_the_shaders() {
     );
     assert_eq!(
         struct_members(&composite, "GiShade"),
-        host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view)
+        host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view, gbuffer)
+    );
+    let trace = parse(
+        "gi.shadow",
+        crate::shaders::program("gi.shadow", &[("GATHER", "pyramid")])
+            .unwrap()
+            .source,
+    );
+    assert_eq!(
+        struct_members(&trace, "PyramidStratum"),
+        host_members!(crate::gi::trace::GpuStratum: origin, size, stride, weight, pad)
     );
 }
 
@@ -246,6 +256,16 @@ fn host_layouts_match_the_shaders() {
     assert_eq!(
         struct_size(&composite, "GiShade"),
         size(std::mem::size_of::<crate::gi::composite::GiShade>())
+    );
+    let trace = parse(
+        "gi.shadow",
+        crate::shaders::program("gi.shadow", &[("GATHER", "pyramid")])
+            .unwrap()
+            .source,
+    );
+    assert_eq!(
+        struct_size(&trace, "PyramidStratum"),
+        size(std::mem::size_of::<crate::gi::trace::GpuStratum>())
     );
 }
 
