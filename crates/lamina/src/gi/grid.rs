@@ -178,6 +178,15 @@ pub struct BlockerGrid {
     bound: RefCell<Option<Bound>>,
 }
 
+/// Dispatches `invocations` one-dimensional invocations in workgroups of `workgroup`, the
+/// groups laid out over x and y within the adapter's per-dimension limit (the shaders index
+/// `id.x + id.y · groups.x · WORKGROUP`).
+fn dispatch_linear(ctx: &Context, pass: &mut wgpu::ComputePass, invocations: u32, workgroup: u32) {
+    let groups = invocations.div_ceil(workgroup);
+    let x = groups.min(ctx.limits().max_compute_workgroups_per_dimension.max(1));
+    pass.dispatch_workgroups(x, groups.div_ceil(x), 1);
+}
+
 /// The clearance passes (`grid_clearance.wgsl`): x from the heads into `clearance`, y from
 /// `clearance` into `scratch`, z from `scratch` back into `clearance`.
 struct Clearance {
@@ -293,13 +302,11 @@ impl Clearance {
         grid_group: &wgpu::BindGroup,
         res: u32,
     ) {
-        let groups = u64::from(res).pow(3).div_ceil(u64::from(self.workgroup)) as u32;
-        let x = groups.min(ctx.limits().max_compute_workgroups_per_dimension.max(1));
         pass.set_bind_group(2, grid_group, &[]);
         for (pipeline, group) in self.pipelines.iter().zip(&self.groups) {
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, group, &[]);
-            pass.dispatch_workgroups(x, groups.div_ceil(x), 1);
+            dispatch_linear(ctx, pass, res.pow(3), self.workgroup);
         }
     }
 
@@ -425,12 +432,10 @@ impl BlockerGrid {
             timestamp_writes: timer.compute_pass("gi.grid"),
         });
         if blockers.count > 0 {
-            let groups = blockers.count.div_ceil(self.workgroup);
-            let x = groups.min(ctx.limits().max_compute_workgroups_per_dimension.max(1));
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(2, &bound.group, &[]);
             pass.set_bind_group(3, &self.write_group, &[]);
-            pass.dispatch_workgroups(x, groups.div_ceil(x), 1);
+            dispatch_linear(ctx, &mut pass, blockers.count, self.workgroup);
         }
         self.clearance
             .encode(ctx, &mut pass, &bound.group, self.res);

@@ -108,6 +108,12 @@ fn early_depth_program_is_rejected_without_the_capability() {
     );
 }
 
+/// The composed program `name` in the variant `defines`, parsed.
+fn parse_program(name: &str, defines: &[(&str, &str)]) -> naga::Module {
+    let program = crate::shaders::program(name, defines).unwrap();
+    parse(program.label, program.source)
+}
+
 /// The byte size naga computes for the struct named `name` in `module`.
 fn struct_size(module: &naga::Module, name: &str) -> u32 {
     let mut layouter = naga::proc::Layouter::default();
@@ -169,20 +175,12 @@ fn host_field_offsets_match_the_shaders() {
         struct_members(&module, "Light"),
         host_members!(GpuLight: position_kind, direction_cos, radiance)
     );
-    let composite = parse(
-        "gi.composite",
-        crate::shaders::program("gi.composite", &[]).unwrap().source,
-    );
+    let composite = parse_program("gi.composite", &[]);
     assert_eq!(
         struct_members(&composite, "GiShade"),
         host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view, gbuffer)
     );
-    let trace = parse(
-        "gi.shadow",
-        crate::shaders::program("gi.shadow", &[("GATHER", "pyramid")])
-            .unwrap()
-            .source,
-    );
+    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
     assert_eq!(
         struct_members(&trace, "PyramidStratum"),
         host_members!(crate::gi::trace::GpuStratum: origin, size, stride, weight, pad)
@@ -249,20 +247,12 @@ fn host_layouts_match_the_shaders() {
         size(std::mem::size_of::<GpuLight>())
     );
     // The GI composite's uniforms: one matrix per RSM layer (six per point light).
-    let composite = parse(
-        "gi.composite",
-        crate::shaders::program("gi.composite", &[]).unwrap().source,
-    );
+    let composite = parse_program("gi.composite", &[]);
     assert_eq!(
         struct_size(&composite, "GiShade"),
         size(std::mem::size_of::<crate::gi::composite::GiShade>())
     );
-    let trace = parse(
-        "gi.shadow",
-        crate::shaders::program("gi.shadow", &[("GATHER", "pyramid")])
-            .unwrap()
-            .source,
-    );
+    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
     assert_eq!(
         struct_size(&trace, "PyramidStratum"),
         size(std::mem::size_of::<crate::gi::trace::GpuStratum>())
@@ -271,12 +261,7 @@ fn host_layouts_match_the_shaders() {
 
 #[test]
 fn vertex_attributes_match_the_vertex_shader_input() {
-    let module = parse(
-        "opaque",
-        crate::shaders::program("renderer.opaque", &[])
-            .unwrap()
-            .source,
-    );
+    let module = parse_program("renderer.opaque", &[]);
     let (_, vertex_in) = module
         .types
         .iter()
