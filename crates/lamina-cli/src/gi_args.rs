@@ -89,6 +89,11 @@ pub struct GiArgs {
     /// [default: they take part, or the scene's].
     #[arg(long)]
     pub no_transparent_light: bool,
+    /// Whether the N×N low-resolution pixels the upsample averages share the indirect-shadow
+    /// rays out (true: each traces ⌈rays / N²⌉ at most) or each traces all of them (false).
+    /// Pyramid gather only; the local kernel never shares [default: false, or the scene's].
+    #[arg(long, value_name = "BOOL")]
+    pub shared_rays: Option<bool>,
     /// Direct-shadow filter K: percentage-closer filtering with K×K bilinear shadow-map taps
     /// one texel apart, a penumbra K texels wide; 1 is one hard tap. 1 to 9 [default: 3, or
     /// the scene's].
@@ -106,6 +111,7 @@ impl GiArgs {
             kernel: self.kernel.unwrap_or(base.kernel),
             dither: self.dither.unwrap_or(base.dither),
             rays: self.rays.unwrap_or(base.rays),
+            shared_rays: self.shared_rays.unwrap_or(base.shared_rays),
             grid: self.grid.unwrap_or(base.grid),
             blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
             gather_divisor: self.gather_divisor.unwrap_or(base.gather_divisor),
@@ -163,6 +169,13 @@ mod tests {
                 .expect("valid")
                 .transparent_light
         );
+        for shared in [false, true] {
+            let args = GiArgs {
+                shared_rays: Some(shared),
+                ..GiArgs::default()
+            };
+            assert_eq!(args.apply(base, None).expect("valid").shared_rays, shared);
+        }
         let zero = GiArgs {
             shadow_divisor: Some(0),
             ..GiArgs::default()

@@ -48,7 +48,7 @@ const R2_SAMPLES: u32 = 256;
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
     /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget, gather-divisor,
-    /// shadow-divisor, shadow-filter or transparent-light (0 off, 1 on).
+    /// shadow-divisor, shadow-filter, transparent-light or shared-rays (0 off, 1 on).
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -70,13 +70,15 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         "gather-divisor",
         "shadow-divisor",
         "transparent-light",
+        "shared-rays",
         "shadow-filter",
     ]
     .contains(&name)
     {
         return Err(format!(
             "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid, \
-             blocker-budget, gather-divisor, shadow-divisor, shadow-filter or transparent-light)"
+             blocker-budget, gather-divisor, shadow-divisor, shadow-filter, transparent-light \
+             or shared-rays)"
         ));
     }
     let values = values
@@ -124,6 +126,7 @@ impl GiSweep {
             "gather-divisor" => s.gather_divisor = value,
             "shadow-divisor" => s.shadow_divisor = value,
             "transparent-light" => s.transparent_light = value != 0,
+            "shared-rays" => s.shared_rays = value != 0,
             "shadow-filter" => s.shadow_filter = value,
             _ => s.grid = value,
         }
@@ -162,8 +165,11 @@ pub struct GiRow {
     pub kernel: u32,
     /// Dither N.
     pub dither: u32,
-    /// Rays per pixel.
+    /// Shadow rays per receiver.
     pub rays: u32,
+    /// The rays were shared out over the upsample window (`GiSettings::shared_rays` with the
+    /// pyramid gather), not all traced at every low-resolution pixel.
+    pub rays_shared: bool,
     /// Grid cells per axis.
     pub grid: u32,
     /// The blocker triangle budget.
@@ -385,6 +391,7 @@ pub fn measure_scene(
             kernel: gi.kernel,
             dither: gi.dither,
             rays: gi.rays,
+            rays_shared: gi.shared_rays && gi.gather == GatherMode::Pyramid,
             grid: gi.grid,
             blocker_budget: gi.blocker_budget,
             shadow_filter: gi.shadow_filter,
@@ -431,13 +438,14 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
     out.push_str("|\n");
     for r in &run.rows {
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+            "| {} | {} | {} | {} | {} | {}{} | {} | {} / {} |",
             r.label,
             r.gather,
             r.rsm_size,
             r.kernel,
             r.dither,
             r.rays,
+            if r.rays_shared { " shared" } else { "" },
             r.grid,
             r.blockers,
             r.blocker_source
@@ -576,6 +584,9 @@ mod tests {
         assert_eq!(s.apply(GiSettings::default(), 16).kernel, 16);
         let filter = parse_sweep("shadow-filter=1,3,5").expect("valid");
         assert_eq!(filter.apply(GiSettings::default(), 5).shadow_filter, 5);
+        let shared = parse_sweep("shared-rays=0,1").expect("valid");
+        assert!(!shared.apply(GiSettings::default(), 0).shared_rays);
+        assert!(shared.apply(GiSettings::default(), 1).shared_rays);
         assert!(parse_sweep("colour=1")
             .unwrap_err()
             .contains("not a GI setting"));

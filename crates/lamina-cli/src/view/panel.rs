@@ -222,6 +222,7 @@ fn gi(ui: &mut egui::Ui, gi: &mut GiSettings) {
     ui.add(egui::Slider::new(&mut gi.kernel, 1..=gi.rsm_size.min(256)).text("kernel K"));
     ui.add(egui::Slider::new(&mut gi.dither, 1..=gi.kernel.min(16)).text("dither N"));
     ui.add(egui::Slider::new(&mut gi.rays, 1..=64).text("shadow rays"));
+    ui.checkbox(&mut gi.shared_rays, "share rays over the window");
     ui.add(egui::Slider::new(&mut gi.grid, 4..=128).text("grid G"));
     ui.add(
         egui::Slider::new(

@@ -212,8 +212,15 @@ pub struct GiSettings {
     /// Dither `N`: the gather visits one texel in `N × N` of the kernel, chosen by screen
     /// position modulo `N`, and scales by `N²`.
     pub dither: u32,
-    /// Shadow rays per pixel toward kernel texels (the talk: 9).
+    /// Shadow rays per receiver toward kernel texels (the talk: 9): one per stratum of its
+    /// VPLs. With [`Self::shared_rays`] and the pyramid gather, the `N × N` low-resolution
+    /// pixels the upsample averages share them out, each tracing `⌈rays / N²⌉` at most;
+    /// otherwise every low-resolution pixel traces all of them.
     pub rays: u32,
+    /// The indirect shadow's rays are shared out over the upsample's `N × N` window
+    /// (interleaved sampling, as the talk's dithered gather) rather than all traced at every
+    /// low-resolution pixel. Pyramid gather only: the local kernel's strata differ per pixel.
+    pub shared_rays: bool,
     /// Blocker grid cells per axis, `G` of `G³` (the talk: 32).
     pub grid: u32,
     /// The gather runs at the frame size divided by this per axis (2: a quarter of the pixels).
@@ -250,6 +257,7 @@ impl Default for GiSettings {
             kernel: 80,
             dither: 4,
             rays: 9,
+            shared_rays: false,
             grid: 32,
             gather_divisor: 2,
             shadow_divisor: 2,

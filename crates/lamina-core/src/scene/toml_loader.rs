@@ -56,6 +56,8 @@ struct GiEntry {
     transparent_light: Option<bool>,
     #[serde(alias = "shadow-filter")]
     shadow_filter: Option<u32>,
+    #[serde(alias = "shared-rays")]
+    shared_rays: Option<bool>,
 }
 
 /// `[camera]`.
@@ -313,6 +315,7 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         kernel: entry.kernel.unwrap_or(d.kernel),
         dither: entry.dither.unwrap_or(d.dither),
         rays: entry.rays.unwrap_or(d.rays),
+        shared_rays: entry.shared_rays.unwrap_or(d.shared_rays),
         grid: entry.grid.unwrap_or(d.grid),
         gather_divisor: entry.gather_divisor.unwrap_or(d.gather_divisor),
         shadow_divisor: entry.shadow_divisor.unwrap_or(d.shadow_divisor),

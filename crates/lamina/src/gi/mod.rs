@@ -15,7 +15,8 @@
 //!    per-cell linked lists, rays toward kernel texels, the light they find blocked and the
 //!    unshadowed luminance of the same rays;
 //! 5. `upsample`: a joint bilateral upsample over the `N × N` dither neighbourhood (of the
-//!    gather, and of the trace's two sums alike; one pass for both where they share a size);
+//!    gather, and of the trace's two sums alike; one pair of passes for both where they share
+//!    a size): the window averaged at low resolution, then brought to each pixel;
 //! 6. `composite`: the opaque pass shades direct light with shadows from the RSM depth and adds
 //!    the upsampled indirect light at its pixel less its blocked fraction, so MSAA and stencil
 //!    keep working unchanged.

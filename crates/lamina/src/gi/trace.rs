@@ -197,19 +197,43 @@ pub(crate) struct GpuStratum {
     pub(crate) pad: u32,
 }
 
+/// `PyramidStrata`'s header in `trace.wgsl`: how the pyramid trace's rays are shared out over
+/// the upsample window ([`pyramid_strata`]); the strata follow it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct GpuRaySharing {
+    /// The window's side `N` in pass pixels: the upsample averages `N × N` of them.
+    pub(crate) window: u32,
+    /// The ray classes `M`: pixel class `c` (of `N²`) traces the strata `j ≡ c mod M`.
+    pub(crate) classes: u32,
+}
+
 /// The strata of a reduced map of `cells²` for `rays` rays, as the pyramid trace reads them
-/// (the same for every pixel: [`strata`] and [`stratum_stride`] per axis).
-fn pyramid_strata(cells: u32, rays: u32) -> Vec<GpuStratum> {
-    strata([cells, cells], rays)
+/// (the same for every pixel: [`strata`] and [`stratum_stride`] per axis), shared out over
+/// the `window × window` pass pixels the bilateral upsample averages (interleaved sampling,
+/// Keller & Heidrich 2001, as the talk's dithered gather): the pixel of class
+/// `c = (x mod N) + N·(y mod N)` traces the strata `j ≡ c (mod M)`, `M = min(strata, N²)`, so
+/// each window traces every stratum `m_j = #{c < N² : c ≡ j mod M}` times and each pixel
+/// `⌈strata / N²⌉` rays at most. Weighting a ray by its stratum's texel count times `N² / m_j`
+/// makes the window's mean the stratified estimate of the whole map. A window of 1 is every
+/// stratum at every pixel.
+fn pyramid_strata(cells: u32, rays: u32, window: u32) -> (GpuRaySharing, Vec<GpuStratum>) {
+    let strata = strata([cells, cells], rays);
+    let pixels = window * window;
+    let classes = (strata.len() as u32).min(pixels);
+    let traced = |j: u32| (0..pixels).filter(|c| c % classes == j % classes).count() as u32;
+    let table = strata
         .into_iter()
-        .map(|s| GpuStratum {
+        .zip(0u32..)
+        .map(|(s, j)| GpuStratum {
             origin: s.offset,
             size: s.size,
             stride: s.size.map(stratum_stride),
-            weight: s.texels() as f32,
+            weight: (s.texels() * pixels) as f32 / traced(j) as f32,
             pad: 0,
         })
-        .collect()
+        .collect();
+    (GpuRaySharing { window, classes }, table)
 }
 
 /// The pyramid trace's strata: their buffer (room for `rays` of them), written for the
@@ -218,6 +242,8 @@ struct StrataTable {
     buffer: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
     rays: u32,
+    /// The upsample window's side the rays are shared out over (1: not shared).
+    window: u32,
 }
 
 /// The indirect shadow pass and its `blocked` output at `frame / shadow_divisor`.
@@ -272,12 +298,14 @@ impl IndirectShadow {
             let buffer = crate::gi::compute::params_buffer(
                 &ctx.device,
                 "gi.shadow.strata",
-                s.rays as usize * std::mem::size_of::<GpuStratum>(),
+                std::mem::size_of::<GpuRaySharing>()
+                    + s.rays as usize * std::mem::size_of::<GpuStratum>(),
             );
             StrataTable {
                 buffer,
                 layout,
                 rays: s.rays,
+                window: if s.shared_rays { s.dither } else { 1 },
             }
         });
         Ok(Self { pass, strata })
@@ -316,9 +344,10 @@ impl IndirectShadow {
         let strata_group = self.strata.as_ref().map(|table| {
             // One stratum per ray, fewer where the map has fewer cells: the binding covers
             // exactly those written, as the shader loops over its length.
-            let strata = pyramid_strata(res.vpl_cells.0, table.rays);
-            let bytes: &[u8] = bytemuck::cast_slice(&strata);
-            ctx.queue.write_buffer(&table.buffer, 0, bytes);
+            let (sharing, strata) = pyramid_strata(res.vpl_cells.0, table.rays, table.window);
+            let mut bytes = bytemuck::bytes_of(&sharing).to_vec();
+            bytes.extend_from_slice(bytemuck::cast_slice(&strata));
+            ctx.queue.write_buffer(&table.buffer, 0, &bytes);
             crate::gpu::binding::group(
                 &ctx.device,
                 "gi.shadow.strata.bind_group",
@@ -353,7 +382,7 @@ mod tests {
     fn the_pyramid_strata_table_picks_the_texels_of_ray_texels() {
         for cells in [1u32, 2, 7, 16, 32] {
             for rays in [1u32, 4, 9, 10, 64, 256] {
-                let table = pyramid_strata(cells, rays);
+                let (_, table) = pyramid_strata(cells, rays, 1);
                 assert_eq!(table.len() as u32, rays.min(cells * cells));
                 for pixel in [
                     [0u32, 0],
@@ -372,6 +401,51 @@ mod tests {
                         })
                         .collect();
                     assert_eq!(got, expected, "{cells} cells, {rays} rays, pixel {pixel:?}");
+                }
+            }
+        }
+    }
+
+    /// Shared out over an `N × N` window, every stratum is traced by `m_j ≥ 1` of the window's
+    /// pixel classes, no pixel traces more than `⌈strata / N²⌉` rays, and the window's mean of
+    /// the weights a stratum's rays carry is its cell count: the window's mean estimate of any
+    /// per-cell value summed over the map is exact where the value is constant per stratum.
+    /// Windows of 1 to 5 at offsets 0 to N − 1, maps of 1 to 32 cells, 1 to 256 rays.
+    #[test]
+    fn shared_rays_weigh_each_stratum_by_its_cells_over_the_window() {
+        for window in 1u32..=5 {
+            for cells in [1u32, 2, 7, 32] {
+                for rays in [1u32, 4, 9, 10, 16, 25, 64, 256] {
+                    let (sharing, table) = pyramid_strata(cells, rays, window);
+                    let exact = strata([cells, cells], rays);
+                    assert_eq!(sharing.window, window);
+                    let pixels = window * window;
+                    let per_pixel = (exact.len() as u32).div_ceil(pixels);
+                    for origin in 0..window {
+                        let mut weight = vec![0.0f64; table.len()];
+                        for y in origin..origin + window {
+                            for x in origin + 3..origin + 3 + window {
+                                let first = (x % window + window * (y % window)) % sharing.classes;
+                                let traced: Vec<usize> = (first as usize..table.len())
+                                    .step_by(sharing.classes as usize)
+                                    .collect();
+                                assert!(
+                                    traced.len() as u32 <= per_pixel,
+                                    "{window} {cells} {rays}"
+                                );
+                                for j in traced {
+                                    weight[j] += f64::from(table[j].weight);
+                                }
+                            }
+                        }
+                        for (j, s) in exact.iter().enumerate() {
+                            let mean = weight[j] / f64::from(pixels);
+                            assert!(
+                                (mean - f64::from(s.texels())).abs() < 1e-4,
+                                "window {window}, {cells} cells, {rays} rays, stratum {j}: {mean}"
+                            );
+                        }
+                    }
                 }
             }
         }

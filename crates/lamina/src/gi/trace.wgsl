@@ -41,7 +41,16 @@ struct PyramidStratum {
     pad: u32,
 }
 
-@group(1) @binding(0) var<storage, read> pyramid_strata: array<PyramidStratum>;
+// The strata, shared out over the upsample window's N × N pixels: the pixel of class
+// c = (x mod N) + N·(y mod N) traces the strata j ≡ c (mod classes), whose weights already
+// carry N² / (the window's pixels that trace j). `GpuRaySharing` and `pyramid_strata` in trace.rs.
+struct PyramidStrata {
+    window: u32,
+    classes: u32,
+    strata: array<PyramidStratum>,
+}
+
+@group(1) @binding(0) var<storage, read> pyramid: PyramidStrata;
 #endif
 #if GATHER == local
 
@@ -129,8 +138,10 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
 #if GATHER == pyramid
     // (dither · stride) mod size is stratum_step's (dither mod size) · stride mod size: the
     // pass's pixels times a stride of at most the map's cells stay far below 2³².
-    for (var j = 0u; j < arrayLength(&pyramid_strata); j++) {
-        let s = pyramid_strata[j];
+    let side = pyramid.window;
+    let first = (dither.x % side + side * (dither.y % side)) % pyramid.classes;
+    for (var j = first; j < arrayLength(&pyramid.strata); j += pyramid.classes) {
+        let s = pyramid.strata[j];
         let t = vec2<i32>(s.origin + dither * s.stride % s.size);
         sum += ray_term(layer, t, p, n, p0, offset, r2) * s.weight;
     }

@@ -5,22 +5,33 @@
 //!
 //! # Implementation details
 //!
-//! Each full-resolution pixel averages all four channels of the `N × N` low-resolution pixels
-//! around its own (`N` the dither) with the same weights, so every dither subset of the gather
-//! enters exactly once and the subsets average back to the whole kernel on smooth surfaces;
-//! the indirect shadow's rgb (blocked light) and a (unshadowed luminance), sums over the same
-//! rays, stay sums over the same rays, which the composite divides. Its rays spread over their
-//! strata from pixel to pixel ([`super::trace::stratum_step`]), so `N × N` pixels already
-//! sample every part of each stratum: on the thin wall at 9 rays a 2N × 2N neighbourhood
-//! measured worse (leak behind the plate 5.5 % against 2.4 %, RMSE against R1 exact 8.9
-//! against 7.8 sRGB steps), blurring the shadow's edge. A sample's weight is
-//! `max(n·n', 0)¹⁶ × exp(−(δ/τ)²)`, with `δ` its distance from the pixel's tangent plane and `τ` 2 % of the pixel's eye distance;
-//! there is no spatial fall-off inside the neighbourhood, which keeps the subsets equally
-//! weighted. A pixel with no matching sample takes its own low-resolution pixel.
+//! Two passes (`upsample.wgsl`). The first, at low resolution, averages all four channels of
+//! the `N × N` low-resolution pixels around each one (`N` the dither) with the same weights,
+//! so every dither subset of the gather enters exactly once and the subsets average back to
+//! the whole kernel on smooth surfaces; the indirect shadow's rgb (blocked light) and a
+//! (unshadowed luminance), sums over the same rays, stay sums over the same rays, which the
+//! composite divides. Its rays spread over their strata from pixel to pixel
+//! ([`super::trace::stratum_step`]) and its ray classes over the window
+//! ([`super::trace`]), so `N × N` pixels already sample every stratum: on the thin wall at 9
+//! rays a 2N × 2N neighbourhood measured worse (leak behind the plate 5.5 % against 2.4 %,
+//! RMSE against R1 exact 8.9 against 7.8 sRGB steps), blurring the shadow's edge. The second,
+//! at full resolution, blends the 2 × 2 window averages nearest each pixel, bilinear weights
+//! times the match. A sample's match is `max(n·n', 0)¹⁶ × exp(−(δ/τ)²)` against the reference
+//! surface (the low-resolution pixel's receiver in the first pass, the full-resolution
+//! pixel's surface in the second), with `δ` its distance from the reference's tangent plane
+//! and `τ` 2 % of the reference's eye distance; there is no spatial fall-off inside the
+//! window, which keeps the subsets equally weighted. A pixel with no matching sample takes its
+//! own low-resolution pixel.
+//!
+//! Until December 2026 one full-resolution pass averaged the `N × N` window for every
+//! pixel: 16 taps of four texture reads each for a million pixels at 1280×800, about 225 ms
+//! of lavapipe's wall clock on the thin wall (its timestamps showed 0.1 ms). The two passes
+//! read `N²` taps per low-resolution pixel and 4 per full-resolution one.
 //!
 //! The weights depend only on the G-buffer, so where the gather and the indirect shadow run
-//! at one divisor a single pass upsamples both (the `two` variant): on lavapipe the two passes
-//! cost more in the wall clock than their timestamps show (see `docs/indirect-illumination.md`).
+//! at one divisor a single pair of passes upsamples both (the `two` variant): on lavapipe
+//! separate passes cost more in the wall clock than their timestamps show (see
+//! `docs/indirect-illumination.md`).
 
 use crate::gi::compute::{compute_layout_entry, compute_pipeline, dispatch_pixels, light_texture};
 use crate::gi::resources::{GiResources, LIGHT_FORMAT};
@@ -46,8 +57,9 @@ pub struct Upsampled {
     pub view: wgpu::TextureView,
 }
 
-/// One upsample pass: one or two low-resolution inputs at `frame / divisor` (the `two`
-/// variant: the same weights for both, the G-buffer read once) to as many full-size outputs.
+/// One upsample: one or two low-resolution inputs at `frame / divisor` (the `two` variant:
+/// the same weights for both, the G-buffer read once) averaged over their windows into as
+/// many low-resolution textures, then upsampled to as many full-size outputs.
 pub struct Upsample {
     labels: &'static [&'static str],
     divisor: u32,
@@ -55,7 +67,10 @@ pub struct Upsample {
     frame_size: (u32, u32),
     params: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
+    window_pipeline: wgpu::ComputePipeline,
     pipeline: wgpu::ComputePipeline,
+    /// The window averages, one per input, at the inputs' size.
+    windows: Vec<Upsampled>,
     /// Invocations per workgroup side (`WORKGROUP` in the WGSL).
     workgroup: u32,
     /// One output per input, in the order of `labels`.
@@ -100,6 +115,7 @@ impl Upsample {
             ));
         }
         let layout = binding::layout(device, "gi.upsample.layout", &entries);
+        let window_pipeline = compute_pipeline(ctx, program, "cs_window", &[Some(&layout)])?;
         let pipeline = compute_pipeline(ctx, program, "cs_upsample", &[Some(&layout)])?;
         let workgroup = program.constant("WORKGROUP")?;
         let params = crate::gi::compute::params_buffer(
@@ -107,14 +123,19 @@ impl Upsample {
             "gi.upsample.params",
             std::mem::size_of::<UpsampleParams>(),
         );
-        let outputs = labels
-            .iter()
-            .map(|label| {
-                let (texture, view) =
-                    light_texture(device, &format!("gi.upsample.{label}"), (width, height));
-                Upsampled { texture, view }
-            })
-            .collect();
+        let textures = |stage: &str, size: (u32, u32)| -> Vec<Upsampled> {
+            labels
+                .iter()
+                .map(|label| {
+                    let (texture, view) =
+                        light_texture(device, &format!("gi.upsample.{stage}{label}"), size);
+                    Upsampled { texture, view }
+                })
+                .collect()
+        };
+        let low_size = crate::gi::resources::lowres_size(width, height, divisor);
+        let windows = textures("window.", low_size);
+        let outputs = textures("", (width, height));
         Ok(Self {
             labels,
             divisor,
@@ -122,7 +143,9 @@ impl Upsample {
             frame_size: (width, height),
             params,
             layout,
+            window_pipeline,
             pipeline,
+            windows,
             workgroup,
             outputs,
         })
@@ -150,31 +173,55 @@ impl Upsample {
         };
         ctx.queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        let window_group = self.group(ctx, res, "window", low, &self.windows);
+        let window_views: Vec<&wgpu::TextureView> = self.windows.iter().map(|w| &w.view).collect();
+        let group = self.group(ctx, res, "frame", &window_views, &self.outputs);
+        let low_size = self.windows[0].texture.size();
+        for (pipeline, group, size) in [
+            (
+                &self.window_pipeline,
+                &window_group,
+                (low_size.width, low_size.height),
+            ),
+            (&self.pipeline, &group, self.frame_size),
+        ] {
+            dispatch_pixels(
+                encoder,
+                res.timer,
+                "gi.upsample",
+                pipeline,
+                &[(0, group)],
+                size,
+                self.workgroup,
+            );
+        }
+    }
+
+    /// The bind group of one of the two passes: `inputs` read, `outputs` written.
+    fn group(
+        &self,
+        ctx: &Context,
+        res: &GiResources,
+        stage: &str,
+        inputs: &[&wgpu::TextureView],
+        outputs: &[Upsampled],
+    ) -> wgpu::BindGroup {
         use wgpu::BindingResource as R;
         let mut entries = vec![
             (0, self.params.as_entire_binding()),
             (1, R::TextureView(res.gbuffer_position)),
             (2, R::TextureView(res.gbuffer_normal)),
         ];
-        for (i, (input, output)) in low.iter().zip(&self.outputs).enumerate() {
+        for (i, (input, output)) in inputs.iter().zip(outputs).enumerate() {
             let i = i as u32;
             entries.push((3 + 2 * i, R::TextureView(input)));
             entries.push((4 + 2 * i, R::TextureView(&output.view)));
         }
-        let group = binding::group(
+        binding::group(
             &ctx.device,
-            &format!("gi.upsample.{}.bind_group", self.labels.join("+")),
+            &format!("gi.upsample.{stage}.{}.bind_group", self.labels.join("+")),
             &self.layout,
             &entries,
-        );
-        dispatch_pixels(
-            encoder,
-            res.timer,
-            "gi.upsample",
-            &self.pipeline,
-            &[(0, &group)],
-            self.frame_size,
-            self.workgroup,
-        );
+        )
     }
 }

@@ -185,6 +185,13 @@ fn host_field_offsets_match_the_shaders() {
         struct_members(&trace, "PyramidStratum"),
         host_members!(crate::gi::trace::GpuStratum: origin, size, stride, weight, pad)
     );
+    // The strata table's header, then the strata right after it.
+    let mut header = host_members!(crate::gi::trace::GpuRaySharing: window, classes);
+    header.push((
+        "strata".to_owned(),
+        std::mem::size_of::<crate::gi::trace::GpuRaySharing>() as u32,
+    ));
+    assert_eq!(struct_members(&trace, "PyramidStrata"), header);
 }
 
 #[test]

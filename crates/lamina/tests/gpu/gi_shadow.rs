@@ -266,6 +266,7 @@ fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
         kernel: 12,
         dither: 3,
         rays: 5,
+        shared_rays: false,
         grid: 7,
         gather_divisor: 3,
         shadow_divisor: 1,
