@@ -250,7 +250,6 @@ impl GiFrame {
             vpl_blocks: self.vpl_map.block_views().each_ref(),
             vpl_cells: (self.vpl_map.cells(), self.vpl_map.cell()),
             vpl_block: self.vpl_map.block(),
-            vpl_cdf: &self.vpl_map.cdf,
             lights: &self.rsm.lights,
             layers: self.rsm.views.len() as u32,
             settings: &self.settings,

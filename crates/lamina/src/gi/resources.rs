@@ -50,8 +50,6 @@ pub struct GiResources<'a> {
     pub vpl_blocks: [&'a wgpu::TextureView; 3],
     /// RSM texels per block side; 1 where the gather has no block level.
     pub vpl_block: u32,
-    /// The cells' flux distribution per light ([`crate::gi::vpl_map::VplMap::cdf`]).
-    pub vpl_cdf: &'a wgpu::Buffer,
     /// `array<GpuRsmLight>`, one per RSM layer (storage, read-only).
     pub lights: &'a wgpu::Buffer,
     /// RSM layers in use (views in `lights`: one per directional or spot light, six per

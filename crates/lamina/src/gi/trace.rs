@@ -185,61 +185,65 @@ pub fn ray_texels(first: [u32; 2], extent: [u32; 2], rays: u32, pixel: [u32; 2])
         .collect()
 }
 
-/// `PyramidRays`' header in `trace.wgsl`: how the pyramid trace's rays are shared out over
-/// the upsample window ([`shadow_rays`]); the rays follow it.
+/// `PyramidStratum` in `trace.wgsl`: a stratum of the whole reduced map, its step's strides
+/// and its ray's weight.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct GpuStratum {
+    pub(crate) origin: [u32; 2],
+    pub(crate) size: [u32; 2],
+    pub(crate) stride: [u32; 2],
+    pub(crate) weight: f32,
+    pub(crate) pad: u32,
+}
+
+/// `PyramidStrata`'s header in `trace.wgsl`: how the pyramid trace's rays are shared out over
+/// the upsample window ([`pyramid_strata`]); the strata follow it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
 pub(crate) struct GpuRaySharing {
     /// The window's side `N` in pass pixels: the upsample averages `N × N` of them.
     pub(crate) window: u32,
-    /// The ray classes `M`: pixel class `c` (of `N²`) traces the rays `j ≡ c mod M`.
+    /// The ray classes `M`: pixel class `c` (of `N²`) traces the strata `j ≡ c mod M`.
     pub(crate) classes: u32,
 }
 
-/// `ShadowRay` in `trace.wgsl`: one pyramid ray's stratum of the unit square (where its
-/// point picks a row, then a cell, by flux) and its weight factor.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
-pub(crate) struct GpuShadowRay {
-    pub(crate) origin: [f32; 2],
-    pub(crate) size: [f32; 2],
-    pub(crate) factor: f32,
-    pub(crate) pad: f32,
-}
-
-/// The pyramid trace's `rays` rays and how they are shared out over the `window × window`
-/// pass pixels the bilateral upsample averages. The rays' strata cut the unit square as
-/// [`strata`] cuts a `rays × rays` kernel (about square, exactly covering it); a ray's point in
-/// its stratum picks a cell by flux (`trace.wgsl`), and its factor is its stratum's share of
-/// the square (so the sum over the rays is the stratified estimate). Shared (interleaved
-/// sampling, Keller & Heidrich 2001, as the talk's dithered gather), the pixel of class
-/// `c = (x mod N) + N·(y mod N)` traces the rays `j ≡ c (mod M)`, `M = min(rays, N²)`: each
-/// window traces ray `j` `m_j = #{c < N² : c ≡ j mod M}` times and each pixel `⌈rays / N²⌉`
-/// rays at most, and the factor also carries `N² / m_j`, so the window's mean is the same
-/// estimate. A window of 1 is every ray at every pixel.
-fn shadow_rays(rays: u32, window: u32) -> (GpuRaySharing, Vec<GpuShadowRay>) {
+/// The strata of a reduced map of `cells²` for `rays` rays, as the pyramid trace reads them
+/// (the same for every pixel: [`strata`] and [`stratum_stride`] per axis), shared out over
+/// the `window × window` pass pixels the bilateral upsample averages (interleaved sampling,
+/// Keller & Heidrich 2001, as the talk's dithered gather): the pixel of class
+/// `c = (x mod N) + N·(y mod N)` traces the strata `j ≡ c (mod M)`, `M = min(strata, N²)`, so
+/// each window traces every stratum `m_j = #{c < N² : c ≡ j mod M}` times and each pixel
+/// `⌈strata / N²⌉` rays at most. Weighting a ray by its stratum's texel count times `N² / m_j`
+/// makes the window's mean the stratified estimate of the whole map. A window of 1 is every
+/// stratum at every pixel.
+fn pyramid_strata(cells: u32, rays: u32, window: u32) -> (GpuRaySharing, Vec<GpuStratum>) {
+    let strata = strata([cells, cells], rays);
     let pixels = window * window;
-    let classes = rays.min(pixels);
+    let classes = (strata.len() as u32).min(pixels);
     let traced = |j: u32| (0..pixels).filter(|c| c % classes == j % classes).count() as u32;
-    let side = rays as f32;
-    let table = strata([rays, rays], rays)
+    let table = strata
         .into_iter()
         .zip(0u32..)
-        .map(|(s, j)| GpuShadowRay {
-            origin: s.offset.map(|o| o as f32 / side),
-            size: s.size.map(|e| e as f32 / side),
-            factor: s.texels() as f32 / (side * side) * pixels as f32 / traced(j) as f32,
-            pad: 0.0,
+        .map(|(s, j)| GpuStratum {
+            origin: s.offset,
+            size: s.size,
+            stride: s.size.map(stratum_stride),
+            weight: (s.texels() * pixels) as f32 / traced(j) as f32,
+            pad: 0,
         })
         .collect();
     (GpuRaySharing { window, classes }, table)
 }
 
-/// The pyramid trace's ray sharing (written once) and the layout of its `@group(1)`: the
-/// sharing and the cells' flux distribution.
-struct SharedRays {
+/// The pyramid trace's strata: their buffer (room for `rays` of them), written for the
+/// reduced map's size at each frame, and the layout of its `@group(1)`.
+struct StrataTable {
     buffer: wgpu::Buffer,
     layout: wgpu::BindGroupLayout,
+    rays: u32,
+    /// The upsample window's side the rays are shared out over (1: not shared).
+    window: u32,
 }
 
 /// The indirect shadow pass and its `blocked` output at `frame / shadow_divisor`.
@@ -247,9 +251,9 @@ pub struct IndirectShadow {
     /// The kernel pass; its output holds the rays' sums (`Rgba16Float`, without the
     /// receiver's albedo): rgb the blocked light, a the unshadowed luminance.
     pub pass: KernelPass,
-    /// The rays of [`GatherMode::Pyramid`] (the local kernel's strata vary per pixel: the
-    /// shader cuts them).
-    shared: Option<SharedRays>,
+    /// The strata of [`GatherMode::Pyramid`] (the local kernel's vary per pixel: the shader
+    /// cuts them).
+    strata: Option<StrataTable>,
 }
 
 impl IndirectShadow {
@@ -265,11 +269,8 @@ impl IndirectShadow {
         let strata_layout = (s.gather == GatherMode::Pyramid).then(|| {
             crate::gpu::binding::layout(
                 &ctx.device,
-                "gi.shadow.rays.layout",
-                &[
-                    crate::gi::compute::compute_layout_entry::storage(0),
-                    crate::gi::compute::compute_layout_entry::storage(1),
-                ],
+                "gi.shadow.strata.layout",
+                &[crate::gi::compute::compute_layout_entry::storage(0)],
             )
         });
         let pass = KernelPass::new(
@@ -293,17 +294,21 @@ impl IndirectShadow {
                 )
             },
         )?;
-        let shared = strata_layout.map(|layout| {
-            let window = if s.shared_rays { s.dither } else { 1 };
-            let (sharing, rays) = shadow_rays(s.rays, window);
-            let mut bytes = bytemuck::bytes_of(&sharing).to_vec();
-            bytes.extend_from_slice(bytemuck::cast_slice(&rays));
-            let buffer =
-                crate::gi::compute::params_buffer(&ctx.device, "gi.shadow.rays", bytes.len());
-            ctx.queue.write_buffer(&buffer, 0, &bytes);
-            SharedRays { buffer, layout }
+        let strata = strata_layout.map(|layout| {
+            let buffer = crate::gi::compute::params_buffer(
+                &ctx.device,
+                "gi.shadow.strata",
+                std::mem::size_of::<GpuRaySharing>()
+                    + s.rays as usize * std::mem::size_of::<GpuStratum>(),
+            );
+            StrataTable {
+                buffer,
+                layout,
+                rays: s.rays,
+                window: if s.shared_rays { s.dither } else { 1 },
+            }
         });
-        Ok(Self { pass, shared })
+        Ok(Self { pass, strata })
     }
 
     /// The pass's size in pixels.
@@ -316,9 +321,9 @@ impl IndirectShadow {
         self.pass.view()
     }
 
-    /// Bytes of the output texture, the parameters and the pyramid's ray sharing.
+    /// Bytes of the output texture, the parameters and the pyramid strata.
     pub fn memory_bytes(&self) -> u64 {
-        self.pass.memory_bytes() + self.shared.as_ref().map_or(0, |t| t.buffer.size())
+        self.pass.memory_bytes() + self.strata.as_ref().map_or(0, |t| t.buffer.size())
     }
 
     /// Records the trace (timestamp scope `gi.shadow`) against `grid` as built earlier in the
@@ -336,19 +341,29 @@ impl IndirectShadow {
                 "the indirect shadow needs a built blocker grid",
             )
         })?;
-        let rays_group = self.shared.as_ref().map(|shared| {
+        let strata_group = self.strata.as_ref().map(|table| {
+            // One stratum per ray, fewer where the map has fewer cells: the binding covers
+            // exactly those written, as the shader loops over its length.
+            let (sharing, strata) = pyramid_strata(res.vpl_cells.0, table.rays, table.window);
+            let mut bytes = bytemuck::bytes_of(&sharing).to_vec();
+            bytes.extend_from_slice(bytemuck::cast_slice(&strata));
+            ctx.queue.write_buffer(&table.buffer, 0, &bytes);
             crate::gpu::binding::group(
                 &ctx.device,
-                "gi.shadow.rays.bind_group",
-                &shared.layout,
-                &[
-                    (0, shared.buffer.as_entire_binding()),
-                    (1, res.vpl_cdf.as_entire_binding()),
-                ],
+                "gi.shadow.strata.bind_group",
+                &table.layout,
+                &[(
+                    0,
+                    wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &table.buffer,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(bytes.len() as u64),
+                    }),
+                )],
             )
         });
         let mut groups = vec![(2, &grid_group), (3, &lists_group)];
-        if let Some(group) = &rays_group {
+        if let Some(group) = &strata_group {
             groups.push((1, group));
         }
         self.pass.record(ctx, encoder, res, &groups);
@@ -360,46 +375,76 @@ impl IndirectShadow {
 mod tests {
     use super::*;
 
-    /// The rays' strata cover the unit square exactly once, and shared out over an `N × N`
-    /// window every ray is traced by `m_j ≥ 1` of the window's pixel classes, no pixel traces
-    /// more than `⌈rays / N²⌉`, and the window's mean of the factors a ray carries is its
-    /// stratum's area: the window's mean is the stratified estimate. Windows of 1 to 5 at
-    /// every offset, 1 to 256 rays.
+    /// The pyramid trace's table sends each pixel's rays where [`ray_texels`] does, with the
+    /// same weights, in the same order: `origin + (pixel · stride) mod size` per axis, for
+    /// reduced maps of 1 to 32 cells a side and 1 to 256 rays.
     #[test]
-    fn shared_rays_weigh_each_stratum_by_its_area_over_the_window() {
+    fn the_pyramid_strata_table_picks_the_texels_of_ray_texels() {
+        for cells in [1u32, 2, 7, 16, 32] {
+            for rays in [1u32, 4, 9, 10, 64, 256] {
+                let (_, table) = pyramid_strata(cells, rays, 1);
+                assert_eq!(table.len() as u32, rays.min(cells * cells));
+                for pixel in [
+                    [0u32, 0],
+                    [1, 0],
+                    [5, 3],
+                    [639, 399],
+                    [1279, 17],
+                    [8191, 8191],
+                ] {
+                    let expected = ray_texels([0, 0], [cells, cells], rays, pixel);
+                    let got: Vec<RayTexel> = table
+                        .iter()
+                        .map(|s| RayTexel {
+                            texel: [0, 1].map(|a| s.origin[a] + pixel[a] * s.stride[a] % s.size[a]),
+                            weight: s.weight as u32,
+                        })
+                        .collect();
+                    assert_eq!(got, expected, "{cells} cells, {rays} rays, pixel {pixel:?}");
+                }
+            }
+        }
+    }
+
+    /// Shared out over an `N × N` window, every stratum is traced by `m_j ≥ 1` of the window's
+    /// pixel classes, no pixel traces more than `⌈strata / N²⌉` rays, and the window's mean of
+    /// the weights a stratum's rays carry is its cell count: the window's mean estimate of any
+    /// per-cell value summed over the map is exact where the value is constant per stratum.
+    /// Windows of 1 to 5 at offsets 0 to N − 1, maps of 1 to 32 cells, 1 to 256 rays.
+    #[test]
+    fn shared_rays_weigh_each_stratum_by_its_cells_over_the_window() {
         for window in 1u32..=5 {
-            for rays in [1u32, 4, 9, 10, 16, 25, 64, 256] {
-                let (sharing, table) = shadow_rays(rays, window);
-                assert_eq!(sharing.window, window);
-                assert_eq!(table.len() as u32, rays);
-                let area: f64 = table
-                    .iter()
-                    .map(|r| f64::from(r.size[0]) * f64::from(r.size[1]))
-                    .sum();
-                assert!((area - 1.0).abs() < 1e-5, "{rays} rays cover {area}");
-                let pixels = window * window;
-                let per_pixel = rays.div_ceil(pixels);
-                for origin in 0..window {
-                    let mut weight = vec![0.0f64; table.len()];
-                    for y in origin..origin + window {
-                        for x in origin + 3..origin + 3 + window {
-                            let first = (x % window + window * (y % window)) % sharing.classes;
-                            let traced: Vec<usize> = (first as usize..table.len())
-                                .step_by(sharing.classes as usize)
-                                .collect();
-                            assert!(traced.len() as u32 <= per_pixel, "{window} {rays}");
-                            for j in traced {
-                                weight[j] += f64::from(table[j].factor);
+            for cells in [1u32, 2, 7, 32] {
+                for rays in [1u32, 4, 9, 10, 16, 25, 64, 256] {
+                    let (sharing, table) = pyramid_strata(cells, rays, window);
+                    let exact = strata([cells, cells], rays);
+                    assert_eq!(sharing.window, window);
+                    let pixels = window * window;
+                    let per_pixel = (exact.len() as u32).div_ceil(pixels);
+                    for origin in 0..window {
+                        let mut weight = vec![0.0f64; table.len()];
+                        for y in origin..origin + window {
+                            for x in origin + 3..origin + 3 + window {
+                                let first = (x % window + window * (y % window)) % sharing.classes;
+                                let traced: Vec<usize> = (first as usize..table.len())
+                                    .step_by(sharing.classes as usize)
+                                    .collect();
+                                assert!(
+                                    traced.len() as u32 <= per_pixel,
+                                    "{window} {cells} {rays}"
+                                );
+                                for j in traced {
+                                    weight[j] += f64::from(table[j].weight);
+                                }
                             }
                         }
-                    }
-                    for (j, r) in table.iter().enumerate() {
-                        let mean = weight[j] / f64::from(pixels);
-                        let share = f64::from(r.size[0]) * f64::from(r.size[1]);
-                        assert!(
-                            (mean - share).abs() < 1e-5,
-                            "window {window}, {rays} rays, ray {j}: {mean} vs {share}"
-                        );
+                        for (j, s) in exact.iter().enumerate() {
+                            let mean = weight[j] / f64::from(pixels);
+                            assert!(
+                                (mean - f64::from(s.texels())).abs() < 1e-4,
+                                "window {window}, {cells} cells, {rays} rays, stratum {j}: {mean}"
+                            );
+                        }
                     }
                 }
             }

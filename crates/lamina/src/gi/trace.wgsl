@@ -19,17 +19,11 @@
 // (`stratum_step`: the dither, spread over the stratum), weighted by w_j = the stratum's texel count: an unbiased
 // stratified estimate whose weights add up to the kernel's texels.
 //
-// With GATHER == pyramid the rays follow the pyramid gather's reach and the light: a receiver's
-// `rays` rays go to cells of the reduced VPL maps of all the lights together (vpl_map.wgsl,
-// counts.y cells per side), picked by flux. The unit square is cut into `rays` strata (as a
-// kernel is, trace.rs); ray j takes the point u = origin + ξ · size of its stratum (ξ the
-// pixel's jitter, a golden-ratio lattice), picks a row of cells of some light by u.x from the
-// rows' flux (the lights one after the other) and a cell in that row by u.y from the cells'
-// flux (marginal then conditional, by binary search in `vpl_cdf`), and is weighted by its
-// stratum's share of the square times total / the cell's flux: stratified importance sampling
-// of the cells by flux, so no ray goes to an unlit cell and receivers outside a light's map
-// are shadowed too. The upsample's N × N pixels can share the rays out (`PyramidRays`,
-// trace.rs).
+// With GATHER == pyramid the rays follow the pyramid gather's reach: the strata cut the whole
+// reduced VPL map (vpl_map.wgsl, counts.y cells per side) and each ray goes to its cell's VPL,
+// weighted by the stratum's cell count, so receivers outside a light's map are shadowed too.
+// The strata are then the same for every pixel: trace.rs computes them once (`strata`,
+// `stratum_stride`) into `pyramid_strata`, and a ray costs no integer division but its step.
 
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
@@ -37,99 +31,26 @@ const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
 
 #if GATHER == pyramid
-// One ray's stratum of the unit square and its weight factor: the stratum's share of the
-// square times N² / (the window's pixels that trace it). `GpuShadowRay` in trace.rs.
-struct ShadowRay {
-    origin: vec2<f32>,
-    size: vec2<f32>,
-    factor: f32,
-    pad: f32,
+// One stratum of the whole reduced map: its first cell, its size, the stride of its step per
+// axis and its ray's weight (its cell count). `GpuStratum` in trace.rs.
+struct PyramidStratum {
+    origin: vec2<u32>,
+    size: vec2<u32>,
+    stride: vec2<u32>,
+    weight: f32,
+    pad: u32,
 }
 
-// How the rays are shared out over the upsample window's N × N pixels: the pixel of class
-// c = (x mod N) + N·(y mod N) traces the rays j ≡ c (mod classes). `GpuRaySharing` and
-// `shadow_rays` in trace.rs.
-struct PyramidRays {
+// The strata, shared out over the upsample window's N × N pixels: the pixel of class
+// c = (x mod N) + N·(y mod N) traces the strata j ≡ c (mod classes), whose weights already
+// carry N² / (the window's pixels that trace j). `GpuRaySharing` and `pyramid_strata` in trace.rs.
+struct PyramidStrata {
     window: u32,
     classes: u32,
-    rays: array<ShadowRay>,
+    strata: array<PyramidStratum>,
 }
 
-@group(1) @binding(0) var<storage, read> pyramid_rays: PyramidRays;
-// Per light layer, the running sums of its cells' flux in row-major order (vpl_map.wgsl, cs_cdf).
-@group(1) @binding(1) var<storage, read> vpl_cdf: array<f32>;
-
-// The first i in 0..count whose running sum vpl_cdf[first + i·stride] is above u (the last
-// where none is).
-fn cdf_search(first: u32, stride: u32, count: u32, u: f32) -> u32 {
-    var lo = 0u;
-    var hi = count - 1u;
-    while lo < hi {
-        let mid = (lo + hi) / 2u;
-        if vpl_cdf[first + mid * stride] > u {
-            hi = mid;
-        } else {
-            lo = mid + 1u;
-        }
-    }
-    return lo;
-}
-
-// The running sum before entry k of a layer's sums starting at `base`.
-fn cdf_before(base: u32, k: u32) -> f32 {
-    return select(0.0, vpl_cdf[base + k - 1u], k > 0u);
-}
-
-// The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of a receiver's rays to the
-// cells of every light's reduced map, before the 1/π.
-fn blocked_light_pyramid(p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
-    let cells = params.counts.y;
-    let count = cells * cells;
-    let layers = params.counts.x;
-    var total = 0.0;
-    for (var layer = 0u; layer < layers; layer++) {
-        total += vpl_cdf[layer * count + count - 1u];
-    }
-    var sum = vec4<f32>(0.0);
-    if !(total > 0.0) {
-        return sum;
-    }
-    let r2 = params.guard.x * params.guard.x;
-    let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
-    let p0 = p + n * offset;
-    let side = pyramid_rays.window;
-    let first = (dither.x % side + side * (dither.y % side)) % pyramid_rays.classes;
-    let d = vec2<f32>(dither);
-    let jitter = fract(vec2<f32>(0.5) + d.x * vec2<f32>(0.7548776662, 0.5698402910) + d.y * vec2<f32>(0.5698402910, 0.7548776662));
-    for (var j = first; j < arrayLength(&pyramid_rays.rays); j += pyramid_rays.classes) {
-        let ray = pyramid_rays.rays[j];
-        let u = ray.origin + jitter * ray.size;
-        // The light, then the row by the rows' flux, then the cell by the row's.
-        var aim = u.x * total;
-        var layer = 0u;
-        loop {
-            let light_total = vpl_cdf[layer * count + count - 1u];
-            if aim < light_total || layer + 1u >= layers {
-                break;
-            }
-            aim -= light_total;
-            layer += 1u;
-        }
-        let base = layer * count;
-        let row = cdf_search(base + cells - 1u, cells, cells, aim);
-        let row_start = cdf_before(base, row * cells);
-        let row_flux = vpl_cdf[base + row * cells + cells - 1u] - row_start;
-        let column = cdf_search(base + row * cells, 1u, cells, row_start + u.y * row_flux);
-        let k = row * cells + column;
-        let flux = vpl_cdf[base + k] - cdf_before(base, k);
-        if !(flux > 0.0) {
-            continue;
-        }
-        let t = vec2<i32>(vec2<u32>(column, row));
-        sum += ray_term(layer, t, p, n, p0, offset, r2) * (ray.factor * total / flux);
-    }
-    return sum;
-}
+@group(1) @binding(0) var<storage, read> pyramid: PyramidStrata;
 #endif
 #if GATHER == local
 
@@ -207,7 +128,6 @@ fn ray_term(
     return vec4<f32>(vpl.term * (1.0 - kept), lum);
 }
 
-#if GATHER == local
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
 // at a receiver (p, n), before the 1/π.
 fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
@@ -215,6 +135,18 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
     let p0 = p + n * offset;
     var sum = vec4<f32>(0.0);
+#if GATHER == pyramid
+    // (dither · stride) mod size is stratum_step's (dither mod size) · stride mod size: the
+    // pass's pixels times a stride of at most the map's cells stay far below 2³².
+    let side = pyramid.window;
+    let first = (dither.x % side + side * (dither.y % side)) % pyramid.classes;
+    for (var j = first; j < arrayLength(&pyramid.strata); j += pyramid.classes) {
+        let s = pyramid.strata[j];
+        let t = vec2<i32>(s.origin + dither * s.stride % s.size);
+        sum += ray_term(layer, t, p, n, p0, offset, r2) * s.weight;
+    }
+#endif
+#if GATHER == local
     let kernel = kernel_centre(layer, p);
     if !kernel.inside {
         return vec4<f32>(0.0);
@@ -243,9 +175,9 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
             sum += ray_term(layer, t, p, n, p0, offset, r2) * weight;
         }
     }
+#endif
     return sum;
 }
-#endif
 
 #import gi/workgroup.wgsl
 
@@ -257,14 +189,9 @@ fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {
     let r = receiver(id.xy);
     var sum = vec4<f32>(0.0);
     if r.surface && grid.triangles > 0u {
-#if GATHER == local
         for (var layer = 0u; layer < params.counts.x; layer++) {
             sum += blocked_light(layer, r.position, r.normal, id.xy);
         }
-#endif
-#if GATHER == pyramid
-        sum = blocked_light_pyramid(r.position, r.normal, id.xy);
-#endif
         sum /= PI;
     }
     textureStore(blocked_out, id.xy, sum);

@@ -3,8 +3,7 @@
 //! blocks of [`vpl_block`] texels a side (`vpl_map.wgsl`), so that the gather can reach every lit
 //! texel of every map from every receiver at a bounded number of taps — cells far from a
 //! receiver's projection, blocks nearer, full-resolution texels nearest. The indirect shadow
-//! aims its rays at the cells, picked by their flux from each light's cumulative distribution
-//! ([`VplMap::cdf`]).
+//! aims its rays at the cells.
 
 use crate::gi::compute::{compute_layout_entry, compute_pipeline, params_buffer};
 use crate::gi::resources::{RSM_FLUX_FORMAT, RSM_NORMAL_FORMAT, RSM_POSITION_FORMAT};
@@ -121,11 +120,6 @@ impl VplLevel {
 pub struct VplMap {
     layout: wgpu::BindGroupLayout,
     pipeline: wgpu::ComputePipeline,
-    cdf_layout: wgpu::BindGroupLayout,
-    cdf_pipeline: wgpu::ComputePipeline,
-    /// Per light, the running sums of the cells' flux `r + g + b` in row-major order (`f32`,
-    /// `cells²` a light; the last one the light's total), written with the blocks.
-    pub cdf: wgpu::Buffer,
     /// Invocations per workgroup side (`WORKGROUP` in `vpl_map.wgsl`).
     workgroup: u32,
     /// `min(VPL_CELLS, rsm_size)²` cells of `⌈rsm_size / cells⌉²` texels each.
@@ -156,39 +150,12 @@ impl VplMap {
         );
         let pipeline = compute_pipeline(ctx, program, "cs_reduce", &[Some(&layout)])?;
         let workgroup = program.constant("WORKGROUP")?;
-        let cdf_layout = binding::layout(
-            device,
-            "gi.vpl_map.cdf.layout",
-            &[
-                compute_layout_entry::params(0),
-                compute_layout_entry::texture(7, D::D2Array),
-                crate::gpu::binding::buffer(
-                    8,
-                    wgpu::ShaderStages::COMPUTE,
-                    wgpu::BufferBindingType::Storage { read_only: false },
-                ),
-            ],
-        );
-        let cdf_pipeline = compute_pipeline(ctx, program, "cs_cdf", &[Some(&cdf_layout)])?;
-        // One invocation of cs_cdf's workgroup per row of cells.
-        debug_assert!(program
-            .constant("MAX_CELL_ROWS")
-            .is_ok_and(|rows| rows >= VPL_CELLS));
         let cells = VPL_CELLS.min(rsm_size).max(1);
-        let cdf = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("gi.vpl_map.cdf"),
-            size: 4 * u64::from(cells * cells * layers.max(1)),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
         let cell = rsm_size.div_ceil(cells);
         let block = vpl_block(cell);
         Ok(Self {
             layout,
             pipeline,
-            cdf_layout,
-            cdf_pipeline,
-            cdf,
             workgroup,
             cells: VplLevel::new(ctx, rsm_size, cell, layers, "gi.vpl_map.cells"),
             blocks: (block > 1)
@@ -219,15 +186,13 @@ impl VplMap {
 
     /// Bytes of GPU memory held.
     pub fn memory_bytes(&self) -> u64 {
-        self.cells.memory_bytes()
-            + self.blocks.as_ref().map_or(0, VplLevel::memory_bytes)
-            + self.cdf.size()
+        self.cells.memory_bytes() + self.blocks.as_ref().map_or(0, VplLevel::memory_bytes)
     }
 
     /// Records the reductions (timestamp scope `gi.vpl_map`) of the RSM `rsm` (`D2Array` views
     /// of position, normal and flux) written earlier in the same submission: the cells, and the
-    /// blocks and the cells' flux distribution too when `with_blocks` (only the pyramid gather
-    /// and its shadow read them; the glass probes read the cells).
+    /// blocks too when `with_blocks` (only the pyramid gather reads them; the glass probes read
+    /// the cells).
     pub fn encode(
         &self,
         ctx: &Context,
@@ -266,21 +231,6 @@ impl VplMap {
             pass.set_bind_group(0, group, &[]);
             let n = params.cells.div_ceil(self.workgroup);
             pass.dispatch_workgroups(n, n, params.layers);
-        }
-        if with_blocks {
-            let group = binding::group(
-                &ctx.device,
-                "gi.vpl_map.cdf.bind_group",
-                &self.cdf_layout,
-                &[
-                    (0, self.cells.buffer.as_entire_binding()),
-                    (7, R::TextureView(&self.cells.views[2])),
-                    (8, self.cdf.as_entire_binding()),
-                ],
-            );
-            pass.set_pipeline(&self.cdf_pipeline);
-            pass.set_bind_group(0, &group, &[]);
-            pass.dispatch_workgroups(self.cells.params.layers, 1, 1);
         }
     }
 }

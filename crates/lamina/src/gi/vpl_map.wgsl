@@ -4,9 +4,7 @@
 // mean position, with their flux-weighted mean normal (Dachsbacher & Stamminger's VPLs,
 // clustered). Cells without a lit texel are written unlit (position w = 0). The gather reads the
 // cells far from a receiver's projection and the full-resolution texels near it, so every lit
-// texel of every map reaches every receiver (gather.wgsl, `GATHER == pyramid`). cs_cdf then
-// sums the cells' flux (r + g + b) in row-major order into each light's cumulative
-// distribution, by which the indirect shadow picks the cells its rays aim at (trace.wgsl).
+// texel of every map reaches every receiver (gather.wgsl, `GATHER == pyramid`).
 
 struct VplMapParams {
     rsm_size: u32,
@@ -60,43 +58,4 @@ fn cs_reduce(@builtin(global_invocation_id) id: vec3<u32>) {
     textureStore(out_position, id.xy, id.z, vec4<f32>(position / weight, 1.0));
     textureStore(out_normal, id.xy, id.z, vec4<f32>(normalize(normal), 0.0));
     textureStore(out_flux, id.xy, id.z, vec4<f32>(flux, 0.0));
-}
-
-// The cells' flux, read back for the cumulative sums (cs_cdf's bindings).
-@group(0) @binding(7) var cell_flux: texture_2d_array<f32>;
-// Per light, `cells²` running sums of the cells' flux r + g + b in row-major order: entry k
-// is the sum over cells 0..=k, the last one the light's total.
-@group(0) @binding(8) var<storage, read_write> cdf: array<f32>;
-
-// The most cells per side (lamina_core::gi::VPL_CELLS): one invocation per row.
-const MAX_CELL_ROWS: u32 = 32u;
-
-var<workgroup> row_sums: array<f32, MAX_CELL_ROWS>;
-
-// One workgroup per light: each invocation sums its row, then adds the rows before it.
-@compute @workgroup_size(MAX_CELL_ROWS)
-fn cs_cdf(@builtin(local_invocation_id) local: vec3<u32>, @builtin(workgroup_id) group: vec3<u32>) {
-    let cells = params.cells;
-    let row = local.x;
-    let layer = group.x;
-    let first = (layer * cells + row) * cells;
-    var sum = 0.0;
-    if row < cells {
-        for (var x = 0u; x < cells; x++) {
-            let f = textureLoad(cell_flux, vec2<u32>(x, row), layer, 0).rgb;
-            sum += max(f.r + f.g + f.b, 0.0);
-            cdf[first + x] = sum;
-        }
-    }
-    row_sums[row] = sum;
-    workgroupBarrier();
-    var before = 0.0;
-    for (var r = 0u; r < row; r++) {
-        before += row_sums[r];
-    }
-    if row < cells {
-        for (var x = 0u; x < cells; x++) {
-            cdf[first + x] += before;
-        }
-    }
 }

@@ -182,16 +182,16 @@ fn host_field_offsets_match_the_shaders() {
     );
     let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
     assert_eq!(
-        struct_members(&trace, "ShadowRay"),
-        host_members!(crate::gi::trace::GpuShadowRay: origin, size, factor, pad)
+        struct_members(&trace, "PyramidStratum"),
+        host_members!(crate::gi::trace::GpuStratum: origin, size, stride, weight, pad)
     );
-    // The ray sharing's header, then the rays right after it.
+    // The strata table's header, then the strata right after it.
     let mut header = host_members!(crate::gi::trace::GpuRaySharing: window, classes);
     header.push((
-        "rays".to_owned(),
+        "strata".to_owned(),
         std::mem::size_of::<crate::gi::trace::GpuRaySharing>() as u32,
     ));
-    assert_eq!(struct_members(&trace, "PyramidRays"), header);
+    assert_eq!(struct_members(&trace, "PyramidStrata"), header);
 }
 
 #[test]
@@ -253,16 +253,16 @@ fn host_layouts_match_the_shaders() {
         struct_size(&module, "Light"),
         size(std::mem::size_of::<GpuLight>())
     );
-    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
-    assert_eq!(
-        struct_size(&trace, "ShadowRay"),
-        size(std::mem::size_of::<crate::gi::trace::GpuShadowRay>())
-    );
     // The GI composite's uniforms: one matrix per RSM layer (six per point light).
     let composite = parse_program("gi.composite", &[]);
     assert_eq!(
         struct_size(&composite, "GiShade"),
         size(std::mem::size_of::<crate::gi::composite::GiShade>())
+    );
+    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
+    assert_eq!(
+        struct_size(&trace, "PyramidStratum"),
+        size(std::mem::size_of::<crate::gi::trace::GpuStratum>())
     );
 }
 

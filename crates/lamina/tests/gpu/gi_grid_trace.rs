@@ -221,13 +221,6 @@ fn trace(
         }),
     ];
     let timer = PassTimer::new(ctx);
-    // The local gather's rays read no flux distribution either.
-    let no_cdf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("test.cdf"),
-        size: 4,
-        usage: wgpu::BufferUsages::STORAGE,
-        mapped_at_creation: false,
-    });
     let res = GiResources {
         gbuffer_position: &views[0],
         gbuffer_normal: &views[1],
@@ -241,7 +234,6 @@ fn trace(
         vpl_blocks: [&views[3], &views[4], &views[5]],
         vpl_cells: (RSM, 1),
         vpl_block: 1,
-        vpl_cdf: &no_cdf,
         lights: &lights,
         layers: 1,
         settings: &s,

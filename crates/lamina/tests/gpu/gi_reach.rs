@@ -401,3 +401,66 @@ fn the_two_gathers_share_no_pipeline_on_one_device() {
     );
     assert_eq!(pyramid_after_local, pyramid_fresh);
 }
+
+/// The low-resolution output `texture` of a GI pass (`Rgba16Float`), read back as linear RGBA.
+fn read_light(ctx: &lamina::gpu::Context, texture: &wgpu::Texture) -> Vec<[f32; 4]> {
+    use lamina::gpu::readback::TextureCopy;
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let copy = TextureCopy::record(&ctx.device, &mut encoder, texture, 8);
+    ctx.queue.submit([encoder.finish()]);
+    bytemuck::pod_collect_to_vec::<u8, u16>(&copy.read(ctx).expect("read back"))
+        .chunks_exact(4)
+        .map(|c| [c[0], c[1], c[2], c[3]].map(lamina_core::color::f16_to_f32))
+        .collect()
+}
+
+/// The shadow rays' unshadowed sum estimates the light the gather sums: both are one-bounce
+/// VPL sums over every lit cell of the lights' maps, the shadow's by one ray per stratum of
+/// the reduced map weighted by the stratum's cell count, the gather's over the whole pyramid
+/// (texels and blocks near the receiver's projection). Over `cornell` at 64², the frame's mean
+/// of the rays' unshadowed luminance against the mean luminance of the gather (both at low
+/// resolution, without the albedo). Measured on lavapipe: ratio 0.936 (rays picked by flux, a
+/// build not kept, read 0.994; the rays' texels on a golden-ratio lattice instead of the
+/// strided step, 0.945); bound ± 0.1. Rays weighted 1 instead of their strata's cell counts
+/// read 0.0080.
+#[test]
+fn the_shadow_rays_unshadowed_sum_estimates_the_gathered_light() {
+    let ctx = context();
+    let mut scene = lamina_core::scene::procedural::cornell();
+    scene.gi = None;
+    let mut renderer = lamina::Renderer::new(
+        &ctx,
+        lamina::Settings {
+            gi: GiSettings {
+                mode: GiMode::Shadowed,
+                rsm_size: 128,
+                kernel: 16,
+                dither: 2,
+                ..GiSettings::default()
+            },
+            ..common::settings(64, 64)
+        },
+    )
+    .expect("renderer");
+    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    renderer
+        .render(&ctx, &gpu_scene, &scene.camera)
+        .expect("render");
+    let frame = renderer.gi().expect("GI on");
+    let gathered = read_light(&ctx, frame.gather.pass.texture());
+    let shadow = frame.shadow.as_ref().expect("mode shadowed");
+    let rays = read_light(&ctx, shadow.pass.texture());
+    assert_eq!(gathered.len(), rays.len(), "one divisor");
+    let luminance = |c: &[f32; 4]| {
+        let [r, g, b] = lamina::gi::trace::LUMINANCE;
+        f64::from(r * c[0] + g * c[1] + b * c[2])
+    };
+    let gathered_mean = gathered.iter().map(luminance).sum::<f64>() / gathered.len() as f64;
+    let rays_mean = rays.iter().map(|c| f64::from(c[3])).sum::<f64>() / rays.len() as f64;
+    let ratio = rays_mean / gathered_mean;
+    eprintln!(
+        "rays' unshadowed mean {rays_mean:.5} against the gather's {gathered_mean:.5}: {ratio:.4}"
+    );
+    assert!(gathered_mean > 0.0, "the gather sees light");
+    assert!((ratio - 1.0).abs() <= 0.1, "ratio {ratio}");
+}

@@ -79,12 +79,7 @@ fn check_level(level: &VplLevelTexels, rsm: (&Texels, &Texels), size: u32) -> (f
 
 /// Measured on lavapipe, `cornell` (one spot): RSM 128² (32² cells of 4, 64² blocks of 2) and
 /// 512² (32² cells of 16, 128² blocks of 4): worst relative flux error 9.4e-4 (f16 outputs),
-/// worst position error 5.7e-6 m (cells of 16² texels at 512²); the lit units agree exactly;
-/// the cells' flux distribution within 8.5e-8 of the total of the CPU's running sums.
-/// The cells' running flux sums against f64 sums of the same f16 fluxes, relative to the
-/// total: f32 rounding over 1,024 cells (measured 8.5e-8 at both sizes).
-const CDF_REL: f64 = 1e-6;
-
+/// worst position error 5.7e-6 m (cells of 16² texels at 512²); the lit units agree exactly.
 #[test]
 fn every_level_holds_the_flux_and_mean_position_of_its_texels() {
     let ctx = context();
@@ -107,37 +102,5 @@ fn every_level_holds_the_flux_and_mean_position_of_its_texels() {
                 "position off by {position_err}"
             );
         }
-        let cdf_err = check_cdf(&levels[0]);
-        eprintln!("RSM {size}: cells' flux distribution off by {cdf_err:.2e} of the total");
-        assert!(cdf_err <= CDF_REL, "flux distribution off by {cdf_err}");
     }
-}
-
-/// The cells' running sums against the CPU's over the cells' flux as read back (r + g + b,
-/// row-major, layer after layer): the largest difference relative to the layer's total, which
-/// must be positive. The shadow rays pick their cells by it (`trace.wgsl`).
-fn check_cdf(cells: &VplLevelTexels) -> f64 {
-    let cdf = cells
-        .cdf
-        .as_ref()
-        .expect("the cells carry the distribution");
-    let count = (cells.side * cells.side) as usize;
-    assert_eq!(cdf.len() % count, 0, "whole layers");
-    assert_eq!(cdf.len(), cells.flux.len(), "one sum per cell");
-    let mut worst = 0.0f64;
-    for (sums, flux) in cdf.chunks_exact(count).zip(cells.flux.chunks_exact(count)) {
-        let mut running = 0.0f64;
-        let expected: Vec<f64> = flux
-            .iter()
-            .map(|f| {
-                running += f64::from(f[0] + f[1] + f[2]).max(0.0);
-                running
-            })
-            .collect();
-        assert!(running > 0.0, "a lit map");
-        for (got, want) in sums.iter().zip(&expected) {
-            worst = worst.max((f64::from(*got) - want).abs() / running);
-        }
-    }
-    worst
 }

@@ -279,14 +279,12 @@ pub fn gpu_rsm(ctx: &Context, scene: &Scene, size: u32, layers: u32) -> (Texels,
 }
 
 /// One level of the pyramid gather's reduced VPL map, read back: VPLs per side, RSM texels per
-/// VPL side, positions and fluxes (layer after layer); for the cells, also their flux
-/// distribution (`VplMap::cdf`, layer after layer).
+/// VPL side, positions and fluxes (layer after layer).
 pub struct VplLevelTexels {
     pub side: u32,
     pub unit: u32,
     pub position: Texels,
     pub flux: Texels,
-    pub cdf: Option<Vec<f32>>,
 }
 
 /// [`gpu_rsm`], and the reduced VPL map `lamina::gi::vpl_map::VplMap` makes of it in the same
@@ -343,10 +341,6 @@ pub fn gpu_rsm_and_vpls(
             .map(|c| [c[0], c[1], c[2], c[3]].map(lamina_core::color::f16_to_f32))
             .collect()
     };
-    let cdf: Vec<f32> = bytemuck::pod_collect_to_vec(
-        &lamina::gpu::readback::copy_and_read_buffer(ctx, &vpls.cdf).expect("read back"),
-    );
-    let mut cdf = Some(cdf);
     let vpl_levels = levels
         .iter()
         .zip(level_copies)
@@ -355,7 +349,6 @@ pub fn gpu_rsm_and_vpls(
             unit: l.unit(),
             position: f32s(&p.read(ctx).expect("read back")),
             flux: f16s(&f.read(ctx).expect("read back")),
-            cdf: cdf.take(),
         })
         .collect();
     ((f32s(&position), f16s(&normal), f16s(&flux)), vpl_levels)
