@@ -94,6 +94,12 @@ pub struct GiArgs {
     /// Pyramid gather only; the local kernel never shares [default: false, or the scene's].
     #[arg(long, value_name = "BOOL")]
     pub shared_rays: Option<bool>,
+    /// Russian roulette for the indirect shadow (pyramid gather): a ray whose share of its
+    /// pixel's light is below R × the mean share walks the grid only with probability
+    /// share / (R × mean), weighted to stay unbiased; 0 walks every ray. 0 to 16 [default:
+    /// 0.5, or the scene's].
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub shadow_roulette: Option<f32>,
     /// Direct-shadow filter K: percentage-closer filtering with K×K bilinear shadow-map taps
     /// one texel apart, a penumbra K texels wide; 1 is one hard tap. 1 to 9 [default: 3, or
     /// the scene's].
@@ -112,6 +118,7 @@ impl GiArgs {
             dither: self.dither.unwrap_or(base.dither),
             rays: self.rays.unwrap_or(base.rays),
             shared_rays: self.shared_rays.unwrap_or(base.shared_rays),
+            shadow_roulette: self.shadow_roulette.unwrap_or(base.shadow_roulette),
             grid: self.grid.unwrap_or(base.grid),
             blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
             gather_divisor: self.gather_divisor.unwrap_or(base.gather_divisor),

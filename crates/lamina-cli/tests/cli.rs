@@ -246,6 +246,22 @@ fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
 /// any device is opened, by `render` and `bench` alike, and a valid one reaches the renderer
 /// (the render's settings line names it).
 #[test]
+fn a_negative_or_absurd_shadow_roulette_is_a_clear_error() {
+    for command in ["render", "bench"] {
+        let help = common::stdout(&lamina(&[command, "--help"]));
+        assert!(help.contains("--shadow-roulette <R>"), "{command}: {help}");
+        assert!(help.contains("Russian roulette"), "{command}: {help}");
+    }
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = dir.path().join("x.png");
+    let out = out.to_str().expect("utf-8 path");
+    for r in ["-0.5", "17", "NaN"] {
+        let needle = format!("shadow-roulette = {r} is out of range 0..=16");
+        refused_by_render_and_bench("--shadow-roulette", r, out, &needle);
+    }
+}
+
+#[test]
 fn a_shadow_filter_of_zero_or_absurd_size_is_a_clear_error() {
     for command in ["render", "bench"] {
         let help = common::stdout(&lamina(&[command, "--help"]));

@@ -217,6 +217,11 @@ pub struct GiSettings {
     /// pixels the upsample averages share them out, each tracing `⌈rays / N²⌉` at most;
     /// otherwise every low-resolution pixel traces all of them.
     pub rays: u32,
+    /// The pyramid trace's Russian roulette: a ray whose share of its pixel's unshadowed sum is
+    /// below this fraction of the mean share walks the grid with probability share / (this ×
+    /// mean), its blocked light then counted 1/probability times (unbiased; a ray that carries
+    /// little light rarely walks). 0: every ray walks. 0 to 16.
+    pub shadow_roulette: f32,
     /// The indirect shadow's rays are shared out over the upsample's `N × N` window
     /// (interleaved sampling, as the talk's dithered gather) rather than all traced at every
     /// low-resolution pixel. Pyramid gather only: the local kernel's strata differ per pixel.
@@ -258,6 +263,7 @@ impl Default for GiSettings {
             dither: 4,
             rays: 9,
             shared_rays: false,
+            shadow_roulette: DEFAULT_SHADOW_ROULETTE,
             grid: 32,
             gather_divisor: 2,
             shadow_divisor: 2,
@@ -275,6 +281,10 @@ pub const MAX_RSM_SIZE: u32 = 4096;
 pub const MAX_GRID: u32 = 128;
 /// Largest accepted shadow ray count per pixel.
 pub const MAX_RAYS: u32 = 256;
+/// The default [`GiSettings::shadow_roulette`]: rays below half the mean share play it.
+pub const DEFAULT_SHADOW_ROULETTE: f32 = 0.5;
+/// Largest accepted [`GiSettings::shadow_roulette`].
+pub const MAX_SHADOW_ROULETTE: f32 = 16.0;
 /// The default [`GiSettings::shadow_filter`]: 3 × 3 taps, a penumbra 3 texels wide.
 pub const DEFAULT_SHADOW_FILTER: u32 = 3;
 /// Largest accepted [`GiSettings::shadow_filter`] (81 taps per light and fragment).
@@ -312,6 +322,14 @@ impl GiSettings {
                 "GI setting blocker-budget = {} is out of range 1..={MAX_BLOCKER_BUDGET} \
                  (blocker triangles the grid bins; default {DEFAULT_BLOCKER_BUDGET})",
                 self.blocker_budget
+            ));
+        }
+        if !(0.0..=MAX_SHADOW_ROULETTE).contains(&self.shadow_roulette) {
+            return Err(format!(
+                "GI setting shadow-roulette = {} is out of range 0..={MAX_SHADOW_ROULETTE} (the \
+                 share of the mean ray below which a shadow ray may skip its walk; 0: none \
+                 skips; default {DEFAULT_SHADOW_ROULETTE})",
+                self.shadow_roulette
             ));
         }
         if !(self.distance_guard.is_finite() && self.distance_guard > 0.0) {
@@ -365,6 +383,23 @@ mod tests {
             ..GiSettings::default()
         };
         assert!(bad.validate().unwrap_err().contains("distance-guard"));
+        for roulette in [-0.1, MAX_SHADOW_ROULETTE + 1.0, f32::NAN, f32::INFINITY] {
+            let bad = GiSettings {
+                shadow_roulette: roulette,
+                ..GiSettings::default()
+            };
+            assert!(
+                bad.validate().unwrap_err().contains("shadow-roulette"),
+                "{roulette}"
+            );
+        }
+        for roulette in [0.0, DEFAULT_SHADOW_ROULETTE, MAX_SHADOW_ROULETTE] {
+            let good = GiSettings {
+                shadow_roulette: roulette,
+                ..GiSettings::default()
+            };
+            assert_eq!(good.validate(), Ok(()), "{roulette}");
+        }
         for budget in [0, MAX_BLOCKER_BUDGET + 1, u32::MAX] {
             let bad = GiSettings {
                 blocker_budget: budget,

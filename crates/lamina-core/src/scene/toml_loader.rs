@@ -58,6 +58,8 @@ struct GiEntry {
     shadow_filter: Option<u32>,
     #[serde(alias = "shared-rays")]
     shared_rays: Option<bool>,
+    #[serde(alias = "shadow-roulette")]
+    shadow_roulette: Option<f32>,
 }
 
 /// `[camera]`.
@@ -316,6 +318,7 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         dither: entry.dither.unwrap_or(d.dither),
         rays: entry.rays.unwrap_or(d.rays),
         shared_rays: entry.shared_rays.unwrap_or(d.shared_rays),
+        shadow_roulette: entry.shadow_roulette.unwrap_or(d.shadow_roulette),
         grid: entry.grid.unwrap_or(d.grid),
         gather_divisor: entry.gather_divisor.unwrap_or(d.gather_divisor),
         shadow_divisor: entry.shadow_divisor.unwrap_or(d.shadow_divisor),

@@ -35,7 +35,7 @@ impl Gather {
             "gi.gather.light",
             (width, height),
             [s.gather_divisor, s.kernel, s.dither, s.rsm_size],
-            [s.distance_guard, 0.0],
+            [s.distance_guard, 0.0, 0.0],
             |layout| compute_pipeline(ctx, program, "cs_gather", &[Some(layout)]),
         )?;
         Ok(Self { pass })

@@ -15,7 +15,8 @@ struct KernelParams {
     // texels per cell side and per block side (1: no block level).
     counts: vec4<u32>,
     // x: r_min; y (the trace): the receiver's and the VPL's offset along their normals, as a
-    // fraction of the grid's diagonal.
+    // fraction of the grid's diagonal; z (the pyramid trace): its Russian roulette's bar as a
+    // fraction of the mean ray's share (0: every ray walks).
     guard: vec4<f32>,
 }
 

@@ -279,7 +279,7 @@ impl IndirectShadow {
             "gi.shadow.blocked",
             (width, height),
             [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
-            [s.distance_guard, NORMAL_OFFSET],
+            [s.distance_guard, NORMAL_OFFSET, s.shadow_roulette],
             |layout| {
                 compute_pipeline(
                     ctx,

@@ -28,6 +28,15 @@
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
+// A uniform draw in [0, 1) for ray `ray` of pass pixel `pixel` (a PCG hash, O'Neill 2014, as
+// in Jarzynski & Olano, JCGT 2020).
+fn roulette_draw(pixel: vec2<u32>, ray: u32) -> f32 {
+    var h = pixel.x * 747796405u + pixel.y * 2891336453u + ray * 277803737u + 1u;
+    h = ((h >> ((h >> 28u) + 4u)) ^ h) * 277803737u;
+    h = (h >> 22u) ^ h;
+    return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
 
 #if GATHER == pyramid
@@ -140,10 +149,41 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     // pass's pixels times a stride of at most the map's cells stay far below 2³².
     let side = pyramid.window;
     let first = (dither.x % side + side * (dither.y % side)) % pyramid.classes;
-    for (var j = first; j < arrayLength(&pyramid.strata); j += pyramid.classes) {
+    let strata = arrayLength(&pyramid.strata);
+    // First the unshadowed sum, which needs no walk; then each ray walks with probability
+    // q = min(1, its share / (R × the mean share)) and its blocked light counts 1/q times
+    // (Russian roulette: unbiased, and a ray that carries little light rarely walks; R =
+    // params.guard.z, GiSettings::shadow_roulette, 0 walking every ray).
+    var rays = 0u;
+    for (var j = first; j < strata; j += pyramid.classes) {
+        let s = pyramid.strata[j];
+        let vpl = cell_vpl_term(layer, vec2<i32>(s.origin + dither * s.stride % s.size), p, n, r2);
+        if vpl.lit {
+            sum.a += dot(vpl.term, LUMINANCE) * s.weight;
+            rays += 1u;
+        }
+    }
+    if rays == 0u {
+        return sum;
+    }
+    let bar = params.guard.z * sum.a / f32(rays);
+    for (var j = first; j < strata; j += pyramid.classes) {
         let s = pyramid.strata[j];
         let t = vec2<i32>(s.origin + dither * s.stride % s.size);
-        sum += ray_term(layer, t, p, n, p0, offset, r2) * s.weight;
+        let vpl = cell_vpl_term(layer, t, p, n, r2);
+        let share = dot(vpl.term, LUMINANCE) * s.weight;
+        if !vpl.lit || !(share > 0.0) {
+            continue;
+        }
+        var q = 1.0;
+        if bar > 0.0 {
+            q = min(share / bar, 1.0);
+        }
+        if q < 1.0 && roulette_draw(dither, j + layer * strata) >= q {
+            continue;
+        }
+        let kept = grid_segment_walk(p0, vpl.position + vpl.normal * offset).transmittance;
+        sum += vec4<f32>(vpl.term * (1.0 - kept) * (s.weight / q), 0.0);
     }
 #endif
 #if GATHER == local

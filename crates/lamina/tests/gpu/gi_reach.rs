@@ -423,38 +423,73 @@ fn read_light(ctx: &lamina::gpu::Context, texture: &wgpu::Texture) -> Vec<[f32; 
 /// build not kept, read 0.994; the rays' texels on a golden-ratio lattice instead of the
 /// strided step, 0.945); bound ± 0.1. Rays weighted 1 instead of their strata's cell counts
 /// read 0.0080.
-#[test]
-fn the_shadow_rays_unshadowed_sum_estimates_the_gathered_light() {
-    let ctx = context();
+/// `cornell` at 64² in mode shadowed with `roulette`: the gather's and the shadow pass's
+/// low-resolution outputs.
+fn cornell_low_res(ctx: &lamina::gpu::Context, roulette: f32) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
     let mut scene = lamina_core::scene::procedural::cornell();
     scene.gi = None;
     let mut renderer = lamina::Renderer::new(
-        &ctx,
+        ctx,
         lamina::Settings {
             gi: GiSettings {
                 mode: GiMode::Shadowed,
                 rsm_size: 128,
                 kernel: 16,
                 dither: 2,
+                shadow_roulette: roulette,
                 ..GiSettings::default()
             },
             ..common::settings(64, 64)
         },
     )
     .expect("renderer");
-    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let gpu_scene = renderer.upload(ctx, &scene).expect("upload");
     renderer
-        .render(&ctx, &gpu_scene, &scene.camera)
+        .render(ctx, &gpu_scene, &scene.camera)
         .expect("render");
     let frame = renderer.gi().expect("GI on");
-    let gathered = read_light(&ctx, frame.gather.pass.texture());
+    let gathered = read_light(ctx, frame.gather.pass.texture());
     let shadow = frame.shadow.as_ref().expect("mode shadowed");
-    let rays = read_light(&ctx, shadow.pass.texture());
+    (gathered, read_light(ctx, shadow.pass.texture()))
+}
+
+fn luminance(c: &[f32; 4]) -> f64 {
+    let [r, g, b] = lamina::gi::trace::LUMINANCE;
+    f64::from(r * c[0] + g * c[1] + b * c[2])
+}
+
+/// The shadow pass's Russian roulette (`GiSettings::shadow_roulette`) leaves its sums
+/// unbiased: on `cornell` at 64² the unshadowed sums are the same as with every ray walking
+/// (they need no walk), and the frame's blocked light agrees with every ray walking. Measured
+/// on lavapipe: unshadowed sums equal (0 difference), blocked light 0.9984 of the full walk's;
+/// bound ± 0.015. Walked rays not weighted by 1 / their probability read 0.9715, rays walked
+/// with twice their probability 1.0351.
+#[test]
+fn the_shadow_roulette_keeps_the_blocked_light() {
+    let ctx = context();
+    let (_, full) = cornell_low_res(&ctx, 0.0);
+    let (_, played) = cornell_low_res(&ctx, lamina_core::gi::DEFAULT_SHADOW_ROULETTE);
+    let unshadowed = |v: &[[f32; 4]]| v.iter().map(|c| f64::from(c[3])).sum::<f64>();
+    let blocked = |v: &[[f32; 4]]| v.iter().map(luminance).sum::<f64>();
+    let unshadowed_off = (unshadowed(&played) / unshadowed(&full) - 1.0).abs();
+    let ratio = blocked(&played) / blocked(&full);
+    eprintln!("roulette: unshadowed off by {unshadowed_off:.2e}, blocked light {ratio:.4} of the full walk's");
+    assert!(blocked(&full) > 0.0, "the block shadows the bounce");
+    assert!(
+        unshadowed_off <= 1e-6,
+        "unshadowed sums moved by {unshadowed_off}"
+    );
+    assert!(
+        (ratio - 1.0).abs() <= 0.015,
+        "blocked light {ratio} of the full walk's"
+    );
+}
+
+#[test]
+fn the_shadow_rays_unshadowed_sum_estimates_the_gathered_light() {
+    let ctx = context();
+    let (gathered, rays) = cornell_low_res(&ctx, lamina_core::gi::DEFAULT_SHADOW_ROULETTE);
     assert_eq!(gathered.len(), rays.len(), "one divisor");
-    let luminance = |c: &[f32; 4]| {
-        let [r, g, b] = lamina::gi::trace::LUMINANCE;
-        f64::from(r * c[0] + g * c[1] + b * c[2])
-    };
     let gathered_mean = gathered.iter().map(luminance).sum::<f64>() / gathered.len() as f64;
     let rays_mean = rays.iter().map(|c| f64::from(c[3])).sum::<f64>() / rays.len() as f64;
     let ratio = rays_mean / gathered_mean;
