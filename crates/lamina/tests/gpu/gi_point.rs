@@ -492,10 +492,10 @@ fn indirect_errors(name: &str, scene: &Scene, gather: GatherMode) -> IndirectErr
 
 /// Measured on lavapipe (64², RSM 64² per face, K 16, N 2, 9 rays, grid 16, mode shadowed; R2
 /// with 512 hemisphere samples per pixel, whose noise is part of the error): the pyramid
-/// gather's RMSE 5.32 / 6.23 sRGB8 steps (views back / front), max 75 / 131 (single pixels at
-/// the room's edges, where the low-resolution gather mixes two walls); 0 / 4 pixels that R2
-/// lights above 10 steps left below 2; each wall's mean linear light within 2.8 % of R2's
-/// (0.972–1.019); the falloff from the +X wall (0.7 m from the light) to the −X wall (1.3 m):
+/// gather's RMSE 5.32 / 6.08 sRGB8 steps (views back / front), max 75 / 131 (single pixels at
+/// the room's edges, where the low-resolution gather mixes two walls); 0 / 3 pixels that R2
+/// lights above 10 steps left below 2; each wall's mean linear light within 2.3 % of R2's
+/// (0.977–1.021); the falloff from the +X wall (0.7 m from the light) to the −X wall (1.3 m):
 /// GPU 1.190, R2 1.184. The local kernel (`--gather local`, the talk's): RMSE 91.6 / 84.1,
 /// 2910 / 2780 pixels left black (each receiver sees only the kernel around its projection
 /// into its own face). The same on a second host (AMD EPYC). Bounds: RMSE 8.5 (1.4× the

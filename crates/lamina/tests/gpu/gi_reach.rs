@@ -143,7 +143,7 @@ fn the_three_level_pyramid_matches_r2_on_the_wall_and_floor() {
 }
 
 /// Measured on lavapipe (64×48, RSM 64², K 16, N 2; R2 with 256 area samples per pixel):
-/// against R2 over the 1560 surface pixels the pyramid gather's RMSE is 9.77 sRGB8 steps, the
+/// against R2 over the 1560 surface pixels the pyramid gather's RMSE is 9.74 sRGB8 steps, the
 /// local kernel's 45.0 (6.96 and 32.1 over the whole frame, half of it black background); on
 /// the far floor (the bottom rows, 1.5–2.5 m from the wall, outside the spot's cone) R2 has a
 /// mean red of 43.5, the pyramid 44.4 (2.1 % off) and the local kernel 0.0.
@@ -230,7 +230,7 @@ fn pixels_facing(scene: &Scene, size: (u32, u32), normal: glam::Vec3) -> Vec<boo
 
 /// Measured on lavapipe (48², RSM 128², K 16, N 2; R2 with 256 area samples): the Cornell
 /// ceiling, outside the spot's view, has a mean indirect sRGB8 of [128.7, 121.3, 108.1] in R2,
-/// [133.5, 125.7, 112.2] with the pyramid gather (3.8 % off at most) and 0 with the local kernel.
+/// [133.6, 125.9, 112.3] with the pyramid gather (3.8 % off at most) and 0 with the local kernel.
 #[test]
 fn the_pyramid_gather_lights_the_cornell_ceiling() {
     let mut scene = lamina_core::scene::procedural::cornell();
@@ -347,7 +347,7 @@ fn kept_behind_plate(material: Material) -> (f64, f64) {
 }
 
 /// Behind an opaque grey plate. Measured on lavapipe: R2 keeps 0.195, the pyramid gather's
-/// shadow 0.142.
+/// shadow 0.146.
 #[test]
 fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
     let (r2_kept, gpu_kept) = kept_behind_plate(colored([0.5, 0.5, 0.5]));
@@ -362,7 +362,7 @@ fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
 /// Behind a half-transparent plate (`over`, α 0.5: it passes half the light that crosses it),
 /// the indirect shadow rays multiply the transmittance of the plate instead of stopping at it.
 /// R2 keeps `f + 0.5 (1 − f)` of the open case, `f` the opaque plate's kept fraction (0.195
-/// measured: 0.598 expected). Measured on lavapipe: R2 0.596, GPU 0.634 (bound: within 0.1).
+/// measured: 0.598 expected). Measured on lavapipe: R2 0.596, GPU 0.632 (bound: within 0.1).
 #[test]
 fn behind_a_half_transparent_plate_the_floor_keeps_the_fraction_r2_gives() {
     let (r2_kept, gpu_kept) = kept_behind_plate(Material::with_alpha([0.5, 0.5, 0.5], 0.5));
