@@ -222,13 +222,21 @@ fn refused_by_render_and_bench(flag: &str, value: &str, out: &str, needle: &str)
     );
 }
 
+/// `render --help` and `bench --help` both show `usage` (a flag and its value name) and
+/// explain it with `word`.
+fn documented_by_render_and_bench(usage: &str, word: &str) {
+    for command in ["render", "bench"] {
+        let help = common::stdout(&lamina(&[command, "--help"]));
+        assert!(help.contains(usage), "{command}: {help}");
+        assert!(help.contains(word), "{command}: {help}");
+    }
+}
+
 /// `--blocker-budget` is documented in `--help`, and 0 or an absurd budget is refused by name
 /// before any device is opened, by `render` and `bench` alike.
 #[test]
 fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
-    let help = common::stdout(&lamina(&["render", "--help"]));
-    assert!(help.contains("--blocker-budget <N>"), "{help}");
-    assert!(help.contains("simplified"), "{help}");
+    documented_by_render_and_bench("--blocker-budget <N>", "simplified");
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("x.png");
     let out = out.to_str().expect("utf-8 path");
@@ -245,13 +253,11 @@ fn a_blocker_budget_of_zero_or_absurd_size_is_a_clear_error() {
 /// `--shadow-filter` is documented in `--help`, 0 or an absurd filter is refused by name before
 /// any device is opened, by `render` and `bench` alike, and a valid one reaches the renderer
 /// (the render's settings line names it).
+/// `--shadow-roulette` is documented in `--help`, and a negative, absurd or NaN bar is refused
+/// by name before any device is opened, by `render` and `bench` alike.
 #[test]
 fn a_negative_or_absurd_shadow_roulette_is_a_clear_error() {
-    for command in ["render", "bench"] {
-        let help = common::stdout(&lamina(&[command, "--help"]));
-        assert!(help.contains("--shadow-roulette <R>"), "{command}: {help}");
-        assert!(help.contains("Russian roulette"), "{command}: {help}");
-    }
+    documented_by_render_and_bench("--shadow-roulette <R>", "Russian roulette");
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("x.png");
     let out = out.to_str().expect("utf-8 path");
@@ -263,11 +269,7 @@ fn a_negative_or_absurd_shadow_roulette_is_a_clear_error() {
 
 #[test]
 fn a_shadow_filter_of_zero_or_absurd_size_is_a_clear_error() {
-    for command in ["render", "bench"] {
-        let help = common::stdout(&lamina(&[command, "--help"]));
-        assert!(help.contains("--shadow-filter <K>"), "{command}: {help}");
-        assert!(help.contains("percentage-closer"), "{command}: {help}");
-    }
+    documented_by_render_and_bench("--shadow-filter <K>", "percentage-closer");
     let dir = tempfile::tempdir().expect("tempdir");
     let out = dir.path().join("x.png");
     let out = out.to_str().expect("utf-8 path");
