@@ -28,15 +28,6 @@
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
-// A uniform draw in [0, 1) for ray `ray` of pass pixel `pixel` (a PCG hash, O'Neill 2014, as
-// in Jarzynski & Olano, JCGT 2020).
-fn roulette_draw(pixel: vec2<u32>, ray: u32) -> f32 {
-    var h = pixel.x * 747796405u + pixel.y * 2891336453u + ray * 277803737u + 1u;
-    h = ((h >> ((h >> 28u) + 4u)) ^ h) * 277803737u;
-    h = (h >> 22u) ^ h;
-    return f32(h >> 8u) * (1.0 / 16777216.0);
-}
-
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
 
 #if GATHER == pyramid
@@ -105,12 +96,22 @@ fn split(i: u32, parts: u32, total: u32) -> vec2<u32> {
 }
 #endif
 
-// The VPL term of RSM texel `t` of light `layer` at the receiver (p, n) (`vpl_term`): rgb the
-// part of it that the blockers on the segment from `p0` (the receiver moved off its surface) to
-// the VPL moved `offset` along its normal take away, per channel — the term times 1 − the
-// product of the crossed triangles' transmittances: all of it behind an opaque one, zero where
-// the segment is open — a the term's
-// luminance whether blocked or not; both zero for an unlit VPL, which traces no segment.
+// The part of a lit VPL's term that the blockers on the segment from `p0` (the receiver moved
+// off its surface) to the VPL moved `offset` along its normal take away, per channel: the term
+// times 1 − the product of the crossed triangles' transmittances — all of it behind an opaque
+// one, zero where the segment is open.
+fn walked_blocked(vpl: Vpl, p0: vec3<f32>, offset: f32) -> vec3<f32> {
+    let kept = grid_segment_walk(p0, vpl.position + vpl.normal * offset).transmittance;
+    if all(kept == vec3<f32>(1.0)) {
+        return vec3<f32>(0.0);
+    }
+    return vpl.term * (1.0 - kept);
+}
+
+#if GATHER == local
+// The VPL term of RSM texel `t` of light `layer` at the receiver (p, n) (`vpl_term`): rgb its
+// blocked part (`walked_blocked`), a the term's luminance whether blocked or not; both zero
+// for an unlit VPL, which traces no segment.
 fn ray_term(
     layer: u32,
     t: vec2<i32>,
@@ -120,22 +121,31 @@ fn ray_term(
     offset: f32,
     r2: f32,
 ) -> vec4<f32> {
-#if GATHER == local
     let vpl = vpl_term(layer, t, p, n, r2);
-#endif
-#if GATHER == pyramid
-    let vpl = cell_vpl_term(layer, t, p, n, r2);
-#endif
     if !vpl.lit {
         return vec4<f32>(0.0);
     }
-    let lum = dot(vpl.term, LUMINANCE);
-    let kept = grid_segment_walk(p0, vpl.position + vpl.normal * offset).transmittance;
-    if all(kept == vec3<f32>(1.0)) {
-        return vec4<f32>(0.0, 0.0, 0.0, lum);
-    }
-    return vec4<f32>(vpl.term * (1.0 - kept), lum);
+    return vec4<f32>(walked_blocked(vpl, p0, offset), dot(vpl.term, LUMINANCE));
 }
+#endif
+
+#if GATHER == pyramid
+// The cell pass pixel `dither` sends stratum `s`'s ray to: (dither · stride) mod size per axis
+// from its origin, stratum_step's (dither mod size) · stride mod size (the pass's pixels times
+// a stride of at most the map's cells stay far below 2³²).
+fn stratum_cell(s: PyramidStratum, dither: vec2<u32>) -> vec2<i32> {
+    return vec2<i32>(s.origin + dither * s.stride % s.size);
+}
+
+// A uniform draw in [0, 1) for ray `ray` of pass pixel `pixel` (a PCG hash, O'Neill 2014, as
+// in Jarzynski & Olano, JCGT 2020).
+fn roulette_draw(pixel: vec2<u32>, ray: u32) -> f32 {
+    var h = pixel.x * 747796405u + pixel.y * 2891336453u + ray * 277803737u + 1u;
+    h = ((h >> ((h >> 28u) + 4u)) ^ h) * 277803737u;
+    h = (h >> 22u) ^ h;
+    return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+#endif
 
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
 // at a receiver (p, n), before the 1/π.
@@ -145,8 +155,6 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let p0 = p + n * offset;
     var sum = vec4<f32>(0.0);
 #if GATHER == pyramid
-    // (dither · stride) mod size is stratum_step's (dither mod size) · stride mod size: the
-    // pass's pixels times a stride of at most the map's cells stay far below 2³².
     let side = pyramid.window;
     let first = (dither.x % side + side * (dither.y % side)) % pyramid.classes;
     let strata = arrayLength(&pyramid.strata);
@@ -157,7 +165,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     var rays = 0u;
     for (var j = first; j < strata; j += pyramid.classes) {
         let s = pyramid.strata[j];
-        let vpl = cell_vpl_term(layer, vec2<i32>(s.origin + dither * s.stride % s.size), p, n, r2);
+        let vpl = cell_vpl_term(layer, stratum_cell(s, dither), p, n, r2);
         if vpl.lit {
             sum.a += dot(vpl.term, LUMINANCE) * s.weight;
             rays += 1u;
@@ -169,8 +177,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let bar = params.guard.z * sum.a / f32(rays);
     for (var j = first; j < strata; j += pyramid.classes) {
         let s = pyramid.strata[j];
-        let t = vec2<i32>(s.origin + dither * s.stride % s.size);
-        let vpl = cell_vpl_term(layer, t, p, n, r2);
+        let vpl = cell_vpl_term(layer, stratum_cell(s, dither), p, n, r2);
         let share = dot(vpl.term, LUMINANCE) * s.weight;
         if !vpl.lit || !(share > 0.0) {
             continue;
@@ -182,8 +189,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
         if q < 1.0 && roulette_draw(dither, j + layer * strata) >= q {
             continue;
         }
-        let kept = grid_segment_walk(p0, vpl.position + vpl.normal * offset).transmittance;
-        sum += vec4<f32>(vpl.term * (1.0 - kept) * (s.weight / q), 0.0);
+        sum += vec4<f32>(walked_blocked(vpl, p0, offset) * (s.weight / q), 0.0);
     }
 #endif
 #if GATHER == local

@@ -32,17 +32,22 @@ struct UpsampleParams {
 @group(0) @binding(6) var upsampled_second: texture_storage_2d<rgba16float, write>;
 #endif
 
-// A reference surface: a point, its normal and its plane tolerance.
+// A reference surface: a point, its normal and its plane tolerance; `seen` false on the
+// background (the other fields unset).
 struct Surface {
     position: vec3<f32>,
     normal: vec3<f32>,
     tolerance: f32,
+    seen: bool,
 }
 
 fn surface_at(pixel: vec2<u32>) -> Surface {
-    let p = textureLoad(g_position, pixel, 0).xyz;
-    let tolerance = max(params.eye.w * distance(p, params.eye.xyz), 1e-6);
-    return Surface(p, textureLoad(g_normal, pixel, 0).xyz, tolerance);
+    let p = textureLoad(g_position, pixel, 0);
+    if p.w < 0.5 {
+        return Surface(vec3<f32>(0.0), vec3<f32>(0.0), 0.0, false);
+    }
+    let tolerance = max(params.eye.w * distance(p.xyz, params.eye.xyz), 1e-6);
+    return Surface(p.xyz, textureLoad(g_normal, pixel, 0).xyz, tolerance, true);
 }
 
 // How well the surface at G-buffer pixel `q` matches `s`: 0 on the background.
@@ -59,10 +64,6 @@ fn match_weight(s: Surface, q: vec2<u32>) -> f32 {
     return c8 * c8 * exp(-plane * plane);
 }
 
-fn on_background(pixel: vec2<u32>) -> bool {
-    return textureLoad(g_position, pixel, 0).w < 0.5;
-}
-
 // The weighted sums of the inputs' pixels and their total weight.
 struct Blend {
     first: vec4<f32>,
@@ -76,6 +77,28 @@ fn add(b: ptr<function, Blend>, g: vec2<i32>, w: f32) {
     (*b).second += w * textureLoad(low_second, g, 0);
 #endif
     (*b).weight += w;
+}
+
+// The matching pixels of the input window `centre + lo ..= centre + hi` per axis (clipped to
+// the input), each weighted by how well its receiver matches `s`.
+fn blend_window(s: Surface, centre: vec2<i32>, lo: i32, hi: i32) -> Blend {
+    let divisor = params.shape.x;
+    let frame_size = params.shape.zw;
+    let low_size = vec2<i32>(textureDimensions(low));
+    var b = Blend(vec4<f32>(0.0), vec4<f32>(0.0), 0.0);
+    for (var dy = lo; dy <= hi; dy++) {
+        for (var dx = lo; dx <= hi; dx++) {
+            let g = centre + vec2<i32>(dx, dy);
+            if any(g < vec2<i32>(0)) || any(g >= low_size) {
+                continue;
+            }
+            let w = match_weight(s, lowres_pixel(vec2<u32>(g), divisor, frame_size));
+            if w > 0.0 {
+                add(&b, g, w);
+            }
+        }
+    }
+    return b;
 }
 
 fn store(pixel: vec2<u32>, b: Blend, own: vec2<i32>) {
@@ -110,28 +133,13 @@ fn cs_window(@builtin(global_invocation_id) id: vec3<u32>) {
     if any(vec2<i32>(id.xy) >= low_size) {
         return;
     }
-    let divisor = params.shape.x;
-    let frame_size = params.shape.zw;
-    let own = lowres_pixel(id.xy, divisor, frame_size);
-    if on_background(own) {
+    let s = surface_at(lowres_pixel(id.xy, params.shape.x, params.shape.zw));
+    if !s.seen {
         store_zero(id.xy);
         return;
     }
-    let s = surface_at(own);
     let dither = i32(params.shape.y);
-    var b = Blend(vec4<f32>(0.0), vec4<f32>(0.0), 0.0);
-    for (var dy = -(dither / 2); dy < dither - dither / 2; dy++) {
-        for (var dx = -(dither / 2); dx < dither - dither / 2; dx++) {
-            let g = vec2<i32>(id.xy) + vec2<i32>(dx, dy);
-            if any(g < vec2<i32>(0)) || any(g >= low_size) {
-                continue;
-            }
-            let w = match_weight(s, lowres_pixel(vec2<u32>(g), divisor, frame_size));
-            if w > 0.0 {
-                add(&b, g, w);
-            }
-        }
-    }
+    let b = blend_window(s, vec2<i32>(id.xy), -(dither / 2), dither - dither / 2 - 1);
     store(id.xy, b, vec2<i32>(id.xy));
 }
 
@@ -147,30 +155,17 @@ fn cs_upsample(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.x >= frame_size.x || id.y >= frame_size.y {
         return;
     }
-    if on_background(id.xy) {
+    let s = surface_at(id.xy);
+    if !s.seen {
         store_zero(id.xy);
         return;
     }
-    let s = surface_at(id.xy);
     let divisor = params.shape.x;
     let low_size = vec2<i32>(textureDimensions(low));
     let own = min(vec2<i32>(id.xy / divisor), low_size - vec2<i32>(1));
-    var b = Blend(vec4<f32>(0.0), vec4<f32>(0.0), 0.0);
     if match_weight(s, lowres_pixel(vec2<u32>(own), divisor, frame_size)) >= OWN_MATCH {
-        store(id.xy, b, own);
+        store(id.xy, Blend(vec4<f32>(0.0), vec4<f32>(0.0), 0.0), own);
         return;
     }
-    for (var dy = -1; dy <= 1; dy++) {
-        for (var dx = -1; dx <= 1; dx++) {
-            let g = own + vec2<i32>(dx, dy);
-            if any(g < vec2<i32>(0)) || any(g >= low_size) {
-                continue;
-            }
-            let w = match_weight(s, lowres_pixel(vec2<u32>(g), divisor, frame_size));
-            if w > 0.0 {
-                add(&b, g, w);
-            }
-        }
-    }
-    store(id.xy, b, own);
+    store(id.xy, blend_window(s, own, -1, 1), own);
 }
