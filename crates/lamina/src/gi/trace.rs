@@ -29,6 +29,11 @@
 //!   its strata, strides and weights are computed here once a frame ([`strata`],
 //!   [`stratum_stride`]) into a table the shader reads, so a ray costs no integer division but
 //!   its step (`(pixel · stride) mod size`, equal to [`stratum_step`]'s).
+//!   The pyramid's rays can be shared out over the upsample window
+//!   ([`GiSettings::shared_rays`], `pyramid_strata`), and play Russian roulette
+//!   ([`GiSettings::shadow_roulette`]): the unshadowed sum first, then a ray whose share of it
+//!   is below the bar walks with probability share / bar, its blocked light weighted by the
+//!   inverse (`trace.wgsl`).
 //! - A ray is the open segment from the receiver to the VPL, both moved along their normals by
 //!   [`NORMAL_OFFSET`] of the grid's diagonal so neither surface blocks its own ray. It walks
 //!   the grid with `grid_walk.wgsl` (3D DDA, Möller–Trumbore, a mailbox of recent triangles).
