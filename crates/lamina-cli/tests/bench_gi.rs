@@ -19,9 +19,9 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         "--scene",
         "cornell",
         "--width",
-        "48",
+        "64",
         "--height",
-        "32",
+        "48",
         "--frames",
         "1",
         "--warmup",
@@ -34,6 +34,8 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
         "rays=1,4",
         "--gi-quality-size",
         "64x48",
+        "--gi-reference-samples",
+        "1024",
         "--json",
         json.to_str().expect("utf-8 path"),
         "--chart",
@@ -61,6 +63,11 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
     );
     let doc = read_json(&json);
     assert_eq!(doc["kind"], "gi");
+    // R2's own noise is measured and said: positive, and well below the RMSEs it qualifies.
+    let noise = doc["scenes"][0]["r2_noise"].as_f64().expect("r2_noise");
+    eprintln!("R2 noise {noise}");
+    assert!(noise > 0.0 && noise < 8.0, "R2 noise {noise}");
+    assert!(out.contains("R2's own noise there"), "{out}");
     let rows = doc["scenes"][0]["rows"].as_array().expect("rows");
     // Two rays settings, each with both gathers.
     assert_eq!(rows.len(), 4);
@@ -76,8 +83,8 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
     eprintln!("cornell 64x48 RMSE vs R2 (local, pyramid per rays): {rmse:?}");
     // The bench's claim (docs/indirect-illumination.md): on Cornell the pyramid gather is much
     // closer to R2 than the local kernel, whose receivers outside the light's view get nothing.
-    // Measured on lavapipe (rays 1, 4): local 55.0, 54.6; pyramid 21.0, 17.0. At a 16×12
-    // quality size the quarter-resolution gather has 4×3 pixels and says nothing (pyramid 53).
+    // Measured on lavapipe (rays 1, 4; the 64×48 frame at every pixel; R2 at 1024 samples,
+    // its own noise 6.9): local 54.6, 54.2; pyramid 19.0, 14.6.
     for pair in rmse.chunks_exact(2) {
         let (local, pyramid) = (pair[0], pair[1]);
         assert!(
@@ -116,5 +123,22 @@ fn bench_gi_rejects_bad_input_clearly() {
             "--height", "8",
         ],
         "kernel",
+    );
+    // R2's pixels are a lattice over the timed frame: one finer than the frame is refused.
+    assert_fails_with(
+        &[
+            "bench",
+            "--gi",
+            "shadowed",
+            "--scene",
+            "cornell",
+            "--width",
+            "32",
+            "--height",
+            "24",
+            "--gi-quality-size",
+            "64x48",
+        ],
+        "finer than the 32x24 frame",
     );
 }

@@ -90,10 +90,16 @@ pub struct BenchArgs {
     /// transparent-light or shared-rays, 0 or 1); every other setting stays at its base value.
     #[arg(long, value_parser = gi::parse_sweep, value_name = "NAME=V1,V2,...", requires = "gi")]
     pub gi_sweep: Option<gi::GiSweep>,
-    /// With --gi: the frame size of the quality runs, whose reference R2 (one bounce with exact
-    /// visibility on both legs, no RSM and no kernel) is computed on the CPU.
+    /// With --gi: the quality runs render the timed frame size and compare it with R2 (one
+    /// bounce with exact visibility on both legs, no RSM and no kernel, computed on the CPU) at
+    /// a W×H lattice of its pixels, spread evenly over the frame; at most the frame size.
     #[arg(long, value_parser = gi::parse_size, default_value = "96x60", value_name = "WxH")]
     pub gi_quality_size: (u32, u32),
+    /// With --gi: R2's area samples per pixel, 1 to 65536; the table says the noise they
+    /// leave (at 256, about 11 sRGB8 steps RMS on Cornell: more than the pyramid gather's own
+    /// error).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536), default_value = "4096", value_name = "N")]
+    pub gi_reference_samples: u32,
     #[command(flatten)]
     pub gi_flags: crate::gi_args::GiArgs,
 }

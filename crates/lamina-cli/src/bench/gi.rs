@@ -11,8 +11,11 @@
 //! comparison. Every setting runs with both gathers (the talk's local kernel and the pyramid
 //! gather over the whole map), unless `--gather` picks one. Quality is the RMSE (sRGB8 steps) of
 //! the frame's `indirect` view against R2, the CPU one-bounce reference with exact visibility on
-//! both legs ([`lamina_core::reference::one_bounce`], 256 area samples per pixel), rendered at
-//! `--gi-quality-size` because R2 runs on the CPU. Mode `indirect` is measured against the same
+//! both legs ([`lamina_core::reference::one_bounce`], `--gi-reference-samples` area samples per
+//! pixel, whose own noise the table gives), over the
+//! timed frame at its size, at the `--gi-quality-size` lattice of its pixels only
+//! ([`crate::reference_view::pixel_lattice`]) because R2 runs on the CPU: the quality is
+//! that of the settings whose cost the row gives. Mode `indirect` is measured against the same
 //! R2, so its error includes the missing indirect shadows.
 
 use super::chart::{draw_error, draw_legend, title, write_rgb_png, CHART_SIZE, FAMILY};
@@ -40,9 +43,6 @@ pub const GI_PASSES: [&str; 9] = [
     "gi.shadow",
     "gi.upsample",
 ];
-
-/// R2's area samples per pixel in the quality runs.
-const R2_SAMPLES: u32 = 256;
 
 /// What `--gi-sweep` varies, and its values.
 #[derive(Clone, Debug, PartialEq)]
@@ -144,8 +144,11 @@ pub struct GiBench<'a> {
     pub sweep: Option<&'a GiSweep>,
     /// Frame size of the timed runs.
     pub size: (u32, u32),
-    /// Frame size of the quality runs (R2 is computed on the CPU).
+    /// The lattice of pixels, spread over the timed frame, at which the quality runs compare
+    /// with R2 (computed on the CPU there only).
     pub quality_size: (u32, u32),
+    /// R2's area samples per pixel.
+    pub reference_samples: u32,
     /// Untimed frames per setting.
     pub warmup: u32,
     /// Timed frames per setting.
@@ -208,6 +211,9 @@ pub struct GiSceneRun {
     pub off_ms: f64,
     /// Median wall-clock ms of a `render()` with GI off.
     pub off_wall_ms: f64,
+    /// R2's own noise at the quality lattice, in sRGB8 steps RMS
+    /// ([`crate::reference_view::R2Pixels::noise`]).
+    pub r2_noise: f64,
     /// One row per setting.
     pub rows: Vec<GiRow>,
 }
@@ -288,12 +294,14 @@ fn median_passes(
     })
 }
 
-/// The RMSE and max error of the `indirect` view against `expected` (R2's).
+/// The RMSE and max error of the `indirect` view of a `width × height` frame at `pixels`
+/// against `expected` (R2's there, one RGBA pixel each).
 fn quality(
     ctx: &Context,
     scene: &Scene,
     gi: GiSettings,
     (width, height): (u32, u32),
+    pixels: &[[u32; 2]],
     expected: &[u8],
 ) -> Result<(f64, u8)> {
     let settings = Settings {
@@ -306,7 +314,14 @@ fn quality(
     let mut renderer = Renderer::new(ctx, settings)?;
     let gpu_scene = renderer.upload(ctx, scene)?;
     let frame = renderer.render(ctx, &gpu_scene, &scene.camera)?;
-    let err = compare_rgba8(&frame.rgba8, expected)
+    let picked: Vec<u8> = pixels
+        .iter()
+        .flat_map(|&[x, y]| {
+            let at = 4 * (y as usize * width as usize + x as usize);
+            frame.rgba8[at..at + 4].iter().copied()
+        })
+        .collect();
+    let err = compare_rgba8(&picked, expected)
         .ok_or_else(|| anyhow!("the indirect view and R2 differ in size"))?;
     Ok((err.rmse, err.max_abs))
 }
@@ -324,6 +339,15 @@ pub fn measure_scene(
         .apply(crate::gi_args::scene_default(scene), Some(bench.mode))
         .map_err(|e| anyhow!("{label}: {e}"))?;
     let (width, height) = bench.size;
+    let lattice =
+        crate::reference_view::pixel_lattice(bench.size, bench.quality_size).ok_or_else(|| {
+            anyhow!(
+                "--gi-quality-size {}x{} is finer than the {width}x{height} frame: R2's pixels \
+                 are a lattice over the frame, at most one per pixel",
+                bench.quality_size.0,
+                bench.quality_size.1
+            )
+        })?;
     let frame_settings = |gi| Settings {
         width,
         height,
@@ -359,7 +383,8 @@ pub fn measure_scene(
         })
         .collect();
     progress("R2 (CPU reference)");
-    let expected = crate::reference_view::r2_view(scene, bench.quality_size, R2_SAMPLES);
+    let expected =
+        crate::reference_view::r2_at(scene, bench.size, &lattice, bench.reference_samples);
     let mut rows = Vec::new();
     for (row_label, gi) in settings {
         gi.validate()
@@ -382,8 +407,9 @@ pub fn measure_scene(
         let gi_ms = passes.iter().filter(|(l, _)| is_gi(l)).map(|x| x.1).sum();
         let rest_ms = passes.iter().filter(|(l, _)| !is_gi(l)).map(|x| x.1).sum();
         progress(&format!("{row_label} {}: quality against R2", gi.gather));
-        let (rmse_vs_r2, max_vs_r2) = quality(ctx, scene, gi, bench.quality_size, &expected)
-            .with_context(|| format!("{label} {row_label}: quality"))?;
+        let (rmse_vs_r2, max_vs_r2) =
+            quality(ctx, scene, gi, bench.size, &lattice, &expected.rgba8)
+                .with_context(|| format!("{label} {row_label}: quality"))?;
         rows.push(GiRow {
             label: row_label,
             gather: gi.gather.to_string(),
@@ -411,6 +437,7 @@ pub fn measure_scene(
         triangles: scene.triangle_count(),
         off_ms,
         off_wall_ms,
+        r2_noise: expected.noise,
         rows,
     })
 }
@@ -465,9 +492,10 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
         ));
     }
     out.push_str(&format!(
-        "\nQuality at {}×{} (R2: one bounce with exact visibility on both legs, 256 area samples per pixel). Times are medians of {} frames; \
+        "\nQuality at a {}×{} lattice of the frame's pixels (R2: one bounce with exact visibility on both legs, {} area samples per pixel; \
+         R2's own noise there: {:.2} sRGB8 steps RMS, so RMSEs closer than about that are not told apart). Times are medians of {} frames; \
          GI / GI off (wall) is what GI adds to the wall-clock frame, relative to the frame without it.\n",
-        bench.quality_size.0, bench.quality_size.1, bench.frames
+        bench.quality_size.0, bench.quality_size.1, bench.reference_samples, run.r2_noise, bench.frames
     ));
     out
 }

@@ -29,6 +29,7 @@ pub fn run(args: &BenchArgs, mode: GiMode, adapter: Option<&str>) -> Result<()> 
         sweep: args.gi_sweep.as_ref(),
         size: (args.width, args.height),
         quality_size: args.gi_quality_size,
+        reference_samples: args.gi_reference_samples,
         warmup: args.warmup,
         frames: args.frames,
     };

@@ -237,13 +237,27 @@ pub fn cpu_receivers(
     width: u32,
     height: u32,
 ) -> Vec<Option<Receiver>> {
+    let pixels: Vec<[u32; 2]> = (0..height)
+        .flat_map(|y| (0..width).map(move |x| [x, y]))
+        .collect();
+    cpu_receivers_at(scene, camera, (width, height), &pixels)
+}
+
+/// What the G-buffer of a `width × height` frame through `camera` holds at `pixels` (x, y
+/// each), in their order; `None` where no surface covers the pixel centre.
+pub fn cpu_receivers_at(
+    scene: &Scene,
+    camera: &Camera,
+    (width, height): (u32, u32),
+    pixels: &[[u32; 2]],
+) -> Vec<Option<Receiver>> {
     let surfaces = Surfaces::new(scene);
     let inverse = camera
         .view_projection(width as f32 / height.max(1) as f32)
         .inverse();
     let eye = Vec3::from(camera.eye);
-    parallel_map((width * height) as usize, |i| {
-        let (x, y) = (i as u32 % width, i as u32 / width);
+    parallel_map(pixels.len(), |i| {
+        let [x, y] = pixels[i];
         let nx = (x as f32 + 0.5) / width as f32 * 2.0 - 1.0;
         let ny = 1.0 - (y as f32 + 0.5) / height as f32 * 2.0;
         let near = inverse.project_point3(Vec3::new(nx, ny, 0.0));
