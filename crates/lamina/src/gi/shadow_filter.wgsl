@@ -57,7 +57,17 @@ fn plane_depth_gradient(layer: u32, p: vec3<f32>, n: vec3<f32>, ndc: vec3<f32>, 
 //   the point is behind its plane (a wall meeting the receiver's floor at a corner, with the
 //   light in the room);
 // - else the comparison of the texel's depth with the receiver's plane at the texel (PCF).
+//
+// Where the hard tap lights the point and the depth comparison lights the texel, every case
+// gives 1, so the RSM position and normal are not read (most texels of a lit receiver).
 fn texel_light(layer: u32, texel: vec2<i32>, size: vec2<i32>, r: Receiver) -> f32 {
+    let centre = vec2<f32>(texel) + vec2<f32>(0.5);
+    let plane = r.depth + dot(r.gradient, centre - r.texel);
+    let uv = centre / vec2<f32>(size);
+    let compared = textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, clamp(plane, 0.0, 1.0));
+    if r.hard == 1.0 && compared == 1.0 {
+        return 1.0;
+    }
     let surface = textureLoad(gi_rsm_position, texel, i32(layer), 0);
     if surface.w < 0.5 {
         return r.hard;
@@ -70,10 +80,7 @@ fn texel_light(layer: u32, texel: vec2<i32>, size: vec2<i32>, r: Receiver) -> f3
     if dot(to_receiver, normal) >= -0.02 * r.tol {
         return 1.0;
     }
-    let centre = vec2<f32>(texel) + vec2<f32>(0.5);
-    let plane = r.depth + dot(r.gradient, centre - r.texel);
-    let uv = centre / vec2<f32>(size);
-    return textureSampleCompareLevel(gi_shadow_map, gi_shadow_sampler, uv, layer, clamp(plane, 0.0, 1.0));
+    return compared;
 }
 
 // Percentage-closer filtering of light `layer` for receiver `r`: the mean of `taps × taps`
