@@ -77,13 +77,15 @@ pub struct GiArgs {
     #[arg(long, value_name = "N")]
     pub blocker_budget: Option<u32>,
     /// The gather runs at the frame size divided by D per axis, then a joint bilateral
-    /// upsample brings it to the frame; 1 to 16 [default: 2, or the scene's].
-    #[arg(long, value_name = "D")]
-    pub gather_divisor: Option<u32>,
+    /// upsample brings it to the frame; 1 to 16, or auto: 2 (a quarter of the pixels, as the
+    /// talk) up to 640×400, above it the most that keeps the pass at least 320×200 (1280×800:
+    /// 4) [default: auto, or the scene's].
+    #[arg(long, value_name = "D|auto", value_parser = lamina_core::gi::Divisor::from_name)]
+    pub gather_divisor: Option<lamina_core::gi::Divisor>,
     /// The indirect shadow's rays start from the frame size divided by D per axis, then the
-    /// same upsample; 1 to 16 [default: 2, or the scene's].
-    #[arg(long, value_name = "D")]
-    pub shadow_divisor: Option<u32>,
+    /// same upsample; 1 to 16, or auto as --gather-divisor [default: auto, or the scene's].
+    #[arg(long, value_name = "D|auto", value_parser = lamina_core::gi::Divisor::from_name)]
+    pub shadow_divisor: Option<lamina_core::gi::Divisor>,
     /// Transparent meshes stay out of the light: no coloured shadows, tinted bounce,
     /// transparent blockers or lit glass; the technique alone draws them, as in the talk
     /// [default: they take part, or the scene's].
@@ -135,6 +137,7 @@ impl GiArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use lamina_core::gi::Divisor;
 
     #[test]
     fn flags_override_the_base_and_are_validated() {
@@ -159,12 +162,15 @@ mod tests {
         };
         assert_eq!(budget.apply(base, None).expect("valid").blocker_budget, 500);
         let divisors = GiArgs {
-            gather_divisor: Some(1),
-            shadow_divisor: Some(4),
+            gather_divisor: Some(Divisor::Fixed(1)),
+            shadow_divisor: Some(Divisor::Auto),
             ..GiArgs::default()
         };
         let s = divisors.apply(base, None).expect("valid");
-        assert_eq!((s.gather_divisor, s.shadow_divisor), (1, 4));
+        assert_eq!(
+            (s.gather_divisor, s.shadow_divisor),
+            (Divisor::Fixed(1), Divisor::Auto)
+        );
         assert!(s.transparent_light);
         let dark_glass = GiArgs {
             no_transparent_light: true,
@@ -184,7 +190,7 @@ mod tests {
             assert_eq!(args.apply(base, None).expect("valid").shared_rays, shared);
         }
         let zero = GiArgs {
-            shadow_divisor: Some(0),
+            shadow_divisor: Some(Divisor::Fixed(0)),
             ..GiArgs::default()
         };
         assert!(zero

@@ -30,7 +30,10 @@
 //! Where each light's RSM looks (one map per directional or spot light, six cube faces per point
 //! light: [`light_views`]), and the `A⊥` of its texels, is [`LightProjection`].
 
+mod divisor;
 mod projection;
+
+pub use divisor::{Divisor, AUTO_MIN, AUTO_TARGET, MAX_DIVISOR};
 
 pub use projection::{
     cube_face, direction_to_light, light_radiance_at, light_views, spot_reach_degrees, view_count,
@@ -228,10 +231,12 @@ pub struct GiSettings {
     pub shared_rays: bool,
     /// Blocker grid cells per axis, `G` of `G³` (the talk: 32).
     pub grid: u32,
-    /// The gather runs at the frame size divided by this per axis (2: a quarter of the pixels).
-    pub gather_divisor: u32,
-    /// The indirect shadow runs at the frame size divided by this per axis.
-    pub shadow_divisor: u32,
+    /// The gather runs at the frame size divided by this per axis (2: a quarter of the pixels;
+    /// [`Divisor::Auto`] by default).
+    pub gather_divisor: Divisor,
+    /// The indirect shadow runs at the frame size divided by this per axis
+    /// ([`Divisor::Auto`] by default).
+    pub shadow_divisor: Divisor,
     /// Smallest VPL–receiver distance in the `1/d²` term, in world units (`r_min`).
     pub distance_guard: f32,
     /// Blocker triangles the grid bins, at most (plus [`MIN_PROXY_TRIANGLES`] per mesh): each
@@ -265,8 +270,8 @@ impl Default for GiSettings {
             shared_rays: false,
             shadow_roulette: DEFAULT_SHADOW_ROULETTE,
             grid: 32,
-            gather_divisor: 2,
-            shadow_divisor: 2,
+            gather_divisor: Divisor::Auto,
+            shadow_divisor: Divisor::Auto,
             distance_guard: 0.1,
             blocker_budget: DEFAULT_BLOCKER_BUDGET,
             transparent_light: true,
@@ -291,6 +296,16 @@ pub const DEFAULT_SHADOW_FILTER: u32 = 3;
 pub const MAX_SHADOW_FILTER: u32 = 9;
 
 impl GiSettings {
+    /// These settings with both divisors fixed at what they are at a `width × height` frame
+    /// ([`Divisor::at`]).
+    pub fn at_frame(&self, frame: (u32, u32)) -> GiSettings {
+        GiSettings {
+            gather_divisor: Divisor::Fixed(self.gather_divisor.at(frame)),
+            shadow_divisor: Divisor::Fixed(self.shadow_divisor.at(frame)),
+            ..*self
+        }
+    }
+
     /// Checks every field's range and says which is wrong and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         let check = |name: &str, value: u32, min: u32, max: u32| {
@@ -307,8 +322,8 @@ impl GiSettings {
         check("dither", self.dither, 1, self.kernel)?;
         check("rays", self.rays, 1, MAX_RAYS)?;
         check("grid", self.grid, 1, MAX_GRID)?;
-        check("gather-divisor", self.gather_divisor, 1, 16)?;
-        check("shadow-divisor", self.shadow_divisor, 1, 16)?;
+        self.gather_divisor.check("gather-divisor")?;
+        self.shadow_divisor.check("shadow-divisor")?;
         if self.shadow_filter == 0 || self.shadow_filter > MAX_SHADOW_FILTER {
             return Err(format!(
                 "GI setting shadow-filter = {} is out of range 1..={MAX_SHADOW_FILTER} \

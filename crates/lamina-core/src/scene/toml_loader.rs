@@ -1,7 +1,7 @@
 //! Scene TOML files: a camera, meshes (model files or built-in shapes) with placement and
 //! material overrides, and lights. The format is documented in `docs/scene-format.md`.
 
-use crate::gi::{GatherMode, GiMode, GiSettings};
+use crate::gi::{Divisor, GatherMode, GiMode, GiSettings};
 use crate::scene::budget::Budget;
 use crate::scene::camera::Camera;
 use crate::scene::light::{default_light, Light};
@@ -45,9 +45,9 @@ struct GiEntry {
     rays: Option<u32>,
     grid: Option<u32>,
     #[serde(alias = "gather-divisor")]
-    gather_divisor: Option<u32>,
+    gather_divisor: Option<DivisorEntry>,
     #[serde(alias = "shadow-divisor")]
-    shadow_divisor: Option<u32>,
+    shadow_divisor: Option<DivisorEntry>,
     #[serde(alias = "distance-guard")]
     distance_guard: Option<f32>,
     #[serde(alias = "blocker-budget")]
@@ -320,8 +320,8 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         shared_rays: entry.shared_rays.unwrap_or(d.shared_rays),
         shadow_roulette: entry.shadow_roulette.unwrap_or(d.shadow_roulette),
         grid: entry.grid.unwrap_or(d.grid),
-        gather_divisor: entry.gather_divisor.unwrap_or(d.gather_divisor),
-        shadow_divisor: entry.shadow_divisor.unwrap_or(d.shadow_divisor),
+        gather_divisor: divisor(&entry.gather_divisor, d.gather_divisor)?,
+        shadow_divisor: divisor(&entry.shadow_divisor, d.shadow_divisor)?,
         distance_guard: entry.distance_guard.unwrap_or(d.distance_guard),
         blocker_budget: entry.blocker_budget.unwrap_or(d.blocker_budget),
         transparent_light: entry.transparent_light.unwrap_or(d.transparent_light),
@@ -329,6 +329,23 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
     };
     settings.validate()?;
     Ok(settings)
+}
+
+/// A `[gi]` divisor: a number, or `"auto"`.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum DivisorEntry {
+    Fixed(u32),
+    Named(String),
+}
+
+/// The divisor an entry asks for (range-checked by [`GiSettings::validate`]), else `default`.
+fn divisor(entry: &Option<DivisorEntry>, default: Divisor) -> std::result::Result<Divisor, String> {
+    match entry {
+        None => Ok(default),
+        Some(DivisorEntry::Fixed(d)) => Ok(Divisor::Fixed(*d)),
+        Some(DivisorEntry::Named(name)) => Divisor::from_name(name),
+    }
 }
 
 fn finite(values: &[f32]) -> bool {

@@ -34,7 +34,12 @@ impl Gather {
             program,
             "gi.gather.light",
             (width, height),
-            [s.gather_divisor, s.kernel, s.dither, s.rsm_size],
+            [
+                s.gather_divisor.at((width, height)),
+                s.kernel,
+                s.dither,
+                s.rsm_size,
+            ],
             [s.distance_guard, 0.0, 0.0],
             |layout| compute_pipeline(ctx, program, "cs_gather", &[Some(layout)]),
         )?;

@@ -192,7 +192,7 @@ impl GiFrame {
                 },
                 width,
                 height,
-                settings.gather_divisor,
+                settings.gather_divisor.at((width, height)),
                 settings.dither,
             )?,
             blocked: match fused {
@@ -202,7 +202,7 @@ impl GiFrame {
                     &["blocked"],
                     width,
                     height,
-                    settings.shadow_divisor,
+                    settings.shadow_divisor.at((width, height)),
                     settings.dither,
                 )?),
             },

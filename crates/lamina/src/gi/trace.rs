@@ -283,7 +283,12 @@ impl IndirectShadow {
             program,
             "gi.shadow.blocked",
             (width, height),
-            [s.shadow_divisor, s.kernel, s.rays, s.rsm_size],
+            [
+                s.shadow_divisor.at((width, height)),
+                s.kernel,
+                s.rays,
+                s.rsm_size,
+            ],
             [s.distance_guard, NORMAL_OFFSET, s.shadow_roulette],
             |layout| {
                 compute_pipeline(

@@ -35,7 +35,7 @@ fn settings() -> GiSettings {
         dither: 2,
         rays: 9,
         grid: 8,
-        shadow_divisor: DIVISOR,
+        shadow_divisor: lamina_core::gi::Divisor::Fixed(DIVISOR),
         distance_guard: 0.1,
         ..GiSettings::default()
     }

@@ -448,13 +448,20 @@ fn a_gi_table_sets_the_scene_settings() {
             shared_rays: false,
             shadow_roulette: 2.0,
             grid: 16,
-            gather_divisor: 1,
-            shadow_divisor: 4,
+            gather_divisor: Divisor::Fixed(1),
+            shadow_divisor: Divisor::Fixed(4),
             distance_guard: 0.25,
             blocker_budget: 4000,
             transparent_light: false,
             shadow_filter: 5,
         }
+    );
+    // A divisor may be auto.
+    let text = format!("{mesh}[gi]\ngather_divisor = \"auto\"\nshadow-divisor = 3\n");
+    let gi = parse(&text, base, None).unwrap().gi.unwrap();
+    assert_eq!(
+        (gi.gather_divisor, gi.shadow_divisor),
+        (Divisor::Auto, Divisor::Fixed(3))
     );
 }
 
@@ -468,6 +475,11 @@ fn bad_gi_tables_are_clear_errors() {
         ("rsm_size = 0", &["[gi]", "rsm-size = 0"]),
         ("distance_guard = -1.0", &["[gi]", "distance-guard"]),
         ("rays = -3", &["rays"]),
+        (
+            "gather_divisor = 0",
+            &["[gi]", "gather-divisor = 0", "or auto"],
+        ),
+        ("shadow_divisor = \"half\"", &["[gi]", "`half`", "auto"]),
         (
             "blocker_budget = 0",
             &["[gi]", "blocker-budget = 0", "out of range"],
