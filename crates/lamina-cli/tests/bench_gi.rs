@@ -125,20 +125,9 @@ fn bench_gi_rejects_bad_input_clearly() {
         "kernel",
     );
     // R2's pixels are a lattice over the timed frame: one finer than the frame is refused.
-    assert_fails_with(
-        &[
-            "bench",
-            "--gi",
-            "shadowed",
-            "--scene",
-            "cornell",
-            "--width",
-            "32",
-            "--height",
-            "24",
-            "--gi-quality-size",
-            "64x48",
-        ],
-        "finer than the 32x24 frame",
-    );
+    let finer: Vec<&str> =
+        "bench --gi shadowed --scene cornell --width 32 --height 24 --gi-quality-size 64x48"
+            .split(' ')
+            .collect();
+    assert_fails_with(&finer, "finer than the 32x24 frame");
 }
