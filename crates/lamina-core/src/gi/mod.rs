@@ -296,16 +296,6 @@ pub const DEFAULT_SHADOW_FILTER: u32 = 3;
 pub const MAX_SHADOW_FILTER: u32 = 9;
 
 impl GiSettings {
-    /// These settings with both divisors fixed at what they are at a `width × height` frame
-    /// ([`Divisor::at`]).
-    pub fn at_frame(&self, frame: (u32, u32)) -> GiSettings {
-        GiSettings {
-            gather_divisor: Divisor::Fixed(self.gather_divisor.at(frame)),
-            shadow_divisor: Divisor::Fixed(self.shadow_divisor.at(frame)),
-            ..*self
-        }
-    }
-
     /// Checks every field's range and says which is wrong and what is allowed.
     pub fn validate(&self) -> Result<(), String> {
         let check = |name: &str, value: u32, min: u32, max: u32| {

@@ -175,8 +175,11 @@ impl GiFrame {
             }
             _ => None,
         };
-        // One upsample pass for both where the gather and the shadow share a size.
-        let fused = shadow.is_some() && settings.gather_divisor == settings.shadow_divisor;
+        let gather_divisor = settings.gather_divisor.at((width, height));
+        let shadow_divisor = settings.shadow_divisor.at((width, height));
+        // One upsample pass for both where the gather and the shadow share a size (compared
+        // at this frame size: `auto` and a number may give the same divisor).
+        let fused = shadow.is_some() && gather_divisor == shadow_divisor;
         Ok(Self {
             gbuffer: gbuffer::GBuffer::new(ctx, &layouts, width, height)?,
             rsm: rsm::Rsm::new(ctx, &layouts, settings.rsm_size, 1)?,
@@ -192,7 +195,7 @@ impl GiFrame {
                 },
                 width,
                 height,
-                settings.gather_divisor.at((width, height)),
+                gather_divisor,
                 settings.dither,
             )?,
             blocked: match fused {
@@ -202,7 +205,7 @@ impl GiFrame {
                     &["blocked"],
                     width,
                     height,
-                    settings.shadow_divisor.at((width, height)),
+                    shadow_divisor,
                     settings.dither,
                 )?),
             },
