@@ -130,4 +130,12 @@ fn bench_gi_rejects_bad_input_clearly() {
             .split(' ')
             .collect();
     assert_fails_with(&finer, "finer than the 32x24 frame");
+    assert_fails_with(
+        &["bench", "--gi", "shadowed", "--gi-reference-samples", "0"],
+        "--gi-reference-samples",
+    );
+    assert_fails_with(
+        &["bench", "--gi", "shadowed", "--gather-divisor", "0"],
+        "out of range 1..=16 (or auto)",
+    );
 }
