@@ -105,8 +105,10 @@ pub struct GiShade {
     pub view: [u32; 4],
     /// x: 1 when the G-buffer decides which fragments are shaded (one sample a pixel).
     pub gbuffer: [u32; 4],
+    /// x: the gather's divisor; y: the indirect shadow's (of the window averages read).
+    pub upsample: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 32);
+const _: () = assert!(std::mem::size_of::<GiShade>() == 64 * MAX_RSM_LAYERS + 16 * MAX_LIGHTS + 48);
 
 impl GiShade {
     /// The uniforms for the RSM layers `views` (see [`super::rsm::rsm_views`]), `view`,
@@ -130,6 +132,7 @@ impl GiShade {
                 u32::from(filtered),
             ],
             gbuffer: [0; 4],
+            upsample: [1, 1, 0, 0],
         };
         for (layer, v) in views.iter().enumerate().take(MAX_RSM_LAYERS) {
             let Some(slot) = shade.shadow.get_mut(v.light) else {
@@ -163,16 +166,20 @@ fn view_code(view: OutputView) -> u32 {
 /// What the GI opaque pass reads besides its uniforms.
 #[derive(Clone, Copy)]
 pub struct CompositeInputs<'a> {
-    /// The upsampled indirect light.
+    /// The gather's window averages ([`super::upsample::Upsample::windows`]).
     pub indirect: &'a wgpu::TextureView,
-    /// The upsampled sums of the indirect shadow's rays.
+    /// The window averages of the indirect shadow's ray sums.
     pub blocked: &'a wgpu::TextureView,
+    /// The divisors of `indirect` and `blocked` (their sizes relative to the frame).
+    pub divisors: [u32; 2],
     /// The RSM's `[position, normal, flux, depth]` array views (`Rsm::array_views`).
     pub rsm: &'a [wgpu::TextureView; 4],
     /// The transmittance maps' array view.
     pub transmittance: &'a wgpu::TextureView,
     /// The G-buffer's positions.
     pub gbuffer_position: &'a wgpu::TextureView,
+    /// The G-buffer's normals.
+    pub gbuffer_normal: &'a wgpu::TextureView,
 }
 
 /// The GI opaque pipelines (in every stencil variant) and their `@group(2)` uniforms.
@@ -203,6 +210,11 @@ impl Composite {
             view_dimension: wgpu::TextureViewDimension::D2Array,
             multisampled: false,
         };
+        let gbuffer_texture = wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        };
         let layout = binding::layout(
             device,
             "gi.composite.layout",
@@ -225,14 +237,8 @@ impl Composite {
                 fragment(5, rsm_array),
                 fragment(6, rsm_array),
                 fragment(7, rsm_array),
-                fragment(
-                    8,
-                    wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                ),
+                fragment(8, gbuffer_texture),
+                fragment(9, gbuffer_texture),
             ],
         );
         let pipelines = ScenePipeline {
@@ -278,12 +284,15 @@ impl Composite {
         let CompositeInputs {
             indirect,
             blocked,
+            divisors: [gather_divisor, shadow_divisor],
             rsm,
             transmittance,
             gbuffer_position,
+            gbuffer_normal,
         } = *inputs;
         let shade = GiShade {
             gbuffer: [u32::from(self.samples == 1), 0, 0, 0],
+            upsample: [gather_divisor, shadow_divisor, 0, 0],
             ..*shade
         };
         ctx.queue
@@ -303,6 +312,7 @@ impl Composite {
                 (6, R::TextureView(&rsm[0])),
                 (7, R::TextureView(&rsm[1])),
                 (8, R::TextureView(gbuffer_position)),
+                (9, R::TextureView(gbuffer_normal)),
             ],
         )
     }

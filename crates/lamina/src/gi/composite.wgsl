@@ -1,9 +1,12 @@
 #program gi.composite
 #import shaders/common.wgsl
-// The GI variant of the opaque pass (composed after common.wgsl): direct light with shadows
-// from each light's RSM depth (a point light's cube map; one hard tap, or k × k filtered
-// taps, Reeves et al. 1987), plus the upsampled indirect light times the albedo, at the
-// fragment's pixel; no ambient term. In mode shadowed the indirect light is scaled by
+#import gi/lowres.wgsl
+#import gi/bilateral.wgsl
+// The GI variant of the opaque pass (composed after common.wgsl, lowres.wgsl and
+// bilateral.wgsl): direct light with shadows from each light's RSM depth (a point light's cube
+// map; one hard tap, or k × k filtered taps, Reeves et al. 1987), plus the indirect light
+// times the albedo, upsampled at the fragment's pixel from the low-resolution window averages
+// (upsample_resolve.wgsl); no ambient term. In mode shadowed the indirect light is scaled by
 // 1 − f, f = clamp(luminance(blocked.rgb) / blocked.a, 0, 1) the blocked fraction of the
 // shadow rays (blocked.rgb their blocked light, blocked.a their unshadowed luminance, both
 // upsampled alike; f = 0 where blocked.a is 0): a ratio estimator instead of the plain
@@ -29,9 +32,14 @@ struct GiShade {
     // x: 1 when the G-buffer's surface at the fragment's pixel decides visibility (one sample
     // a pixel): a fragment behind it is overwritten later and is not shaded.
     gbuffer: vec4<u32>,
+    // x: the gather's divisor; y: the indirect shadow's (the sizes of gi_indirect and
+    // gi_blocked relative to the frame).
+    upsample: vec4<u32>,
 }
 
 @group(2) @binding(0) var<uniform> gi: GiShade;
+// The window averages of the gather (frame / gather divisor) and of the indirect shadow's
+// ray sums (frame / shadow divisor), upsample.wgsl's output.
 @group(2) @binding(1) var gi_indirect: texture_2d<f32>;
 @group(2) @binding(2) var gi_blocked: texture_2d<f32>;
 @group(2) @binding(3) var gi_shadow_map: texture_depth_2d_array;
@@ -46,6 +54,9 @@ struct GiShade {
 @group(2) @binding(7) var gi_rsm_normal: texture_2d_array<f32>;
 // The G-buffer's world positions (w: 1 where it saw a surface), the frame's visible surfaces.
 @group(2) @binding(8) var gi_g_position: texture_2d<f32>;
+// The G-buffer's normals, facing the eye: with its positions, the receivers of the
+// low-resolution passes that the upsample matches.
+@group(2) @binding(9) var gi_g_normal: texture_2d<f32>;
 
 const VIEW_FINAL: u32 = 0u;
 const VIEW_DIRECT: u32 = 1u;
@@ -88,6 +99,7 @@ fn layer_transmittance(t: vec2<i32>, layer: u32) -> vec3<f32> {
 }
 
 #import gi/shadow_filter.wgsl
+#import gi/upsample_resolve.wgsl
 
 // The fraction of light `i` that reaches `world` (offset along the normal by 1.5 shadow-map
 // texels), per channel: the transmittance map's texel where the light reaches it, 0 in its
@@ -168,10 +180,21 @@ fn fs_opaque_gi(in: VertexOut) -> @location(0) vec4<f32> {
             direct += s.radiance * (lambert * light_visibility(i, in.world, n));
         }
     }
-    let gathered = textureLoad(gi_indirect, pixel, 0).rgb;
+    // The upsample's reference surface is the fragment's own, so that under MSAA a fragment
+    // that does not own its pixel's centre still finds the receivers of its surface.
+    let surface = bilateral_surface(in.world, n, frame.eye.xyz);
+    let at = vec2<u32>(pixel);
+    let shadowed = gi.view.y == 1u;
+    let shared_taps = shadowed && gi.upsample.y == gi.upsample.x;
+    let gather_size = vec2<i32>(textureDimensions(gi_indirect));
+    let up = upsample_at(surface, at, gi.upsample.x, gather_size, select(READ_INDIRECT, READ_INDIRECT | READ_BLOCKED, shared_taps));
+    let gathered = up.indirect.rgb;
     var fraction = 0.0;
-    if gi.view.y == 1u {
-        fraction = blocked_fraction(textureLoad(gi_blocked, pixel, 0));
+    if shared_taps {
+        fraction = blocked_fraction(up.blocked);
+    } else if shadowed {
+        let shadow_size = vec2<i32>(textureDimensions(gi_blocked));
+        fraction = blocked_fraction(upsample_at(surface, at, gi.upsample.y, shadow_size, READ_BLOCKED).blocked);
     }
     let unshadowed = c.rgb * gathered;
     let indirect = unshadowed * (1.0 - fraction);

@@ -15,10 +15,10 @@
 //!    per-cell linked lists, rays toward kernel texels, the light they find blocked and the
 //!    unshadowed luminance of the same rays;
 //! 5. `upsample`: a joint bilateral upsample over the `N × N` dither neighbourhood (of the
-//!    gather, and of the trace's two sums alike; one pair of passes for both where they share
-//!    a size): the window averaged at low resolution, then brought to each pixel;
+//!    gather, and of the trace's two sums alike; one pass for both where they share a size):
+//!    the window averaged at low resolution here, brought to each pixel by the composite;
 //! 6. `composite`: the opaque pass shades direct light with shadows from the RSM depth and adds
-//!    the upsampled indirect light at its pixel less its blocked fraction, so MSAA and stencil
+//!    the indirect light upsampled at its pixel less its blocked fraction, so MSAA and stencil
 //!    keep working unchanged.
 //!
 //! # Conventions shared by the passes
@@ -112,13 +112,13 @@ pub struct GiFrame {
     pub gather: gather::Gather,
     /// The glass probes: the indirect light transparent surfaces receive.
     pub glass_light: glass_light::GlassLight,
-    /// The gather upsampled to the frame size (output 0) and, in mode shadowed with the
-    /// shadow at the gather's divisor, in the same pass with the same weights, the trace's
-    /// sums (output 1).
+    /// The gather's window averages (window 0) and, in mode shadowed with the shadow at the
+    /// gather's divisor, in the same pass with the same weights, the trace's sums' (window 1);
+    /// the composite upsamples them to the frame.
     pub indirect: upsample::Upsample,
-    /// The trace's sums (blocked light, unshadowed luminance) upsampled to the frame size in
-    /// a pass of their own, where `indirect` does not upsample them (written in mode
-    /// shadowed only).
+    /// The window averages of the trace's sums (blocked light, unshadowed luminance) in a
+    /// pass of their own, where `indirect` does not average them (written in mode shadowed
+    /// only).
     pub blocked: Option<upsample::Upsample>,
     /// The GI opaque pipelines.
     pub composite: composite::Composite,
@@ -320,12 +320,15 @@ impl GiFrame {
             self.settings.shadow_filter,
             scene.light_filters().next().is_some(),
         );
+        let (blocked, shadow_divisor) = self.blocked_windows();
         let inputs = composite::CompositeInputs {
-            indirect: &self.indirect.outputs[0].view,
-            blocked: self.blocked_view(),
+            indirect: &self.indirect.windows[0].view,
+            blocked,
+            divisors: [self.indirect.divisor(), shadow_divisor],
             rsm: &self.rsm.array_views,
             transmittance: &self.rsm.transmittance.array_view,
             gbuffer_position: &self.gbuffer.position_view,
+            gbuffer_normal: &self.gbuffer.normal_view,
         };
         self.opaque_group = Some(self.composite.bind_group(ctx, &shade, &inputs));
         Ok(())
@@ -357,7 +360,7 @@ impl GiFrame {
         let res = self.resources(timer);
         self.gather.encode(ctx, encoder, &res);
         let gathered = self.gather.pass.view();
-        if self.indirect.outputs.len() == 1 {
+        if self.indirect.windows.len() == 1 {
             self.indirect
                 .encode(ctx, encoder, &res, &[gathered], self.eye);
         }
@@ -432,11 +435,12 @@ impl GiFrame {
         }
     }
 
-    /// The upsampled sums of the indirect shadow's rays (zero outside mode shadowed).
-    fn blocked_view(&self) -> &wgpu::TextureView {
+    /// The window averages of the indirect shadow's ray sums (zero outside mode shadowed)
+    /// and their divisor.
+    fn blocked_windows(&self) -> (&wgpu::TextureView, u32) {
         match &self.blocked {
-            Some(blocked) => &blocked.outputs[0].view,
-            None => &self.indirect.outputs[1].view,
+            Some(blocked) => (&blocked.windows[0].view, blocked.divisor()),
+            None => (&self.indirect.windows[1].view, self.indirect.divisor()),
         }
     }
 

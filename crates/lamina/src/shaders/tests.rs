@@ -178,7 +178,7 @@ fn host_field_offsets_match_the_shaders() {
     let composite = parse_program("gi.composite", &[]);
     assert_eq!(
         struct_members(&composite, "GiShade"),
-        host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view, gbuffer)
+        host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view, gbuffer, upsample)
     );
     let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
     assert_eq!(
