@@ -4,7 +4,7 @@
 // Walking the blocker grid along a segment: a 3D DDA over the cells (Amanatides & Woo, "A Fast
 // Voxel Traversal Algorithm for Ray Tracing", Eurographics 1987), Möller–Trumbore ray–triangle
 // tests ("Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997) on each cell's list, and a
-// mailbox: a ring of the last MAILBOX triangles tested, so a triangle listed in several cells
+// mailbox: a ring of the last eight triangles tested, so a triangle listed in several cells
 // the segment crosses is tested once. Empty space is crossed in strides: a cell of clearance
 // k ≥ 2 (grid_clearance.wgsl) is the centre of an empty cube 2k − 1 cells wide, and the walk
 // moves straight to the cell where the segment leaves that cube (Cohen & Sheffer's proximity
@@ -17,8 +17,25 @@
 // cell): grid_clearance.wgsl's output.
 @group(3) @binding(2) var<storage, read> grid_clearance: array<u32>;
 
-// Slots in the per-ray ring of recently tested triangles.
-const MAILBOX: u32 = 8u;
+// The per-ray ring of the last eight triangles tested, newest first: two vectors rather than
+// an indexed array, so that it stays in registers (lavapipe keeps a per-lane indexed array in
+// memory and gathers from it at every test).
+struct Mailbox {
+    newest: vec4<u32>,
+    oldest: vec4<u32>,
+}
+
+fn mailbox_holds(m: Mailbox, id: u32) -> bool {
+    return any(m.newest == vec4<u32>(id)) || any(m.oldest == vec4<u32>(id));
+}
+
+// `m` with `id` in front and its oldest triangle forgotten.
+fn mailbox_push(m: Mailbox, id: u32) -> Mailbox {
+    return Mailbox(
+        vec4<u32>(id, m.newest.xyz),
+        vec4<u32>(m.newest.w, m.oldest.xyz),
+    );
+}
 // Stands for "never" in the DDA's crossing distances.
 const NEVER: f32 = 3.0e38;
 
@@ -208,11 +225,7 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
         return r;
     }
     let d = p1 - p0;
-    var mailbox: array<u32, MAILBOX>;
-    for (var i = 0u; i < MAILBOX; i++) {
-        mailbox[i] = 0xffffffffu;
-    }
-    var slot = 0u;
+    var mailbox = Mailbox(vec4<u32>(0xffffffffu), vec4<u32>(0xffffffffu));
     // A walk crosses at most 3 G cells; the bound only guards against a broken state.
     let most = 3u * grid.res + 3u;
     loop {
@@ -229,11 +242,7 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
             let node = list_node(pointer);
             pointer = node.next;
             let id = node.payload.triangle;
-            var seen = false;
-            for (var i = 0u; i < MAILBOX; i++) {
-                seen = seen || mailbox[i] == id;
-            }
-            if seen {
+            if mailbox_holds(mailbox, id) {
                 continue;
             }
             r.tests += 1u;
@@ -243,8 +252,7 @@ fn grid_segment_walk(p0: vec3<f32>, p1: vec3<f32>) -> SegmentResult {
             let hit = segment_crossing(p0, d, t.a.xyz, t.b.xyz, t.c.xyz);
             let later = !opaque && hit > 0.0 && hit >= exit;
             if !later {
-                mailbox[slot] = id;
-                slot = (slot + 1u) % MAILBOX;
+                mailbox = mailbox_push(mailbox, id);
             }
             if hit > 0.0 && (opaque || (!later && hit >= w.t_enter)) {
                 r.transmittance *= passes;
