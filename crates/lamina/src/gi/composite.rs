@@ -35,6 +35,10 @@
 //! # Implementation details
 //!
 //! - No ambient term: the indirect light replaces it.
+//! - The upsample's full-resolution half runs here, at each fragment
+//!   (`upsample_resolve.wgsl`, [`super::upsample`]): the pass reads the low-resolution window
+//!   averages of the gather and of the shadow's sums, matched against the fragment's own
+//!   position and normal, and needs the G-buffer's normals besides its positions.
 //! - The shadow test offsets the point along its normal by 1.5 shadow-map texels (measured at
 //!   the point's distance for perspective maps) and compares depth without further bias.
 //! - Filtered direct shadows ([`GiSettings::shadow_filter`] `k > 1`): percentage-closer
