@@ -71,9 +71,11 @@ pub struct GiArgs {
     /// Blocker grid cells per axis (G of G³) [default: 32, or the scene's].
     #[arg(long, value_name = "G")]
     pub grid: Option<u32>,
-    /// Blocker triangles the grid bins, at most: each opaque mesh is replaced by a simplified
-    /// copy (meshoptimizer), its share of N in proportion to its triangles, at least 12 each; a
-    /// scene under N is binned exactly. 1 to 50000000 [default: 8192, or the scene's].
+    /// Blocker triangles the grid bins, at most: each blocker mesh (opaque, or transparent and
+    /// filtering the light) is replaced by a simplified copy (meshoptimizer), its share of N in
+    /// proportion to its triangles, at least 12 each; a scene under N is binned exactly. A
+    /// filtering mesh over its share is also drawn as that copy into the lights'
+    /// transmittance maps. 1 to 50000000 [default: 8192, or the scene's].
     #[arg(long, value_name = "N")]
     pub blocker_budget: Option<u32>,
     /// The gather runs at the frame size divided by D per axis, then a joint bilateral

@@ -240,9 +240,11 @@ pub struct GiSettings {
     /// Smallest VPL–receiver distance in the `1/d²` term, in world units (`r_min`).
     pub distance_guard: f32,
     /// Blocker triangles the grid bins, at most (plus [`MIN_PROXY_TRIANGLES`] per mesh): each
-    /// opaque mesh is replaced by a simplified copy, its share of this budget in proportion to
-    /// its triangles ([`crate::scene::proxy`]; the talk traced about 6,000). A scene under the
-    /// budget is binned exactly.
+    /// blocker mesh (opaque, or transparent and filtering the light) is replaced by a
+    /// simplified copy, its share of this budget in proportion to its triangles
+    /// ([`crate::scene::proxy`]; the talk traced about 6,000). A scene under the budget is
+    /// binned exactly. A filtering mesh over its share is also drawn as that copy into the
+    /// lights' transmittance maps.
     ///
     /// [`MIN_PROXY_TRIANGLES`]: crate::scene::proxy::MIN_PROXY_TRIANGLES
     pub blocker_budget: u32,

@@ -241,6 +241,12 @@ impl ProxyCache {
         self.simplified
     }
 
+    /// The index list, into the mesh's own vertices, of the simplified proxy of the mesh at
+    /// place `i` of the last [`Self::build`]; `None` where that mesh was kept exact.
+    pub fn simplified_indices(&self, i: usize) -> Option<&[u32]> {
+        self.slots.get(i)?.as_ref().map(|e| e.indices.as_slice())
+    }
+
     /// The proxies of `meshes` under `budget`, simplifying only the meshes whose proxy is not
     /// remembered.
     pub fn build(&mut self, meshes: &[&Mesh], budget: u32) -> Proxies {

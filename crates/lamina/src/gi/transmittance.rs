@@ -25,6 +25,12 @@
 //! - Filtering meshes: the transparent meshes, less the additive ones (they pass all the
 //!   light). Both faces are drawn, as the RSM draws opaque meshes: a closed transparent mesh
 //!   filters twice, as the camera sees it twice.
+//! - A filtering mesh over its share of the blocker budget is drawn as its blocker proxy
+//!   ([`crate::raster::scene::GpuMesh::light_proxy`]: the same vertices, the simplified index
+//!   list the indirect shadow's rays test), so the light's first leg through it sees the
+//!   shape its second leg does. On `mecha` (322K transparent triangles into seven RSM layers)
+//!   this pass went from 332 to 61 ms at the same RMSE against R2
+//!   (`docs/indirect-illumination.md`).
 //! - A layer coplanar with the opaque surface behind it fails the `Less` test (it is not in
 //!   front of it).
 //! - The fragment shader selects rather than branches on the draw's blend mode (lavapipe's
@@ -154,7 +160,7 @@ impl TransmittanceMap {
             .light_filters()
             .filter(|m| !outside_view_sides(m.bounds, view_proj))
         {
-            mesh.draw(&mut pass);
+            mesh.draw_light_proxy(&mut pass);
         }
     }
 }

@@ -100,11 +100,19 @@ pub fn blocker_triangles(scene: &Scene) -> Vec<Triangle> {
 /// The blocker meshes of `scene` ([`is_blocker`]), in scene order; without the transparent
 /// filters when `filters` is false ([`lamina_core::gi::GiSettings::transparent_light`] off).
 pub fn blocker_meshes(scene: &Scene, filters: bool) -> Vec<&Mesh> {
+    blocker_places(scene, filters)
+        .map(|i| &scene.meshes[i])
+        .collect()
+}
+
+/// The places in `scene.meshes` of its [`blocker_meshes`] with `filters`, in order.
+pub fn blocker_places(scene: &Scene, filters: bool) -> impl Iterator<Item = usize> + '_ {
     scene
         .meshes
         .iter()
-        .filter(|m| is_blocker(m) && (filters || !m.is_transparent()))
-        .collect()
+        .enumerate()
+        .filter(move |(_, m)| is_blocker(m) && (filters || !m.is_transparent()))
+        .map(|(i, _)| i)
 }
 
 /// The transmittance of each triangle of `proxies` (built from [`blocker_meshes`] of

@@ -135,6 +135,11 @@ pub struct GpuMesh {
     pub blend: lamina_core::scene::BlendMode,
     /// Both faces drawn; false: back faces culled ([`lamina_core::scene::Material::double_sided`]).
     pub double_sided: bool,
+    /// For a mesh that filters the GI passes' light, its blocker proxy (a simplified copy over
+    /// the same vertices, [`lamina_core::scene::proxy`]): its `u32` index buffer and index
+    /// count, which the transmittance maps draw instead of the full mesh; `None`: drawn
+    /// exact.
+    pub light_proxy: Option<(wgpu::Buffer, u32)>,
 }
 
 impl GpuMesh {
@@ -149,6 +154,27 @@ impl GpuMesh {
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..self.index_count, 0, 0..1);
+    }
+
+    /// Gives the mesh its light proxy: `indices` into its own vertices ([`Self::light_proxy`]).
+    pub fn set_light_proxy(&mut self, device: &wgpu::Device, indices: &[u32]) {
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(&format!("scene.{}.light_proxy", self.name)),
+            contents: bytemuck::cast_slice(indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        self.light_proxy = Some((buffer, indices.len() as u32));
+    }
+
+    /// [`Self::draw`] with the mesh's light proxy where it has one.
+    pub fn draw_light_proxy(&self, pass: &mut wgpu::RenderPass<'_>) {
+        let Some((indices, count)) = &self.light_proxy else {
+            return self.draw(pass);
+        };
+        pass.set_bind_group(1, &self.bind_group, &[]);
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..*count, 0, 0..1);
     }
 }
 
@@ -424,6 +450,7 @@ fn upload_mesh(
         transparent: mesh.is_transparent(),
         stencil: mesh.material.stencil,
         double_sided: mesh.material.double_sided,
+        light_proxy: None,
         blend: mesh.material.blend,
         bounds: lamina_core::scene::bounds(mesh.positions.iter()).unwrap_or(([0.0; 3], [0.0; 3])),
     }

@@ -219,26 +219,39 @@ impl Renderer {
         &self.layouts
     }
 
-    /// Uploads `scene` for this renderer, with its blocker triangles when this renderer's GI
-    /// traces them (mode shadowed or the grid view): the blocker proxies under
+    /// Uploads `scene` for this renderer. With GI on, its blocker proxies are built under
     /// [`GiSettings::blocker_budget`] (`raster::opaque_triangles::blocker_proxies`), simplified
-    /// only where a mesh's triangles changed since an earlier upload. A scene that moves is
-    /// uploaded anew for each frame.
+    /// only where a mesh's triangles changed since an earlier upload: the light filters over
+    /// their share get their proxy as their light proxy (the transmittance maps draw it), and
+    /// where this renderer's GI traces blockers (mode shadowed or the grid view) the proxies
+    /// are uploaded as the blocker triangles. A scene that moves is uploaded anew for each
+    /// frame.
     pub fn upload(&self, ctx: &Context, scene: &lamina_core::scene::Scene) -> Result<GpuScene> {
         use crate::raster::opaque_triangles::{
-            blocker_proxies, proxy_transmittances, BlockerTriangles,
+            blocker_places, blocker_proxies, proxy_transmittances, BlockerTriangles,
         };
         let mut gpu_scene = GpuScene::upload(ctx, &self.layouts, scene)?;
         let filters = self.settings.gi.transparent_light;
         gpu_scene.transparent_light = filters;
-        if self.gi.as_ref().is_some_and(|gi| gi.needs_blockers()) {
-            let proxies = {
-                let mut cache = self
-                    .proxy_cache
-                    .lock()
-                    .unwrap_or_else(std::sync::PoisonError::into_inner);
-                blocker_proxies(scene, self.settings.gi.blocker_budget, filters, &mut cache)
-            };
+        let Some(gi) = &self.gi else {
+            return Ok(gpu_scene);
+        };
+        let proxies = {
+            let mut cache = self
+                .proxy_cache
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
+            let proxies =
+                blocker_proxies(scene, self.settings.gi.blocker_budget, filters, &mut cache);
+            for (k, i) in blocker_places(scene, filters).enumerate() {
+                let mesh = &mut gpu_scene.meshes[i];
+                if let (true, Some(indices)) = (mesh.filters_light(), cache.simplified_indices(k)) {
+                    mesh.set_light_proxy(&ctx.device, indices);
+                }
+            }
+            proxies
+        };
+        if gi.needs_blockers() {
             let transmittances = proxy_transmittances(scene, filters, &proxies);
             gpu_scene.blockers = Some(BlockerTriangles::from_proxies(
                 ctx,

@@ -214,3 +214,85 @@ fn uploading_again_does_not_simplify_again() {
     let all = scene.triangle_count() as u64;
     assert_eq!((u64::from(b.count), b.source_count), (all, all));
 }
+
+/// The teapot scene with the teapot made of grey glass (`over`, α 0.6: it passes 0.4 of the
+/// light), so that it filters the light from the spot into the floor and the wall.
+fn glass_teapot_scene() -> Scene {
+    let mut scene = teapot_scene();
+    scene.meshes[2].material = Material::with_alpha([0.5; 3], 0.6);
+    scene
+}
+
+/// A light filter over its share of the blocker budget is drawn into the transmittance maps as
+/// its proxy (the same vertices, fewer triangles), in mode indirect too, where nothing is
+/// binned; under the budget it is drawn exact. Measured on lavapipe, the `direct` view at 64²
+/// (the glass teapot's filtered shadow on the floor and the wall): proxy (600-triangle budget)
+/// against full detail RMSE 2.08 (max 40 at the shadow's edge, 2.7 % of the pixels differ),
+/// no teapot at all against full detail 19.98. Bounds: the proxy within 2.6 of full detail but
+/// at least 1.0 from it (the maps do draw the proxy), and the teapot's shadow at least 16 from
+/// none.
+#[test]
+fn light_filters_over_the_budget_draw_their_proxy_into_the_transmittance_maps() {
+    let ctx = context();
+    let scene = glass_teapot_scene();
+    for mode in [GiMode::Indirect, GiMode::Shadowed] {
+        let settings_with = |budget| lamina::Settings {
+            gi: GiSettings { mode, ..gi(budget) },
+            ..settings(SIZE, SIZE)
+        };
+        let proxied = Renderer::new(&ctx, settings_with(BUDGET))
+            .expect("renderer")
+            .upload(&ctx, &scene)
+            .expect("upload");
+        let (_, count) = proxied.meshes[2]
+            .light_proxy
+            .as_ref()
+            .expect("the teapot's proxy");
+        let triangles = u64::from(*count / 3);
+        assert!(
+            triangles <= budget_bound(BUDGET, 3)
+                && triangles * 10 < scene.meshes[2].indices.len() as u64 / 3,
+            "{mode:?}: {triangles} proxy triangles for the filter"
+        );
+        let exact = Renderer::new(&ctx, settings_with(MAX_BLOCKER_BUDGET))
+            .expect("renderer")
+            .upload(&ctx, &scene)
+            .expect("upload");
+        assert!(
+            exact.meshes[2].light_proxy.is_none(),
+            "{mode:?}: under the budget, exact"
+        );
+        assert!(
+            proxied.meshes[..2].iter().all(|m| m.light_proxy.is_none()),
+            "{mode:?}: opaque meshes have no light proxy"
+        );
+    }
+    let (full, _) = frame(&ctx, &scene, gi(MAX_BLOCKER_BUDGET), OutputView::Direct);
+    let (proxy, _) = frame(&ctx, &scene, gi(BUDGET), OutputView::Direct);
+    let mut without = scene.clone();
+    without.meshes.truncate(2);
+    let (none, _) = frame(&ctx, &without, gi(BUDGET), OutputView::Direct);
+    let e_pvf = assert_close(
+        "gi_proxies_filter_proxy_vs_full",
+        SIZE,
+        SIZE,
+        &proxy,
+        &full,
+        255,
+    );
+    let e_none = assert_close(
+        "gi_proxies_filter_none_vs_full",
+        SIZE,
+        SIZE,
+        &none,
+        &full,
+        255,
+    );
+    eprintln!("direct view: proxy vs full {e_pvf:?}, no teapot vs full {e_none:?}");
+    assert!(e_pvf.rmse <= 2.6, "proxy vs full detail: {e_pvf:?}");
+    assert!(
+        e_pvf.rmse >= 1.0,
+        "the transmittance maps drew the full teapot, not its proxy: {e_pvf:?}"
+    );
+    assert!(e_none.rmse >= 16.0, "the glass teapot's shadow: {e_none:?}");
+}

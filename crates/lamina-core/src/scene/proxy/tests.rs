@@ -182,3 +182,19 @@ fn out_of_range_triangles_are_dropped_and_hashes_see_every_index() {
     assert_ne!(topology_hash(&[0, 1, 2]), topology_hash(&[0, 2, 1]));
     assert_ne!(topology_hash(&[0, 1, 2]), topology_hash(&[0, 1, 2, 0]));
 }
+
+#[test]
+fn the_cache_gives_each_simplified_proxy_as_indices_into_its_mesh() {
+    let cube = crate::scene::procedural::cube([0.0; 3], 1.0, Material::default());
+    let dense = sphere([8.0, 1.0, 0.0], 1.5, 256, 128, Material::default());
+    let mut cache = ProxyCache::new();
+    let p = cache.build(&[&dense, &cube], 2000);
+    assert!(cache.simplified_indices(1).is_none(), "the cube is exact");
+    assert!(cache.simplified_indices(2).is_none(), "no third mesh");
+    let indices = cache.simplified_indices(0).expect("the sphere is simplified");
+    assert_eq!(indices.len(), 3 * p.meshes[0].triangles as usize);
+    // The proxy's triangles are those indices into the sphere's own vertices.
+    let mut again = Vec::new();
+    push_triangles(&mut again, &dense.positions, indices);
+    assert_eq!(again, p.triangles[..p.meshes[0].triangles as usize]);
+}
