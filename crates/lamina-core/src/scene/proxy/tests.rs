@@ -191,7 +191,9 @@ fn the_cache_gives_each_simplified_proxy_as_indices_into_its_mesh() {
     let p = cache.build(&[&dense, &cube], 2000);
     assert!(cache.simplified_indices(1).is_none(), "the cube is exact");
     assert!(cache.simplified_indices(2).is_none(), "no third mesh");
-    let indices = cache.simplified_indices(0).expect("the sphere is simplified");
+    let indices = cache
+        .simplified_indices(0)
+        .expect("the sphere is simplified");
     assert_eq!(indices.len(), 3 * p.meshes[0].triangles as usize);
     // The proxy's triangles are those indices into the sphere's own vertices.
     let mut again = Vec::new();
