@@ -53,7 +53,7 @@ struct UpsampleParams {
 }
 
 /// One output of an [`Upsample`]'s window pass.
-pub struct Upsampled {
+pub struct WindowAverages {
     /// The window averages (`Rgba16Float`, at the input's size).
     pub texture: wgpu::Texture,
     /// View of `texture`.
@@ -74,7 +74,7 @@ pub struct Upsample {
     /// Invocations per workgroup side (`WORKGROUP` in the WGSL).
     workgroup: u32,
     /// The window averages, one per input in the order of `labels`, at the inputs' size.
-    pub windows: Vec<Upsampled>,
+    pub windows: Vec<WindowAverages>,
 }
 
 impl Upsample {
@@ -128,7 +128,7 @@ impl Upsample {
             .map(|label| {
                 let (texture, view) =
                     light_texture(device, &format!("gi.upsample.window.{label}"), low_size);
-                Upsampled { texture, view }
+                WindowAverages { texture, view }
             })
             .collect();
         Ok(Self {

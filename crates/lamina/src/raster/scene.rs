@@ -150,10 +150,7 @@ impl GpuMesh {
     }
     /// Binds the mesh's buffers and material, then draws it.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_bind_group(1, &self.bind_group, &[]);
-        pass.set_vertex_buffer(0, self.vertices.slice(..));
-        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..self.index_count, 0, 0..1);
+        self.draw_indexed(pass, &self.indices, self.index_count);
     }
 
     /// Gives the mesh its light proxy: `indices` into its own vertices ([`Self::light_proxy`]).
@@ -168,13 +165,18 @@ impl GpuMesh {
 
     /// [`Self::draw`] with the mesh's light proxy where it has one.
     pub fn draw_light_proxy(&self, pass: &mut wgpu::RenderPass<'_>) {
-        let Some((indices, count)) = &self.light_proxy else {
-            return self.draw(pass);
-        };
+        match &self.light_proxy {
+            Some((indices, count)) => self.draw_indexed(pass, indices, *count),
+            None => self.draw(pass),
+        }
+    }
+
+    /// Binds the mesh's vertices and material and draws the first `count` of `indices`.
+    fn draw_indexed(&self, pass: &mut wgpu::RenderPass<'_>, indices: &wgpu::Buffer, count: u32) {
         pass.set_bind_group(1, &self.bind_group, &[]);
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-        pass.draw_indexed(0..*count, 0, 0..1);
+        pass.draw_indexed(0..count, 0, 0..1);
     }
 }
 
