@@ -219,7 +219,8 @@ impl Renderer {
         &self.layouts
     }
 
-    /// Uploads `scene` for this renderer. With GI on, its blocker proxies are built under
+    /// Uploads `scene` for this renderer. With GI on, where the frame traces blockers or the
+    /// scene has light filters, its blocker proxies are built under
     /// [`GiSettings::blocker_budget`] (`raster::opaque_triangles::blocker_proxies`), simplified
     /// only where a mesh's triangles changed since an earlier upload: the light filters over
     /// their share get their proxy as their light proxy (the transmittance maps draw it), and
@@ -236,6 +237,11 @@ impl Renderer {
         let Some(gi) = &self.gi else {
             return Ok(gpu_scene);
         };
+        // The proxies serve the blocker grid and the light filters; a frame with neither
+        // simplifies nothing.
+        if !gi.needs_blockers() && gpu_scene.light_filters().next().is_none() {
+            return Ok(gpu_scene);
+        }
         let proxies = {
             let mut cache = self
                 .proxy_cache

@@ -225,7 +225,8 @@ fn glass_teapot_scene() -> Scene {
 
 /// A light filter over its share of the blocker budget is drawn into the transmittance maps as
 /// its proxy (the same vertices, fewer triangles), in mode indirect too, where nothing is
-/// binned; under the budget it is drawn exact. Measured on lavapipe, the `direct` view at 64²
+/// binned; under the budget it is drawn exact. Without a light filter, mode indirect
+/// simplifies nothing. Measured on lavapipe, the `direct` view at 64²
 /// (the glass teapot's filtered shadow on the floor and the wall): proxy (600-triangle budget)
 /// against full detail RMSE 2.08 (max 40 at the shadow's edge, 2.7 % of the pixels differ),
 /// no teapot at all against full detail 19.98. Bounds: the proxy within 2.6 of full detail but
@@ -267,6 +268,20 @@ fn light_filters_over_the_budget_draw_their_proxy_into_the_transmittance_maps() 
             "{mode:?}: opaque meshes have no light proxy"
         );
     }
+    // Mode indirect bins no blockers: with no light filter either, nothing is simplified.
+    let opaque_only = Renderer::new(
+        &ctx,
+        lamina::Settings {
+            gi: GiSettings {
+                mode: GiMode::Indirect,
+                ..gi(BUDGET)
+            },
+            ..settings(SIZE, SIZE)
+        },
+    )
+    .expect("renderer");
+    opaque_only.upload(&ctx, &teapot_scene()).expect("upload");
+    assert_eq!(opaque_only.proxy_simplifications(), 0);
     let (full, _) = frame(&ctx, &scene, gi(MAX_BLOCKER_BUDGET), OutputView::Direct);
     let (proxy, _) = frame(&ctx, &scene, gi(BUDGET), OutputView::Direct);
     let mut without = scene.clone();
