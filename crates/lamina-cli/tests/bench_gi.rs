@@ -104,38 +104,41 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
 
 #[test]
 fn bench_gi_rejects_bad_input_clearly() {
-    assert_fails_with(
-        &["bench", "--gi", "off", "--width", "8", "--height", "8"],
-        "no GI passes to measure",
-    );
-    assert_fails_with(&["bench", "--gi", "on"], "unknown GI mode");
-    assert_fails_with(
-        &["bench", "--gi", "shadowed", "--gi-sweep", "colour=1"],
-        "not a GI setting",
-    );
-    assert_fails_with(
-        &["bench", "--gi", "shadowed", "--gi-quality-size", "0x4"],
-        "positive integers",
-    );
-    assert_fails_with(
-        &[
-            "bench", "--gi", "shadowed", "--scene", "cornell", "--kernel", "9000", "--width", "8",
-            "--height", "8",
-        ],
-        "kernel",
-    );
-    // R2's pixels are a lattice over the timed frame: one finer than the frame is refused.
-    let finer: Vec<&str> =
-        "bench --gi shadowed --scene cornell --width 32 --height 24 --gi-quality-size 64x48"
-            .split(' ')
-            .collect();
-    assert_fails_with(&finer, "finer than the 32x24 frame");
-    assert_fails_with(
-        &["bench", "--gi", "shadowed", "--gi-reference-samples", "0"],
-        "--gi-reference-samples",
-    );
-    assert_fails_with(
-        &["bench", "--gi", "shadowed", "--gather-divisor", "0"],
-        "out of range 1..=16 (or auto)",
-    );
+    // Each command line (split at spaces) and what its error must say.
+    let cases = [
+        (
+            "bench --gi off --width 8 --height 8",
+            "no GI passes to measure",
+        ),
+        ("bench --gi on", "unknown GI mode"),
+        (
+            "bench --gi shadowed --gi-sweep colour=1",
+            "not a GI setting",
+        ),
+        (
+            "bench --gi shadowed --gi-quality-size 0x4",
+            "positive integers",
+        ),
+        (
+            "bench --gi shadowed --scene cornell --kernel 9000 --width 8 --height 8",
+            "kernel",
+        ),
+        // R2's pixels are a lattice over the timed frame: one finer than the frame is refused.
+        (
+            "bench --gi shadowed --scene cornell --width 32 --height 24 --gi-quality-size 64x48",
+            "finer than the 32x24 frame",
+        ),
+        (
+            "bench --gi shadowed --gi-reference-samples 0",
+            "--gi-reference-samples",
+        ),
+        (
+            "bench --gi shadowed --gather-divisor 0",
+            "out of range 1..=16 (or auto)",
+        ),
+    ];
+    for (line, needle) in cases {
+        let args: Vec<&str> = line.split(' ').collect();
+        assert_fails_with(&args, needle);
+    }
 }
