@@ -7,8 +7,11 @@
 //! ([`GI_PASSES`]: the G-buffer, the RSMs and their transmittance maps, the reduced VPL maps,
 //! the glass probes, the blocker grid, the gather, the shadow and the upsamples) and the rest
 //! of the frame (the
-//! opaque composite, transparency, encode). A frame with GI off is measured first, for
-//! comparison. Every setting runs with both gathers (the talk's local kernel and the pyramid
+//! opaque composite, transparency, encode). Each setting's frames alternate, one by one, with
+//! frames of the same scene with GI off, and its GI / GI off ratio is taken from those: the
+//! host's speed drifts by tens of percent within minutes on a CPU adapter, and a GI-off frame
+//! timed once per scene, minutes before a row, moved the ratio by more than the settings did.
+//! Every setting runs with both gathers (the talk's local kernel and the pyramid
 //! gather over the whole map), unless `--gather` picks one. Quality is the RMSE (sRGB8 steps) of
 //! the frame's `indirect` view against R2, the CPU one-bounce reference with exact visibility on
 //! both legs ([`lamina_core::reference::one_bounce`], `--gi-reference-samples` area samples per
@@ -191,6 +194,9 @@ pub struct GiRow {
     pub rest_ms: f64,
     /// Median wall-clock ms of a whole `render()` (passes, submit, image readback).
     pub wall_ms: f64,
+    /// Median wall-clock ms of a `render()` with GI off, over the frames alternated with
+    /// this row's.
+    pub off_wall_ms: f64,
     /// What GI adds to a frame's wall-clock time, relative to the frame with GI off:
     /// `(wall_ms − off_wall_ms) / off_wall_ms`.
     pub wall_gi_over_off: f64,
@@ -207,9 +213,10 @@ pub struct GiSceneRun {
     pub label: String,
     /// Triangles in the scene.
     pub triangles: usize,
-    /// Median frame ms with GI off (every pass).
+    /// Median frame ms with GI off (every pass), over all the GI-off frames of its rows.
     pub off_ms: f64,
-    /// Median wall-clock ms of a `render()` with GI off.
+    /// Median wall-clock ms of a `render()` with GI off, over all the GI-off frames of its
+    /// rows.
     pub off_wall_ms: f64,
     /// R2's own noise at the quality lattice, in sRGB8 steps RMS
     /// ([`crate::reference_view::R2Pixels::noise`]).
@@ -240,6 +247,69 @@ struct Timed {
     wall_ms: f64,
     /// Blocker triangles uploaded (the proxies) and those of the full meshes; zeros without.
     blockers: (u32, u64),
+    /// Every frame's total GPU ms (all passes) and wall-clock ms, in order.
+    frames: Vec<(f64, f64)>,
+}
+
+/// One renderer's timed frames as they come: per pass label its samples, and the wall clock.
+struct Samples {
+    renderer: Renderer,
+    scene: lamina::GpuScene,
+    passes: Vec<(String, Vec<f64>)>,
+    frames: Vec<(f64, f64)>,
+}
+
+impl Samples {
+    fn new(ctx: &Context, settings: Settings, scene: &Scene) -> Result<Self> {
+        let renderer = Renderer::new(ctx, settings)?;
+        let gpu_scene = renderer.upload(ctx, scene)?;
+        Ok(Self {
+            renderer,
+            scene: gpu_scene,
+            passes: Vec::new(),
+            frames: Vec::new(),
+        })
+    }
+
+    /// Renders one frame; records its times unless it is a warm-up frame.
+    fn frame(&mut self, ctx: &Context, scene: &Scene, timed: bool) -> Result<()> {
+        let start = std::time::Instant::now();
+        let frame = self.renderer.render(ctx, &self.scene, &scene.camera)?;
+        let wall = start.elapsed().as_secs_f64() * 1e3;
+        if !timed {
+            return Ok(());
+        }
+        if frame.pass_ms.is_empty() {
+            bail!("this adapter has no timestamp queries, so GI passes cannot be timed one by one");
+        }
+        self.frames
+            .push((frame.pass_ms.iter().map(|(_, t)| t).sum(), wall));
+        for (label, t) in frame.pass_ms {
+            match self.passes.iter_mut().find(|(l, _)| *l == label) {
+                Some((_, v)) => v.push(t),
+                None => self.passes.push((label, vec![t])),
+            }
+        }
+        Ok(())
+    }
+
+    fn medians(self) -> Timed {
+        let blockers = self
+            .scene
+            .blockers
+            .as_ref()
+            .map_or((0, 0), |b| (b.count, b.source_count));
+        Timed {
+            passes: self
+                .passes
+                .into_iter()
+                .map(|(label, v)| (label, median(v)))
+                .collect(),
+            wall_ms: median(self.frames.iter().map(|f| f.1).collect()),
+            blockers,
+            frames: self.frames,
+        }
+    }
 }
 
 /// The median of `v` (not empty).
@@ -248,50 +318,28 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Medians over `frames` frames (after `warmup`) of each pass and of the wall-clock frame.
+/// Medians over `frames` frames (after `warmup`) of each pass and of the wall-clock frame,
+/// for `settings` and for the same frame with GI off (`off`), their frames alternated one by
+/// one so that both see the host at the same speed.
 ///
 /// The wall-clock time catches work the timestamps miss: on lavapipe a compute pass's
 /// timestamps do not always bracket its work (a 256-tap upsample reads 0.03 ms).
-fn median_passes(
+fn alternated_medians(
     ctx: &Context,
     settings: Settings,
+    off: Settings,
     scene: &Scene,
     warmup: u32,
     frames: u32,
-) -> Result<Timed> {
-    let mut renderer = Renderer::new(ctx, settings)?;
-    let gpu_scene = renderer.upload(ctx, scene)?;
-    let blockers = gpu_scene
-        .blockers
-        .as_ref()
-        .map_or((0, 0), |b| (b.count, b.source_count));
-    for _ in 0..warmup {
-        renderer.render(ctx, &gpu_scene, &scene.camera)?;
+) -> Result<(Timed, Timed)> {
+    let mut on = Samples::new(ctx, settings, scene)?;
+    let mut without = Samples::new(ctx, off, scene)?;
+    for i in 0..warmup + frames {
+        let timed = i >= warmup;
+        without.frame(ctx, scene, timed)?;
+        on.frame(ctx, scene, timed)?;
     }
-    let mut samples: Vec<(String, Vec<f64>)> = Vec::new();
-    let mut walls = Vec::new();
-    for _ in 0..frames {
-        let start = std::time::Instant::now();
-        let frame = renderer.render(ctx, &gpu_scene, &scene.camera)?;
-        walls.push(start.elapsed().as_secs_f64() * 1e3);
-        if frame.pass_ms.is_empty() {
-            bail!("this adapter has no timestamp queries, so GI passes cannot be timed one by one");
-        }
-        for (label, t) in frame.pass_ms {
-            match samples.iter_mut().find(|(l, _)| *l == label) {
-                Some((_, v)) => v.push(t),
-                None => samples.push((label, vec![t])),
-            }
-        }
-    }
-    Ok(Timed {
-        passes: samples
-            .into_iter()
-            .map(|(label, v)| (label, median(v)))
-            .collect(),
-        wall_ms: median(walls),
-        blockers,
-    })
+    Ok((on.medians(), without.medians()))
 }
 
 /// The RMSE and max error of the `indirect` view of a `width × height` frame at `pixels`
@@ -354,14 +402,10 @@ pub fn measure_scene(
         gi,
         ..Settings::default()
     };
-    progress("GI off");
-    let off = GiSettings {
+    let off = frame_settings(GiSettings {
         mode: GiMode::Off,
         ..base
-    };
-    let off_timed = median_passes(ctx, frame_settings(off), scene, bench.warmup, bench.frames)?;
-    let off_ms = off_timed.passes.iter().map(|(_, t)| t).sum();
-    let off_wall_ms = off_timed.wall_ms;
+    });
     let swept: Vec<(String, GiSettings)> = match bench.sweep {
         Some(sweep) => sweep
             .values
@@ -386,12 +430,22 @@ pub fn measure_scene(
     let expected =
         crate::reference_view::r2_at(scene, bench.size, &lattice, bench.reference_samples);
     let mut rows = Vec::new();
+    let mut off_frames = Vec::new();
     for (row_label, gi) in settings {
         gi.validate()
             .map_err(|e| anyhow!("{label} {row_label}: {e}"))?;
         progress(&format!("{row_label}: timing"));
-        let timed = median_passes(ctx, frame_settings(gi), scene, bench.warmup, bench.frames)
-            .with_context(|| format!("{label} {row_label}"))?;
+        let (timed, off_timed) = alternated_medians(
+            ctx,
+            frame_settings(gi),
+            off.clone(),
+            scene,
+            bench.warmup,
+            bench.frames,
+        )
+        .with_context(|| format!("{label} {row_label}"))?;
+        let off_wall_ms = off_timed.wall_ms;
+        off_frames.extend(off_timed.frames);
         let passes = timed.passes;
         let is_gi = |l: &str| GI_PASSES.contains(&l);
         let pass_ms: Vec<(String, f64)> = GI_PASSES
@@ -427,6 +481,7 @@ pub fn measure_scene(
             gi_ms,
             rest_ms,
             wall_ms: timed.wall_ms,
+            off_wall_ms,
             wall_gi_over_off: (timed.wall_ms - off_wall_ms) / off_wall_ms,
             rmse_vs_r2,
             max_vs_r2,
@@ -435,8 +490,8 @@ pub fn measure_scene(
     Ok(GiSceneRun {
         label: label.to_owned(),
         triangles: scene.triangle_count(),
-        off_ms,
-        off_wall_ms,
+        off_ms: median(off_frames.iter().map(|f| f.0).collect()),
+        off_wall_ms: median(off_frames.iter().map(|f| f.1).collect()),
         r2_noise: expected.noise,
         rows,
     })
@@ -494,7 +549,8 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
     out.push_str(&format!(
         "\nQuality at a {}×{} lattice of the frame's pixels (R2: one bounce with exact visibility on both legs, {} area samples per pixel; \
          R2's own noise there: {:.2} sRGB8 steps RMS, so RMSEs closer than about that are not told apart). Times are medians of {} frames; \
-         GI / GI off (wall) is what GI adds to the wall-clock frame, relative to the frame without it.\n",
+         GI / GI off (wall) is what GI adds to the wall-clock frame, relative to the frame without it, \
+         whose frames alternate with the row's (the header's GI-off times are the medians over all of them).\n",
         bench.quality_size.0, bench.quality_size.1, bench.reference_samples, run.r2_noise, bench.frames
     ));
     out
