@@ -98,6 +98,12 @@ pub struct GiArgs {
     /// Pyramid gather only; the local kernel never shares [default: false, or the scene's].
     #[arg(long, value_name = "BOOL")]
     pub shared_rays: Option<bool>,
+    /// Whether the indirect-shadow rays are drawn from the receiver's own gather taps in
+    /// proportion to their light (true: far less noise in the indirect shadow, every ray walks,
+    /// at most 16 rays) or aim one per stratum of the reduced VPL map (false). Pyramid gather
+    /// only, not with --shared-rays [default: false, or the scene's].
+    #[arg(long, value_name = "BOOL")]
+    pub importance_rays: Option<bool>,
     /// Russian roulette for the indirect shadow (pyramid gather): a ray whose share of its
     /// pixel's light is below R × the mean share walks the grid only with probability
     /// share / (R × mean), weighted to stay unbiased; 0 walks every ray. 0 to 16 [default:
@@ -122,6 +128,7 @@ impl GiArgs {
             dither: self.dither.unwrap_or(base.dither),
             rays: self.rays.unwrap_or(base.rays),
             shared_rays: self.shared_rays.unwrap_or(base.shared_rays),
+            importance_rays: self.importance_rays.unwrap_or(base.importance_rays),
             shadow_roulette: self.shadow_roulette.unwrap_or(base.shadow_roulette),
             grid: self.grid.unwrap_or(base.grid),
             blocker_budget: self.blocker_budget.unwrap_or(base.blocker_budget),
@@ -191,6 +198,22 @@ mod tests {
             };
             assert_eq!(args.apply(base, None).expect("valid").shared_rays, shared);
         }
+        for importance in [false, true] {
+            let args = GiArgs {
+                importance_rays: Some(importance),
+                ..GiArgs::default()
+            };
+            assert_eq!(
+                args.apply(base, None).expect("valid").importance_rays,
+                importance
+            );
+        }
+        let clash = GiArgs {
+            importance_rays: Some(true),
+            shared_rays: Some(true),
+            ..GiArgs::default()
+        };
+        assert!(clash.apply(base, None).unwrap_err().contains("shared-rays"));
         let zero = GiArgs {
             shadow_divisor: Some(Divisor::Fixed(0)),
             ..GiArgs::default()

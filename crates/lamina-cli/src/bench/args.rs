@@ -87,7 +87,8 @@ pub struct BenchArgs {
     pub gi: Option<lamina_core::gi::GiMode>,
     /// With --gi: one GI setting and its values, e.g. kernel=16,32,80 (rsm-size, kernel,
     /// dither, rays, grid, blocker-budget, gather-divisor, shadow-divisor, shadow-filter, or
-    /// transparent-light or shared-rays, 0 or 1); every other setting stays at its base value.
+    /// transparent-light, shared-rays or importance-rays, 0 or 1); every other setting stays at
+    /// its base value.
     #[arg(long, value_parser = gi::parse_sweep, value_name = "NAME=V1,V2,...", requires = "gi")]
     pub gi_sweep: Option<gi::GiSweep>,
     /// With --gi: the quality runs render the timed frame size and compare it with R2 (one

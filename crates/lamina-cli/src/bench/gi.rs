@@ -51,7 +51,8 @@ pub const GI_PASSES: [&str; 9] = [
 #[derive(Clone, Debug, PartialEq)]
 pub struct GiSweep {
     /// The flag name: rsm-size, kernel, dither, rays, grid, blocker-budget, gather-divisor,
-    /// shadow-divisor, shadow-filter, transparent-light or shared-rays (0 off, 1 on).
+    /// shadow-divisor, shadow-filter, or transparent-light, shared-rays or importance-rays
+    /// (0 off, 1 on).
     pub name: String,
     /// The values, in order.
     pub values: Vec<u32>,
@@ -74,14 +75,15 @@ pub fn parse_sweep(spec: &str) -> std::result::Result<GiSweep, String> {
         "shadow-divisor",
         "transparent-light",
         "shared-rays",
+        "importance-rays",
         "shadow-filter",
     ]
     .contains(&name)
     {
         return Err(format!(
             "`{name}` is not a GI setting to sweep (rsm-size, kernel, dither, rays, grid, \
-             blocker-budget, gather-divisor, shadow-divisor, shadow-filter, transparent-light \
-             or shared-rays)"
+             blocker-budget, gather-divisor, shadow-divisor, shadow-filter, transparent-light, \
+             shared-rays or importance-rays)"
         ));
     }
     let values = values
@@ -130,6 +132,7 @@ impl GiSweep {
             "shadow-divisor" => s.shadow_divisor = lamina_core::gi::Divisor::Fixed(value),
             "transparent-light" => s.transparent_light = value != 0,
             "shared-rays" => s.shared_rays = value != 0,
+            "importance-rays" => s.importance_rays = value != 0,
             "shadow-filter" => s.shadow_filter = value,
             _ => s.grid = value,
         }
@@ -176,6 +179,9 @@ pub struct GiRow {
     /// The rays were shared out over the upsample window (`GiSettings::shared_rays` with the
     /// pyramid gather), not all traced at every low-resolution pixel.
     pub rays_shared: bool,
+    /// The rays were importance-sampled from the receiver's gather taps
+    /// (`GiSettings::importance_rays`).
+    pub rays_importance: bool,
     /// Grid cells per axis.
     pub grid: u32,
     /// The blocker triangle budget.
@@ -472,6 +478,7 @@ pub fn measure_scene(
             dither: gi.dither,
             rays: gi.rays,
             rays_shared: gi.shared_rays && gi.gather == GatherMode::Pyramid,
+            rays_importance: gi.importance_rays,
             grid: gi.grid,
             blocker_budget: gi.blocker_budget,
             shadow_filter: gi.shadow_filter,
@@ -527,7 +534,13 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
             r.kernel,
             r.dither,
             r.rays,
-            if r.rays_shared { " shared" } else { "" },
+            if r.rays_shared {
+                " shared"
+            } else if r.rays_importance {
+                " importance"
+            } else {
+                ""
+            },
             r.grid,
             r.blockers,
             r.blocker_source

@@ -221,8 +221,25 @@ fn gi(ui: &mut egui::Ui, gi: &mut GiSettings) {
     gi.rsm_size = 1 << rsm_log2;
     ui.add(egui::Slider::new(&mut gi.kernel, 1..=gi.rsm_size.min(256)).text("kernel K"));
     ui.add(egui::Slider::new(&mut gi.dither, 1..=gi.kernel.min(16)).text("dither N"));
-    ui.add(egui::Slider::new(&mut gi.rays, 1..=64).text("shadow rays"));
-    ui.checkbox(&mut gi.shared_rays, "share rays over the window");
+    let pyramid = gi.gather == GatherMode::Pyramid;
+    ui.add_enabled(
+        pyramid,
+        egui::Checkbox::new(&mut gi.importance_rays, "importance-sampled shadow rays"),
+    );
+    // Importance rays are the pyramid's, one reservoir per ray, and never shared.
+    gi.importance_rays &= pyramid;
+    let most_rays = if gi.importance_rays {
+        lamina_core::gi::MAX_IMPORTANCE_RAYS
+    } else {
+        64
+    };
+    ui.add(egui::Slider::new(&mut gi.rays, 1..=most_rays).text("shadow rays"));
+    gi.rays = gi.rays.min(most_rays);
+    ui.add_enabled(
+        !gi.importance_rays,
+        egui::Checkbox::new(&mut gi.shared_rays, "share rays over the window"),
+    );
+    gi.shared_rays &= !gi.importance_rays;
     ui.add(egui::Slider::new(&mut gi.grid, 4..=128).text("grid G"));
     ui.add(
         egui::Slider::new(

@@ -229,6 +229,12 @@ pub struct GiSettings {
     /// (interleaved sampling, as the talk's dithered gather) rather than all traced at every
     /// low-resolution pixel. Pyramid gather only: the local kernel's strata differ per pixel.
     pub shared_rays: bool,
+    /// The pyramid's indirect-shadow rays are drawn from the receiver's own gather taps in
+    /// proportion to the light each brings (weighted reservoir sampling over `rays` groups of
+    /// them, at most [`MAX_IMPORTANCE_RAYS`]) instead of one per stratum of the reduced map:
+    /// far less noise in the blocked fraction, but every ray walks the grid (the strata rays
+    /// skip the unlit and play [`Self::shadow_roulette`]). Pyramid gather only, not shared.
+    pub importance_rays: bool,
     /// Blocker grid cells per axis, `G` of `G³` (the talk: 32).
     pub grid: u32,
     /// The gather runs at the frame size divided by this per axis (2: a quarter of the pixels;
@@ -270,6 +276,7 @@ impl Default for GiSettings {
             dither: 4,
             rays: 9,
             shared_rays: false,
+            importance_rays: false,
             shadow_roulette: DEFAULT_SHADOW_ROULETTE,
             grid: 32,
             gather_divisor: Divisor::Auto,
@@ -288,6 +295,9 @@ pub const MAX_RSM_SIZE: u32 = 4096;
 pub const MAX_GRID: u32 = 128;
 /// Largest accepted shadow ray count per pixel.
 pub const MAX_RAYS: u32 = 256;
+/// Most [`GiSettings::rays`] with [`GiSettings::importance_rays`] (a receiver keeps one
+/// reservoir per ray in registers; `MAX_GROUPS` in `importance_rays.wgsl`).
+pub const MAX_IMPORTANCE_RAYS: u32 = 16;
 /// The default [`GiSettings::shadow_roulette`]: rays below half the mean share play it.
 pub const DEFAULT_SHADOW_ROULETTE: f32 = 0.5;
 /// Largest accepted [`GiSettings::shadow_roulette`].
@@ -313,6 +323,24 @@ impl GiSettings {
         check("kernel", self.kernel, 1, self.rsm_size)?;
         check("dither", self.dither, 1, self.kernel)?;
         check("rays", self.rays, 1, MAX_RAYS)?;
+        if self.importance_rays {
+            if self.gather != GatherMode::Pyramid {
+                return Err(format!(
+                    "GI setting importance-rays needs the pyramid gather, whose taps the rays                      are drawn from; --gather {} has its own kernel rays",
+                    self.gather
+                ));
+            }
+            if self.shared_rays {
+                return Err("GI settings importance-rays and shared-rays do not go together:                             importance rays are drawn per receiver"
+                    .to_owned());
+            }
+            if self.rays > MAX_IMPORTANCE_RAYS {
+                return Err(format!(
+                    "GI setting rays = {} is out of range 1..={MAX_IMPORTANCE_RAYS} with                      importance-rays (one reservoir per ray)",
+                    self.rays
+                ));
+            }
+        }
         check("grid", self.grid, 1, MAX_GRID)?;
         self.gather_divisor.check("gather-divisor")?;
         self.shadow_divisor.check("shadow-divisor")?;
@@ -375,6 +403,53 @@ mod tests {
         assert_eq!((s.rsm_size, s.kernel, s.rays, s.grid), (512, 80, 9, 32));
         assert_eq!(s.shadow_filter, DEFAULT_SHADOW_FILTER);
         assert_eq!(s.validate(), Ok(()));
+    }
+
+    #[test]
+    fn importance_rays_need_the_pyramid_unshared_and_at_most_their_reservoirs() {
+        let importance = GiSettings {
+            importance_rays: true,
+            ..GiSettings::default()
+        };
+        assert_eq!(importance.validate(), Ok(()));
+        let most = GiSettings {
+            rays: MAX_IMPORTANCE_RAYS,
+            ..importance
+        };
+        assert_eq!(most.validate(), Ok(()));
+        for (bad, named) in [
+            (
+                GiSettings {
+                    gather: GatherMode::Local,
+                    ..importance
+                },
+                "pyramid",
+            ),
+            (
+                GiSettings {
+                    shared_rays: true,
+                    ..importance
+                },
+                "shared-rays",
+            ),
+            (
+                GiSettings {
+                    rays: MAX_IMPORTANCE_RAYS + 1,
+                    ..importance
+                },
+                "rays = 17",
+            ),
+        ] {
+            let message = bad.validate().unwrap_err();
+            assert!(message.contains(named), "{message}");
+        }
+        // Without importance rays, the same settings are fine.
+        let strata = GiSettings {
+            gather: GatherMode::Local,
+            rays: MAX_IMPORTANCE_RAYS + 1,
+            ..GiSettings::default()
+        };
+        assert_eq!(strata.validate(), Ok(()));
     }
 
     #[test]

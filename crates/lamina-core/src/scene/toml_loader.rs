@@ -58,6 +58,8 @@ struct GiEntry {
     shadow_filter: Option<u32>,
     #[serde(alias = "shared-rays")]
     shared_rays: Option<bool>,
+    #[serde(alias = "importance-rays")]
+    importance_rays: Option<bool>,
     #[serde(alias = "shadow-roulette")]
     shadow_roulette: Option<f32>,
 }
@@ -318,6 +320,7 @@ fn gi_settings(entry: &GiEntry) -> std::result::Result<GiSettings, String> {
         dither: entry.dither.unwrap_or(d.dither),
         rays: entry.rays.unwrap_or(d.rays),
         shared_rays: entry.shared_rays.unwrap_or(d.shared_rays),
+        importance_rays: entry.importance_rays.unwrap_or(d.importance_rays),
         shadow_roulette: entry.shadow_roulette.unwrap_or(d.shadow_roulette),
         grid: entry.grid.unwrap_or(d.grid),
         gather_divisor: divisor(&entry.gather_divisor, d.gather_divisor)?,

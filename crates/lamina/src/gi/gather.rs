@@ -8,6 +8,9 @@
 //!   size − 1)` (`lowres.wgsl`): its G-buffer position and normal are the receiver.
 //! - The dither position is `g` itself, so neighbouring gather pixels visit disjoint subsets,
 //!   which the bilateral upsample ([`super::upsample`]) averages back together.
+//! - The pyramid gather's taps (cells, blocks and texels of every map) are walked by
+//!   `pyramid_taps.wgsl`, which the importance-sampled indirect shadow shares
+//!   ([`super::trace`]); both read the dither `N` from `KernelParams::guard.w`.
 //! - The result leaves out the receiver's albedo: see [`crate::gi`].
 
 use crate::gi::compute::compute_pipeline;
@@ -40,7 +43,7 @@ impl Gather {
                 s.dither,
                 s.rsm_size,
             ],
-            [s.distance_guard, 0.0, 0.0],
+            [s.distance_guard, 0.0, 0.0, s.dither as f32],
             |layout| compute_pipeline(ctx, program, "cs_gather", &[Some(layout)]),
         )?;
         Ok(Self { pass })

@@ -17,7 +17,8 @@ struct KernelParams {
     /// The RSM layer count, then the reduced VPL map's cells per side, texels per cell and
     /// texels per block (1: no block level).
     counts: [u32; 4],
-    /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal.
+    /// `r_min`, then (the trace) the rays' normal offset as a fraction of the grid's diagonal
+    /// and the roulette's bar, then the gather's dither `N` (the pyramid's taps).
     guard: [f32; 4],
 }
 
@@ -44,7 +45,7 @@ impl KernelPass {
     /// The pass of `program` (its name is the pass's label; its `WORKGROUP` the workgroup side)
     /// over a `frame_size` frame at `frame / kernel[0]`, writing its output texture
     /// `output_label` ([`light_texture`]), with `kernel` and
-    /// `guard` its `KernelParams::kernel` and the first three of `KernelParams::guard`; `pipeline`
+    /// `guard` its `KernelParams::kernel` and `KernelParams::guard`; `pipeline`
     /// builds the pipeline from group 0's layout.
     pub fn new(
         ctx: &Context,
@@ -52,7 +53,7 @@ impl KernelPass {
         output_label: &str,
         frame_size: (u32, u32),
         kernel: [u32; 4],
-        guard: [f32; 3],
+        guard: [f32; 4],
         pipeline: impl FnOnce(&wgpu::BindGroupLayout) -> Result<wgpu::ComputePipeline>,
     ) -> Result<Self> {
         let device = &ctx.device;
@@ -90,7 +91,7 @@ impl KernelPass {
             size: [size.0, size.1, frame_size.0, frame_size.1],
             kernel,
             counts: [0; 4],
-            guard: [guard[0], guard[1], guard[2], 0.0],
+            guard,
         };
         let (texture, view) = light_texture(device, output_label, size);
         Ok(Self {

@@ -16,7 +16,8 @@ struct KernelParams {
     counts: vec4<u32>,
     // x: r_min; y (the trace): the receiver's and the VPL's offset along their normals, as a
     // fraction of the grid's diagonal; z (the pyramid trace): its Russian roulette's bar as a
-    // fraction of the mean ray's share (0: every ray walks).
+    // fraction of the mean ray's share (0: every ray walks); w: the gather's dither N, the
+    // step of the pyramid's taps (pyramid_taps.wgsl) in the gather and the importance rays.
     guard: vec4<f32>,
 }
 

@@ -34,6 +34,12 @@
 //!   ([`GiSettings::shadow_roulette`]): the unshadowed sum first, then a ray whose share of it
 //!   is below the bar walks with probability share / bar, its blocked light weighted by the
 //!   inverse (`trace.wgsl`).
+//! - With [`GiSettings::importance_rays`] the pyramid's rays are drawn instead from the
+//!   receiver's own gather taps (`pyramid_taps.wgsl`, the same dithered cells, blocks and
+//!   texels as its gather) in proportion to the light each brings: the taps are dealt in turn
+//!   to `rays` groups, each keeps one by weighted reservoir sampling, and its ray counts the
+//!   group's luminance total over the kept tap's (`importance_rays.wgsl`). The unshadowed sum
+//!   is then the taps' exact total; no strata table is bound (the program's `RAYS` variant).
 //! - A ray is the open segment from the receiver to the VPL, both moved along their normals by
 //!   [`NORMAL_OFFSET`] of the grid's diagonal so neither surface blocks its own ray. It walks
 //!   the grid with `grid_walk.wgsl` (3D DDA, Möller–Trumbore, a mailbox of recent triangles).
@@ -270,8 +276,14 @@ impl IndirectShadow {
             .map_err(|reason| Error::invalid(crate::error::Setting::Gi, reason))?;
         ctx.check_size(width, height)?;
         let s = settings;
-        let program = crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name())])?;
-        let strata_layout = (s.gather == GatherMode::Pyramid).then(|| {
+        let rays = if s.importance_rays {
+            "importance"
+        } else {
+            "strata"
+        };
+        let program =
+            crate::shaders::program("gi.shadow", &[("GATHER", s.gather.name()), ("RAYS", rays)])?;
+        let strata_layout = (s.gather == GatherMode::Pyramid && !s.importance_rays).then(|| {
             crate::gpu::binding::layout(
                 &ctx.device,
                 "gi.shadow.strata.layout",
@@ -289,7 +301,12 @@ impl IndirectShadow {
                 s.rays,
                 s.rsm_size,
             ],
-            [s.distance_guard, NORMAL_OFFSET, s.shadow_roulette],
+            [
+                s.distance_guard,
+                NORMAL_OFFSET,
+                s.shadow_roulette,
+                s.dither as f32,
+            ],
             |layout| {
                 compute_pipeline(
                     ctx,

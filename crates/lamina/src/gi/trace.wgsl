@@ -1,5 +1,6 @@
 #program gi.shadow
 #variant GATHER pyramid local
+#variant RAYS strata importance
 #import gi/rsm_kernel.wgsl
 #import gi/grid_walk.wgsl
 // The indirect shadow (Yang & McKee, SIGGRAPH 2010 course; Gruen, GPU Pro 2), composed after
@@ -24,6 +25,8 @@
 // weighted by the stratum's cell count, so receivers outside a light's map are shadowed too.
 // The strata are then the same for every pixel: trace.rs computes them once (`strata`,
 // `stratum_stride`) into `pyramid_strata`, and a ray costs no integer division but its step.
+// With RAYS == importance (pyramid only) the rays are drawn from the receiver's gather taps in
+// proportion to their light instead (importance_rays.wgsl), and no strata table is bound.
 
 // Rec. 709 luminance weights.
 const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
@@ -31,6 +34,7 @@ const LUMINANCE: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 @group(0) @binding(7) var blocked_out: texture_storage_2d<rgba16float, write>;
 
 #if GATHER == pyramid
+#if RAYS == strata
 // One stratum of the whole reduced map: its first cell, its size, the stride of its step per
 // axis and its ray's weight (its cell count). `GpuStratum` in trace.rs.
 struct PyramidStratum {
@@ -51,6 +55,7 @@ struct PyramidStrata {
 }
 
 @group(1) @binding(0) var<storage, read> pyramid: PyramidStrata;
+#endif
 #endif
 #if GATHER == local
 
@@ -130,21 +135,30 @@ fn ray_term(
 #endif
 
 #if GATHER == pyramid
+#if RAYS == strata
 // The cell pass pixel `dither` sends stratum `s`'s ray to: (dither · stride) mod size per axis
 // from its origin, stratum_step's (dither mod size) · stride mod size (the pass's pixels times
 // a stride of at most the map's cells stay far below 2³²).
 fn stratum_cell(s: PyramidStratum, dither: vec2<u32>) -> vec2<i32> {
     return vec2<i32>(s.origin + dither * s.stride % s.size);
 }
+#endif
 
 // A uniform draw in [0, 1) for ray `ray` of pass pixel `pixel` (a PCG hash, O'Neill 2014, as
-// in Jarzynski & Olano, JCGT 2020).
+// in Jarzynski & Olano, JCGT 2020): the strata rays' roulette, the importance rays' seed.
 fn roulette_draw(pixel: vec2<u32>, ray: u32) -> f32 {
     var h = pixel.x * 747796405u + pixel.y * 2891336453u + ray * 277803737u + 1u;
     h = ((h >> ((h >> 28u) + 4u)) ^ h) * 277803737u;
     h = (h >> 22u) ^ h;
     return f32(h >> 8u) * (1.0 / 16777216.0);
 }
+#endif
+
+#if GATHER == pyramid
+#if RAYS == importance
+#import gi/pyramid_taps.wgsl
+#import gi/importance_rays.wgsl
+#endif
 #endif
 
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
@@ -155,6 +169,10 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     let p0 = p + n * offset;
     var sum = vec4<f32>(0.0);
 #if GATHER == pyramid
+#if RAYS == importance
+    sum = importance_blocked(layer, p, n, p0, offset, dither);
+#endif
+#if RAYS == strata
     let side = pyramid.window;
     let first = (dither.x % side + side * (dither.y % side)) % pyramid.classes;
     let strata = arrayLength(&pyramid.strata);
@@ -191,6 +209,7 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
         }
         sum += vec4<f32>(walked_blocked(vpl, p0, offset) * (s.weight / q), 0.0);
     }
+#endif
 #endif
 #if GATHER == local
     let kernel = kernel_centre(layer, p);

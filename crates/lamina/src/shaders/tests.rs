@@ -180,7 +180,7 @@ fn host_field_offsets_match_the_shaders() {
         struct_members(&composite, "GiShade"),
         host_members!(crate::gi::composite::GiShade: light_view_proj, shadow, view, gbuffer, upsample)
     );
-    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
+    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid"), ("RAYS", "strata")]);
     assert_eq!(
         struct_members(&trace, "PyramidStratum"),
         host_members!(crate::gi::trace::GpuStratum: origin, size, stride, weight, pad)
@@ -259,7 +259,7 @@ fn host_layouts_match_the_shaders() {
         struct_size(&composite, "GiShade"),
         size(std::mem::size_of::<crate::gi::composite::GiShade>())
     );
-    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid")]);
+    let trace = parse_program("gi.shadow", &[("GATHER", "pyramid"), ("RAYS", "strata")]);
     assert_eq!(
         struct_size(&trace, "PyramidStratum"),
         size(std::mem::size_of::<crate::gi::trace::GpuStratum>())
@@ -341,4 +341,17 @@ fn constants_come_from_the_wgsl() {
     assert!(scan.source.contains("const BLOCK: u32 = 256u;"));
     assert_eq!(scan.constant("BLOCK").unwrap(), 256);
     assert!(scan.constant("NO_SUCH_CONSTANT").is_err());
+}
+
+#[test]
+fn importance_rays_keep_as_many_reservoirs_as_the_settings_allow_rays() {
+    let trace = crate::shaders::program(
+        "gi.shadow",
+        &[("GATHER", "pyramid"), ("RAYS", "importance")],
+    )
+    .unwrap();
+    assert_eq!(
+        trace.constant("MAX_GROUPS").unwrap(),
+        lamina_core::gi::MAX_IMPORTANCE_RAYS
+    );
 }

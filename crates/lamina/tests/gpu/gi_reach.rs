@@ -315,6 +315,11 @@ fn linear_red(rgba: &[u8], keep: &[bool]) -> f64 {
 /// the plate over its unshadowed indirect light without it (64×48, RSM 64², K 16, N 2, 16
 /// rays, grid 16³). Returns (R2, GPU).
 fn kept_behind_plate(material: Material) -> (f64, f64) {
+    kept_behind_plate_with(material, false)
+}
+
+/// [`kept_behind_plate`] with the shadow rays importance-sampled or not.
+fn kept_behind_plate_with(material: Material, importance_rays: bool) -> (f64, f64) {
     let with = wall_floor_and_plate(material);
     let without = wall_and_floor();
     // Floor pixels behind the plate: facing up, between the plate (z = 0.3) and z = 1.3 (the
@@ -337,6 +342,7 @@ fn kept_behind_plate(material: Material) -> (f64, f64) {
             mode,
             rays: 16,
             grid: 16,
+            importance_rays,
             ..gi(GatherMode::Pyramid)
         };
         indirect_view(&context(), scene, gi, (WIDTH, HEIGHT))
@@ -352,6 +358,22 @@ fn kept_behind_plate(material: Material) -> (f64, f64) {
 fn behind_a_plate_the_floor_keeps_the_fraction_r2_gives() {
     let (r2_kept, gpu_kept) = kept_behind_plate(colored([0.5, 0.5, 0.5]));
     eprintln!("behind the plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}");
+    assert!(r2_kept < 0.9, "the plate hides little in R2: {r2_kept:.3}");
+    assert!(
+        (gpu_kept - r2_kept).abs() <= 0.1,
+        "kept fraction: GPU {gpu_kept:.3} against R2 {r2_kept:.3}"
+    );
+}
+
+/// [`behind_a_plate_the_floor_keeps_the_fraction_r2_gives`] with importance-sampled shadow
+/// rays. Measured on lavapipe: R2 keeps 0.195, the importance rays' shadow 0.166 (the strata rays'
+/// 0.146); a blocked ray not weighted by its group's total over its own light keeps 0.805.
+#[test]
+fn importance_rays_behind_a_plate_keep_the_fraction_r2_gives() {
+    let (r2_kept, gpu_kept) = kept_behind_plate_with(colored([0.5, 0.5, 0.5]), true);
+    eprintln!(
+        "importance rays: behind the plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}"
+    );
     assert!(r2_kept < 0.9, "the plate hides little in R2: {r2_kept:.3}");
     assert!(
         (gpu_kept - r2_kept).abs() <= 0.1,
@@ -426,6 +448,20 @@ fn read_light(ctx: &lamina::gpu::Context, texture: &wgpu::Texture) -> Vec<[f32; 
 /// `cornell` at 64² in mode shadowed with `roulette`: the gather's and the shadow pass's
 /// low-resolution outputs.
 fn cornell_low_res(ctx: &lamina::gpu::Context, roulette: f32) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
+    cornell_low_res_with(
+        ctx,
+        GiSettings {
+            shadow_roulette: roulette,
+            ..GiSettings::default()
+        },
+    )
+}
+
+/// [`cornell_low_res`] with `gi`'s rays (its mode, map, kernel and dither set as there).
+fn cornell_low_res_with(
+    ctx: &lamina::gpu::Context,
+    gi: GiSettings,
+) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
     let mut scene = lamina_core::scene::procedural::cornell();
     scene.gi = None;
     let mut renderer = lamina::Renderer::new(
@@ -436,8 +472,7 @@ fn cornell_low_res(ctx: &lamina::gpu::Context, roulette: f32) -> (Vec<[f32; 4]>,
                 rsm_size: 128,
                 kernel: 16,
                 dither: 2,
-                shadow_roulette: roulette,
-                ..GiSettings::default()
+                ..gi
             },
             ..common::settings(64, 64)
         },
@@ -498,4 +533,60 @@ fn the_shadow_rays_unshadowed_sum_estimates_the_gathered_light() {
     );
     assert!(gathered_mean > 0.0, "the gather sees light");
     assert!((ratio - 1.0).abs() <= 0.1, "ratio {ratio}");
+}
+
+/// Importance-sampled rays visit their receiver's gather taps: their unshadowed sum is the
+/// taps' exact luminance total, which is the gather's sum (times N² / π against 1 / π) at
+/// every low-resolution pixel of `cornell` at 64², up to the two outputs' f16 rounding
+/// (bound: 0.4 % per pixel). Rays drawn from a tap set other than the gather's fail it.
+#[test]
+fn importance_rays_sum_the_gathers_taps() {
+    let ctx = context();
+    let (gathered, rays) = cornell_low_res_with(
+        &ctx,
+        GiSettings {
+            importance_rays: true,
+            ..GiSettings::default()
+        },
+    );
+    assert_eq!(gathered.len(), rays.len(), "one divisor");
+    let dither_squared = 4.0;
+    let mut compared = 0;
+    let mut worst: f64 = 0.0;
+    for (g, r) in gathered.iter().zip(&rays) {
+        let expected = luminance(g) / dither_squared;
+        if expected > 1e-3 {
+            compared += 1;
+            worst = worst.max((f64::from(r[3]) / expected - 1.0).abs());
+        }
+    }
+    eprintln!("importance rays: {compared} pixels, worst relative difference {worst:.2e}");
+    assert!(compared > 500, "only {compared} lit low-resolution pixels");
+    assert!(worst <= 4e-3, "unshadowed sum off the gather's by {worst}");
+}
+
+/// Importance-sampled rays estimate the blocked light without bias whatever their count:
+/// `cornell` at 64² with 16 rays and with 2 per receiver, the frame's blocked light (the
+/// luminance of the shadow pass's rgb, summed) agrees. Measured on lavapipe: 0.979; bound
+/// ± 0.05. A blocked ray not weighted by its group's total over its own light reads 0.235.
+#[test]
+fn importance_rays_blocked_light_does_not_depend_on_their_count() {
+    let ctx = context();
+    let blocked = |rays| {
+        let (_, shadow) = cornell_low_res_with(
+            &ctx,
+            GiSettings {
+                importance_rays: true,
+                rays,
+                ..GiSettings::default()
+            },
+        );
+        shadow.iter().map(luminance).sum::<f64>()
+    };
+    let many = blocked(16);
+    let few = blocked(2);
+    let ratio = few / many;
+    eprintln!("importance rays: blocked light with 2 rays {ratio:.4} of 16 rays'");
+    assert!(many > 0.0, "the blocks shadow the bounce");
+    assert!((ratio - 1.0).abs() <= 0.05, "ratio {ratio}");
 }

@@ -267,6 +267,7 @@ fn gi_off_is_bit_identical_whatever_the_other_gi_numbers() {
         dither: 3,
         rays: 5,
         shared_rays: false,
+        importance_rays: false,
         shadow_roulette: 3.0,
         grid: 7,
         gather_divisor: lamina_core::gi::Divisor::Fixed(3),

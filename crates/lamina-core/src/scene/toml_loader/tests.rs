@@ -433,7 +433,7 @@ fn a_gi_table_sets_the_scene_settings() {
     let text = format!(
         "{mesh}[gi]\nmode = \"indirect\"\nrsm_size = 64\nkernel = 32\ndither = 2\nrays = 4\n\
          grid = 16\ngather = \"local\"\ngather-divisor = 1\nshadow_divisor = 4\ndistance-guard = 0.25\n\
-         blocker-budget = 4000\ntransparent-light = false\nshadow-filter = 5\nshared-rays = false\nshadow-roulette = 2.0\n"
+         blocker-budget = 4000\ntransparent-light = false\nshadow-filter = 5\nshared-rays = false\nimportance_rays = false\nshadow-roulette = 2.0\n"
     );
     let gi = parse(&text, base, None).unwrap().gi.unwrap();
     assert_eq!(
@@ -446,6 +446,7 @@ fn a_gi_table_sets_the_scene_settings() {
             dither: 2,
             rays: 4,
             shared_rays: false,
+            importance_rays: false,
             shadow_roulette: 2.0,
             grid: 16,
             gather_divisor: Divisor::Fixed(1),
