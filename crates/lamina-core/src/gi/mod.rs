@@ -326,17 +326,22 @@ impl GiSettings {
         if self.importance_rays {
             if self.gather != GatherMode::Pyramid {
                 return Err(format!(
-                    "GI setting importance-rays needs the pyramid gather, whose taps the rays                      are drawn from; --gather {} has its own kernel rays",
+                    "GI setting importance-rays needs the pyramid gather, whose taps the rays are \
+                     drawn from; --gather {} has its own kernel rays",
                     self.gather
                 ));
             }
             if self.shared_rays {
-                return Err("GI settings importance-rays and shared-rays do not go together:                             importance rays are drawn per receiver"
-                    .to_owned());
+                return Err(
+                    "GI settings importance-rays and shared-rays do not go together: \
+                            importance rays are drawn per receiver"
+                        .to_owned(),
+                );
             }
             if self.rays > MAX_IMPORTANCE_RAYS {
                 return Err(format!(
-                    "GI setting rays = {} is out of range 1..={MAX_IMPORTANCE_RAYS} with                      importance-rays (one reservoir per ray)",
+                    "GI setting rays = {} is out of range 1..={MAX_IMPORTANCE_RAYS} with \
+                     importance-rays (one reservoir per ray)",
                     self.rays
                 ));
             }
@@ -442,6 +447,7 @@ mod tests {
         ] {
             let message = bad.validate().unwrap_err();
             assert!(message.contains(named), "{message}");
+            assert!(!message.contains("  "), "{message}");
         }
         // Without importance rays, the same settings are fine.
         let strata = GiSettings {
