@@ -215,10 +215,11 @@ pub struct GiSettings {
     /// Dither `N`: the gather visits one texel in `N × N` of the kernel, chosen by screen
     /// position modulo `N`, and scales by `N²`.
     pub dither: u32,
-    /// Shadow rays per receiver toward kernel texels (the talk: 9): one per stratum of its
-    /// VPLs. With [`Self::shared_rays`] and the pyramid gather, the `N × N` low-resolution
-    /// pixels the upsample averages share them out, each tracing `⌈rays / N²⌉` at most;
-    /// otherwise every low-resolution pixel traces all of them.
+    /// Shadow rays per receiver and RSM layer toward kernel texels (the talk: 9): one per
+    /// stratum of its VPLs. With [`Self::shared_rays`] and the pyramid gather, the `N × N`
+    /// low-resolution pixels the upsample averages share them out, each tracing `⌈rays / N²⌉`
+    /// at most; otherwise every low-resolution pixel traces all of them. With
+    /// [`Self::importance_rays`], rays per receiver for all the lights together.
     pub rays: u32,
     /// The pyramid trace's Russian roulette: a ray whose share of its pixel's unshadowed sum is
     /// below this fraction of the mean share walks the grid with probability share / (this ×
@@ -231,7 +232,8 @@ pub struct GiSettings {
     pub shared_rays: bool,
     /// The pyramid's indirect-shadow rays are drawn from the receiver's own gather taps in
     /// proportion to the light each brings (weighted reservoir sampling over `rays` groups of
-    /// them, at most [`MAX_IMPORTANCE_RAYS`]) instead of one per stratum of the reduced map:
+    /// them, at most [`MAX_IMPORTANCE_RAYS`], for all the lights together) instead of one per
+    /// stratum of each light's reduced map:
     /// far less noise in the blocked fraction, but every ray walks the grid (the strata rays
     /// skip the unlit and play [`Self::shadow_roulette`]). Pyramid gather only, not shared.
     pub importance_rays: bool,

@@ -20,7 +20,7 @@ struct Taps {
     sum: vec3<f32>,
 }
 
-fn take_tap(t: Taps, vpl: Vpl, level: u32, unit: vec2<i32>) -> Taps {
+fn take_tap(t: Taps, vpl: Vpl, level: u32, layer: u32, unit: vec2<i32>) -> Taps {
     return Taps(t.sum + vpl.term);
 }
 
@@ -53,7 +53,7 @@ fn gather_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<i32>) -> ve
                 continue;
             }
             let t = vec2<i32>(tx, ty);
-            taps = take_tap(taps, vpl_term(layer, t, p, n, r2), LEVEL_TEXEL, t);
+            taps = take_tap(taps, vpl_term(layer, t, p, n, r2), LEVEL_TEXEL, layer, t);
         }
     }
     return taps.sum;

@@ -1,8 +1,8 @@
 // The taps of the pyramid gather over one light's map (composed after rsm_kernel.wgsl), for
 // every pass that visits them: the gather sums them, the importance-sampled indirect shadow
 // (importance_rays.wgsl) draws its rays from them. The importing program defines the
-// accumulator `Taps` and `fn take_tap(t: Taps, vpl: Vpl, level: u32, unit: vec2<i32>) -> Taps`,
-// which sees every tap of the pixel's dithered subset in order.
+// accumulator `Taps` and `fn take_tap(t: Taps, vpl: Vpl, level: u32, layer: u32, unit:
+// vec2<i32>) -> Taps`, which sees every tap of the pixel's dithered subset in order.
 //
 // Every lit texel of the map reaches every receiver through three levels (vpl_map.wgsl
 // reduces each cell and each block to one VPL): the map is cut into cells (counts.y per side,
@@ -73,7 +73,7 @@ fn pyramid_ring(
             if all(u >= inner.lo) && all(u <= inner.hi) {
                 continue;
             }
-            taps = take_tap(taps, vpl_term_in(positions, normals, fluxes, layer, u, p, n, r2), level, u);
+            taps = take_tap(taps, vpl_term_in(positions, normals, fluxes, layer, u, p, n, r2), level, layer, u);
         }
     }
     return taps;

@@ -161,17 +161,27 @@ fn roulette_draw(pixel: vec2<u32>, ray: u32) -> f32 {
 #endif
 #endif
 
+// Where a receiver's rays start (its point moved off its surface along the normal) and how far
+// both ends move: NORMAL_OFFSET (trace.rs) of the grid's diagonal.
+struct RayEnds {
+    p0: vec3<f32>,
+    offset: f32,
+}
+
+fn ray_ends(p: vec3<f32>, n: vec3<f32>) -> RayEnds {
+    let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
+    return RayEnds(p + n * offset, offset);
+}
+
 // The blocked VPL sum (rgb) and the unshadowed luminance sum (a) of the rays of light `layer`
 // at a receiver (p, n), before the 1/π.
 fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
     let r2 = params.guard.x * params.guard.x;
-    let offset = params.guard.y * length(grid.cell.xyz) * f32(grid.res);
-    let p0 = p + n * offset;
+    let ends = ray_ends(p, n);
+    let offset = ends.offset;
+    let p0 = ends.p0;
     var sum = vec4<f32>(0.0);
 #if GATHER == pyramid
-#if RAYS == importance
-    sum = importance_blocked(layer, p, n, p0, offset, dither);
-#endif
 #if RAYS == strata
     let side = pyramid.window;
     let first = (dither.x % side + side * (dither.y % side)) % pyramid.classes;
@@ -244,6 +254,33 @@ fn blocked_light(layer: u32, p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> v
     return sum;
 }
 
+
+// The sum of blocked_light over the lights' RSM layers.
+fn per_light_blocked(p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
+    var sum = vec4<f32>(0.0);
+    for (var layer = 0u; layer < params.counts.x; layer++) {
+        sum += blocked_light(layer, p, n, dither);
+    }
+    return sum;
+}
+
+// The blocked light (rgb) and the unshadowed luminance (a) of every light's rays at a
+// receiver, before the 1/π: the importance rays' for all lights at once (their rays are
+// dealt over all the lights' taps), else each light's own rays'.
+fn rays_blocked(p: vec3<f32>, n: vec3<f32>, dither: vec2<u32>) -> vec4<f32> {
+#if GATHER == pyramid
+#if RAYS == importance
+    return importance_blocked(p, n, dither);
+#endif
+#if RAYS == strata
+    return per_light_blocked(p, n, dither);
+#endif
+#endif
+#if GATHER == local
+    return per_light_blocked(p, n, dither);
+#endif
+}
+
 #import gi/workgroup.wgsl
 
 @compute @workgroup_size(WORKGROUP, WORKGROUP)
@@ -254,10 +291,7 @@ fn cs_trace(@builtin(global_invocation_id) id: vec3<u32>) {
     let r = receiver(id.xy);
     var sum = vec4<f32>(0.0);
     if r.surface && grid.triangles > 0u {
-        for (var layer = 0u; layer < params.counts.x; layer++) {
-            sum += blocked_light(layer, r.position, r.normal, id.xy);
-        }
-        sum /= PI;
+        sum = rays_blocked(r.position, r.normal, id.xy) / PI;
     }
     textureStore(blocked_out, id.xy, sum);
 }

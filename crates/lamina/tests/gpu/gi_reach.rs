@@ -320,8 +320,15 @@ fn kept_behind_plate(material: Material) -> (f64, f64) {
 
 /// [`kept_behind_plate`] with the shadow rays importance-sampled or not.
 fn kept_behind_plate_with(material: Material, importance_rays: bool) -> (f64, f64) {
-    let with = wall_floor_and_plate(material);
-    let without = wall_and_floor();
+    kept_behind_plate_in(
+        wall_floor_and_plate(material),
+        wall_and_floor(),
+        importance_rays,
+    )
+}
+
+/// [`kept_behind_plate`] for the scene `with` the plate and the same scene `without` it.
+fn kept_behind_plate_in(with: Scene, without: Scene, importance_rays: bool) -> (f64, f64) {
     // Floor pixels behind the plate: facing up, between the plate (z = 0.3) and z = 1.3 (the
     // camera sees them directly, not through the plate).
     let behind: Vec<bool> =
@@ -374,6 +381,35 @@ fn importance_rays_behind_a_plate_keep_the_fraction_r2_gives() {
     eprintln!(
         "importance rays: behind the plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}"
     );
+    assert!(r2_kept < 0.9, "the plate hides little in R2: {r2_kept:.3}");
+    assert!(
+        (gpu_kept - r2_kept).abs() <= 0.1,
+        "kept fraction: GPU {gpu_kept:.3} against R2 {r2_kept:.3}"
+    );
+}
+
+/// [`importance_rays_behind_a_plate_keep_the_fraction_r2_gives`] lit by a point light where
+/// the spot was: its cube map is six RSM layers, whose taps the importance rays pool (the
+/// wall's VPLs on one face, the floor's on another), so a ray must walk to the kept tap's own
+/// layer. The plate is black, so that the light it now receives bounces nowhere. Measured on
+/// lavapipe: R2 keeps 0.195, the importance rays 0.174; rays that walked to layer 0's
+/// texel whatever the tap's layer keep 0.976.
+#[test]
+fn importance_rays_pool_a_point_lights_six_maps() {
+    let point = |mut scene: Scene| {
+        scene.lights = vec![Light::Point {
+            position: [0.0, 1.2, 1.0],
+            color: [1.0, 1.0, 1.0],
+            intensity: 6.0,
+        }];
+        scene
+    };
+    let (r2_kept, gpu_kept) = kept_behind_plate_in(
+        point(wall_floor_and_plate(colored([0.0, 0.0, 0.0]))),
+        point(wall_and_floor()),
+        true,
+    );
+    eprintln!("importance rays, point light: behind the plate the floor keeps: R2 {r2_kept:.3}, GPU {gpu_kept:.3}");
     assert!(r2_kept < 0.9, "the plate hides little in R2: {r2_kept:.3}");
     assert!(
         (gpu_kept - r2_kept).abs() <= 0.1,
