@@ -3,8 +3,9 @@
 // (pyramid_taps.wgsl: the dithered 1-in-N² subset of cells, blocks and texels of every light's
 // maps) and draws its rays from them in proportion to the light each brings, R = rays for all
 // the lights together (a point light's six cube faces are six maps: rays per light would walk
-// six times as many). The taps that bring light are dealt in turn to R groups; each group keeps one of its taps, drawn with
-// probability (its luminance) / (the group's luminance total) by weighted reservoir sampling
+// six times as many). The taps that bring light are dealt in turn to R groups; each group
+// keeps one of its taps, drawn with probability (its luminance) / (the group's luminance
+// total) by weighted reservoir sampling
 // (Chao, "A general purpose unequal probability sampling plan", Biometrika 1982), and its
 // ray walks to that tap's VPL. A blocked ray counts its VPL's term times total / (its
 // luminance), an unbiased estimate of the group's blocked light; the unshadowed luminance is
