@@ -92,6 +92,25 @@ fn bench_gi_reports_every_pass_the_quality_and_writes_json_and_a_chart() {
             "pyramid {pyramid} not well below local {local}"
         );
     }
+    // Each row's ratio comes from its own GI-off frames, alternated with its GI frames; the
+    // header's GI-off time is the median over all of them.
+    let offs: Vec<f64> = rows
+        .iter()
+        .map(|r| r["off_wall_ms"].as_f64().expect("off_wall_ms"))
+        .collect();
+    let scene_off = doc["scenes"][0]["off_wall_ms"].as_f64().expect("scene off");
+    let (lo, hi) = offs
+        .iter()
+        .fold((f64::MAX, 0.0_f64), |(lo, hi), &o| (lo.min(o), hi.max(o)));
+    assert!(
+        lo > 0.0 && (lo..=hi).contains(&scene_off),
+        "{offs:?} {scene_off}"
+    );
+    for (row, off) in rows.iter().zip(&offs) {
+        let wall = row["wall_ms"].as_f64().expect("wall");
+        let ratio = row["wall_gi_over_off"].as_f64().expect("ratio");
+        assert!(((wall - off) / off - ratio).abs() < 1e-9, "{row}");
+    }
     for row in rows {
         assert!(row["wall_ms"].as_f64().expect("wall") > 0.0, "{row}");
         // Cornell's 32 triangles are under the default budget: binned exactly.
@@ -111,6 +130,10 @@ fn bench_gi_rejects_bad_input_clearly() {
             "no GI passes to measure",
         ),
         ("bench --gi on", "unknown GI mode"),
+        (
+            "bench --gi shadowed --gather local --importance-rays true --width 8 --height 8",
+            "needs the pyramid gather",
+        ),
         (
             "bench --gi shadowed --gi-sweep colour=1",
             "not a GI setting",
