@@ -1,5 +1,5 @@
-//! The G-buffer pass: world position, eye-facing normal and albedo of the opaque surfaces at
-//! the full frame size, single-sampled, for the gather, the indirect shadow and the bilateral
+//! The G-buffer pass: world position and eye-facing normal of the opaque surfaces at the full
+//! frame size, single-sampled, for the gather, the indirect shadow and the bilateral
 //! upsample (the deferred inputs of Yang & McKee's indirect illumination, SIGGRAPH 2010).
 //!
 //! # Implementation details
@@ -9,7 +9,7 @@
 //! buffer, so stencil-tested opaque meshes land in the G-buffer exactly where they are drawn.
 //! Transparent meshes are not in it. Formats: see [`crate::gi`].
 
-use crate::gi::resources::{GBUFFER_ALBEDO_FORMAT, GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
+use crate::gi::resources::{GBUFFER_NORMAL_FORMAT, GBUFFER_POSITION_FORMAT};
 use crate::gpu::profiler::PassTimer;
 use crate::gpu::{binding, Context};
 use crate::raster::formats::depth_stencil_format;
@@ -27,10 +27,6 @@ pub struct GBuffer {
     pub normal: wgpu::Texture,
     /// View of `normal`.
     pub normal_view: wgpu::TextureView,
-    /// `gbuffer.albedo`.
-    pub albedo: wgpu::Texture,
-    /// View of `albedo`.
-    pub albedo_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
     pipelines: MeshPipelines,
     mask_pipelines: MeshPipelines,
@@ -54,15 +50,9 @@ impl GBuffer {
         };
         let (position, position_view) = texture("gi.gbuffer.position", GBUFFER_POSITION_FORMAT);
         let (normal, normal_view) = texture("gi.gbuffer.normal", GBUFFER_NORMAL_FORMAT);
-        let (albedo, albedo_view) = texture("gi.gbuffer.albedo", GBUFFER_ALBEDO_FORMAT);
         let (_, depth_view) = texture("gi.gbuffer.depth", depth_stencil_format(ctx));
         let targets = |writes: wgpu::ColorWrites| {
-            [
-                GBUFFER_POSITION_FORMAT,
-                GBUFFER_NORMAL_FORMAT,
-                GBUFFER_ALBEDO_FORMAT,
-            ]
-            .map(|format| {
+            [GBUFFER_POSITION_FORMAT, GBUFFER_NORMAL_FORMAT].map(|format| {
                 Some(wgpu::ColorTargetState {
                     format,
                     blend: None,
@@ -95,8 +85,6 @@ impl GBuffer {
             position_view,
             normal,
             normal_view,
-            albedo,
-            albedo_view,
             depth_view,
             pipelines,
             mask_pipelines,
@@ -122,11 +110,7 @@ impl GBuffer {
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("gi.gbuffer"),
             timestamp_writes: timer.render_pass("gi.gbuffer"),
-            color_attachments: &[
-                clear(&self.position_view),
-                clear(&self.normal_view),
-                clear(&self.albedo_view),
-            ],
+            color_attachments: &[clear(&self.position_view), clear(&self.normal_view)],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &self.depth_view,
                 depth_ops: Some(wgpu::Operations {

@@ -1,12 +1,12 @@
 #program gi.gbuffer
 #import shaders/common.wgsl
-// The G-buffer of the opaque surfaces (composed after common.wgsl): world position, the normal
-// flipped to face the eye as shade() flips it, and the albedo with a lit/unlit flag.
+// The G-buffer of the opaque surfaces (composed after common.wgsl): world position and the
+// normal flipped to face the eye as shade() flips it. No albedo: the composite applies it at
+// each fragment.
 
 struct GbufferOut {
     @location(0) position: vec4<f32>,
     @location(1) normal: vec4<f32>,
-    @location(2) albedo: vec4<f32>,
 }
 
 @fragment
@@ -18,6 +18,5 @@ fn fs_gbuffer(in: VertexOut) -> GbufferOut {
     var out: GbufferOut;
     out.position = vec4<f32>(in.world, 1.0);
     out.normal = vec4<f32>(eye_facing(in.normal, in.world), 0.0);
-    out.albedo = vec4<f32>(c.rgb, select(1.0, 0.0, draw.flags.x > 0.5));
     return out;
 }

@@ -46,7 +46,6 @@
 //!   opaque surface covers the pixel centre, 0 on the background.
 //! - `gbuffer.normal`: `Rgba16Float`; xyz unit normal flipped to face the eye (as `shade()`
 //!   does), w unused.
-//! - `gbuffer.albedo`: `Rgba16Float`; rgb linear albedo, a = 1 for a lit receiver, 0 unlit.
 //! - The RSM, one array layer per view (a light's map, or a face of a point light's cube
 //!   map; [`rsm::rsm_views`]), `rsm_size²`: `rsm.position` `Rgba32Float` (w = 1
 //!   where a surface was drawn), `rsm.normal` `Rgba16Float` (the surface normal flipped toward
@@ -244,7 +243,6 @@ impl GiFrame {
         GiResources {
             gbuffer_position: &self.gbuffer.position_view,
             gbuffer_normal: &self.gbuffer.normal_view,
-            gbuffer_albedo: &self.gbuffer.albedo_view,
             rsm_position: position,
             rsm_normal: normal,
             rsm_flux: flux,

@@ -9,8 +9,6 @@ use lamina_core::gi::GiSettings;
 pub const GBUFFER_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// The G-buffer normal format.
 pub const GBUFFER_NORMAL_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The G-buffer albedo format.
-pub const GBUFFER_ALBEDO_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 /// The RSM position format.
 pub const RSM_POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// The RSM normal format.
@@ -32,8 +30,6 @@ pub struct GiResources<'a> {
     pub gbuffer_position: &'a wgpu::TextureView,
     /// `gbuffer.normal` (`Rgba16Float`).
     pub gbuffer_normal: &'a wgpu::TextureView,
-    /// `gbuffer.albedo` (`Rgba16Float`).
-    pub gbuffer_albedo: &'a wgpu::TextureView,
     /// `rsm.position` (`Rgba32Float`, `D2Array`, one layer per view).
     pub rsm_position: &'a wgpu::TextureView,
     /// `rsm.normal` (`Rgba16Float`, `D2Array`).

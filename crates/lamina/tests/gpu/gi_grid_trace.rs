@@ -136,7 +136,6 @@ fn trace(
     let s = settings();
     let g_position = texture(ctx, "test.g.position", F::Rgba32Float, FRAME);
     let g_normal = texture(ctx, "test.g.normal", F::Rgba16Float, FRAME);
-    let g_albedo = texture(ctx, "test.g.albedo", F::Rgba16Float, FRAME);
     let r_position = texture(ctx, "test.rsm.position", F::Rgba32Float, RSM);
     let r_normal = texture(ctx, "test.rsm.normal", F::Rgba16Float, RSM);
     let r_flux = texture(ctx, "test.rsm.flux", F::Rgba16Float, RSM);
@@ -167,12 +166,6 @@ fn trace(
         ctx,
         &g_normal,
         &f16_texels(FRAME, |_| [0.0, 1.0, 0.0, 0.0]),
-        8,
-    );
-    upload(
-        ctx,
-        &g_albedo,
-        &f16_texels(FRAME, |_| [1.0, 1.0, 1.0, 1.0]),
         8,
     );
     upload(
@@ -210,7 +203,6 @@ fn trace(
     let views = [
         view(&g_position, false),
         view(&g_normal, false),
-        view(&g_albedo, false),
         view(&r_position, true),
         view(&r_normal, true),
         view(&r_flux, true),
@@ -224,14 +216,13 @@ fn trace(
     let res = GiResources {
         gbuffer_position: &views[0],
         gbuffer_normal: &views[1],
-        gbuffer_albedo: &views[2],
-        rsm_position: &views[3],
-        rsm_normal: &views[4],
-        rsm_flux: &views[5],
-        rsm_depth: &views[6],
+        rsm_position: &views[2],
+        rsm_normal: &views[3],
+        rsm_flux: &views[4],
+        rsm_depth: &views[5],
         // The local gather's rays read no reduced map: the RSM stands in for it.
-        vpl: [&views[3], &views[4], &views[5]],
-        vpl_blocks: [&views[3], &views[4], &views[5]],
+        vpl: [&views[2], &views[3], &views[4]],
+        vpl_blocks: [&views[2], &views[3], &views[4]],
         vpl_cells: (RSM, 1),
         vpl_block: 1,
         lights: &lights,
