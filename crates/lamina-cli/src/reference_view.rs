@@ -8,11 +8,14 @@ use lamina_core::reference::one_bounce::{
 };
 use lamina_core::scene::Scene;
 
-/// R2's settings: `samples` area samples per pixel, a fixed seed.
+/// R2's settings: `samples` samples per pixel, half cosine-weighted rays and half area
+/// samples combined by the balance heuristic ([`Estimator::Combined`]: area samples alone are
+/// unbounded next to a lit surface, and at 4096 samples left neighbouring pixels of the
+/// `thin-wall` wall's foot 5 and 255 sRGB8 steps apart), a fixed seed.
 fn r2_settings(samples: u32) -> OneBounceSettings {
     OneBounceSettings {
         samples,
-        estimator: Estimator::Area,
+        estimator: Estimator::Combined,
         seed: 1,
     }
 }
@@ -24,7 +27,7 @@ fn srgb8(estimates: &[Estimate]) -> Vec<u8> {
 }
 
 /// R2's `indirect` view of `scene` from its camera at `width × height` (sRGB8 RGBA), with
-/// `samples` area samples per pixel.
+/// `samples` samples per pixel.
 pub fn r2_view(scene: &Scene, (width, height): (u32, u32), samples: u32) -> Vec<u8> {
     srgb8(&one_bounce_image(
         scene,
@@ -47,7 +50,7 @@ pub struct R2Pixels {
 }
 
 /// R2's `indirect` view of `scene` from its camera in a `frame`-sized image at `pixels` only,
-/// in their order, with `samples` area samples per pixel.
+/// in their order, with `samples` samples per pixel.
 pub fn r2_at(scene: &Scene, frame: (u32, u32), pixels: &[[u32; 2]], samples: u32) -> R2Pixels {
     let receivers = cpu_receivers_at(scene, &scene.camera, frame, pixels);
     let estimates = one_bounce(scene, &receivers, &r2_settings(samples));

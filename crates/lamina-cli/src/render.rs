@@ -91,7 +91,8 @@ pub struct RenderArgs {
     #[arg(long)]
     list_scenes: bool,
     /// Write R2 instead of the GPU's image: the indirect light computed on the CPU with exact
-    /// visibility on both legs (no RSM, no kernel), N area samples per pixel, 1 to 65536; with
+    /// visibility on both legs (no RSM, no kernel), N samples per pixel (half cosine-weighted
+    /// rays, half points on the surfaces, combined by the balance heuristic), 1 to 65536; with
     /// --output-view indirect only, to set beside the GPU's `--gi shadowed --output-view
     /// indirect`. Slow: seconds per 10⁵ pixels at 256 samples on a small scene.
     #[arg(long, value_name = "N")]
@@ -239,7 +240,7 @@ fn write_reference(
     }
     let start = std::time::Instant::now();
     eprintln!(
-        "R2: {} × {} pixels, {samples} area samples each, on the CPU…",
+        "R2: {} × {} pixels, {samples} samples each, on the CPU…",
         args.width, args.height
     );
     let rgba = crate::reference_view::r2_view(scene, (args.width, args.height), samples);

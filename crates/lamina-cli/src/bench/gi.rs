@@ -14,7 +14,7 @@
 //! Every setting runs with both gathers (the talk's local kernel and the pyramid
 //! gather over the whole map), unless `--gather` picks one. Quality is the RMSE (sRGB8 steps) of
 //! the frame's `indirect` view against R2, the CPU one-bounce reference with exact visibility on
-//! both legs ([`lamina_core::reference::one_bounce`], `--gi-reference-samples` area samples per
+//! both legs ([`lamina_core::reference::one_bounce`], `--gi-reference-samples` samples per
 //! pixel, whose own noise the table gives), over the
 //! timed frame at its size, at the `--gi-quality-size` lattice of its pixels only
 //! ([`crate::reference_view::pixel_lattice`]) because R2 runs on the CPU: the quality is
@@ -153,7 +153,7 @@ pub struct GiBench<'a> {
     /// The lattice of pixels, spread over the timed frame, at which the quality runs compare
     /// with R2 (computed on the CPU there only).
     pub quality_size: (u32, u32),
-    /// R2's area samples per pixel.
+    /// R2's samples per pixel.
     pub reference_samples: u32,
     /// Untimed frames per setting.
     pub warmup: u32,
@@ -560,7 +560,7 @@ pub fn table(run: &GiSceneRun, bench: &GiBench<'_>) -> String {
         ));
     }
     out.push_str(&format!(
-        "\nQuality at a {}×{} lattice of the frame's pixels (R2: one bounce with exact visibility on both legs, {} area samples per pixel; \
+        "\nQuality at a {}×{} lattice of the frame's pixels (R2: one bounce with exact visibility on both legs, {} samples per pixel; \
          R2's own noise there: {:.2} sRGB8 steps RMS, so RMSEs closer than about that are not told apart). Times are medians of {} frames; \
          GI / GI off (wall) is what GI adds to the wall-clock frame, relative to the frame without it, \
          whose frames alternate with the row's (the header's GI-off times are the medians over all of them).\n",

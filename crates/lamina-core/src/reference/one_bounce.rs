@@ -42,7 +42,15 @@
 //! picks a surface triangle in proportion to its area and a uniform point on it (pdf `1/A`):
 //! each sample is `A L_o cos θ_x cos θ_y / d² V`, which has less noise for small or distant
 //! lit surfaces but is unbounded close to them. Both are unbiased; they share the light model
-//! and nothing else, so their agreement is itself a check.
+//! and nothing else, so their agreement is itself a check. [`Estimator::Combined`] draws half
+//! its samples each way and weighs them by the balance heuristic (Veach & Guibas, "Optimally
+//! Combining Sampling Techniques for Monte Carlo Rendering", SIGGRAPH 1995): a pair of one
+//! direction from each strategy gives `Σ f(ω) / (p_hemisphere(ω) + p_area(ω))`, `f = L_o cos
+//! θ_x` per unit solid angle and `p_area(ω) = d² / (A cos θ_y)` the area pdf in solid angle.
+//! Each sample is then bounded by what the better strategy for its direction would give, so it
+//! keeps the area samples' low noise on small lit surfaces and the hemisphere's bound next to
+//! large ones (a floor meeting a lit wall, where area samples alone leave neighbouring pixels
+//! 5 and 255 sRGB8 steps apart at 4096 samples).
 //!
 //! Every receiver gets its own deterministic stream of a PCG32 generator (O'Neill 2014),
 //! seeded from [`OneBounceSettings::seed`] and the receiver's index, so that a result does not
@@ -82,12 +90,15 @@ pub enum Estimator {
     Hemisphere,
     /// Uniform points on the surfaces, triangles picked in proportion to their area.
     Area,
+    /// Half the samples each way, weighed by the balance heuristic (see the module docs).
+    Combined,
 }
 
 /// The sample count, estimator and seed of R2.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OneBounceSettings {
-    /// Samples per receiver (at least 2 are taken, so that the standard error exists).
+    /// Samples per receiver (at least 2 are taken, so that the standard error exists); with
+    /// [`Estimator::Combined`], half of them from each strategy, in pairs.
     pub samples: u32,
     /// Which estimator draws them.
     pub estimator: Estimator,
@@ -223,6 +234,33 @@ struct Face {
     vertex_normals: [Vec3; 3],
 }
 
+/// One direction drawn toward a surface point `y`: the integrand of `E_ind` per unit solid
+/// angle, `f = L_o(y) cos θ_x` times the filters on the way (zero where nothing lit is seen or
+/// `y` is hidden), and the density of that direction under each strategy (per unit solid angle;
+/// only meaningful where `f` is not zero).
+#[derive(Clone, Copy, Debug)]
+struct Draw {
+    integrand: Vec3,
+    hemisphere_pdf: f32,
+    area_pdf: f32,
+}
+
+impl Draw {
+    const NOTHING: Draw = Draw {
+        integrand: Vec3::ZERO,
+        hemisphere_pdf: 1.0,
+        area_pdf: 1.0,
+    };
+
+    /// `f / pdf` for one density, zero where `f` is.
+    fn over(&self, pdf: f32) -> Vec3 {
+        if self.integrand == Vec3::ZERO {
+            return Vec3::ZERO;
+        }
+        self.integrand / pdf
+    }
+}
+
 /// R2 over one scene: the blocker BVH, the surface triangles and their area distribution.
 /// Build it once and evaluate it at any receivers.
 pub struct OneBounce<'a> {
@@ -347,8 +385,20 @@ impl<'a> OneBounce<'a> {
         (face.albedo / PI * e, side)
     }
 
+    /// The area pdf, per unit solid angle at `x`, of a point at distance² `d2` on a surface
+    /// whose normal makes cosine `cos_y` with the direction back to `x`.
+    fn area_pdf(&self, d2: f32, cos_y: f32) -> f32 {
+        d2 / (self.surface_area() as f32 * cos_y)
+    }
+
     /// One sample of `E_ind` at `x` (unit normal `n`) with the hemisphere estimator.
     fn hemisphere_sample(&self, x: Vec3, n: Vec3, rng: &mut Pcg32) -> Vec3 {
+        let draw = self.hemisphere_draw(x, n, rng);
+        draw.over(draw.hemisphere_pdf)
+    }
+
+    /// A cosine-weighted direction from `x` (unit normal `n`) and what it sees.
+    fn hemisphere_draw(&self, x: Vec3, n: Vec3, rng: &mut Pcg32) -> Draw {
         let (u1, u2) = (rng.next_f32(), rng.next_f32());
         let r = u1.sqrt();
         let phi = 2.0 * PI * u2;
@@ -357,23 +407,49 @@ impl<'a> OneBounce<'a> {
             .normalize();
         let origin = x + n * RAY_OFFSET;
         let Some((index, hit)) = self.bvh.closest_hit(origin, dir, f32::INFINITY) else {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         };
         if !self.faces[index as usize].surface {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         }
         let y = origin + dir * hit.t;
         let weights = [1.0 - hit.u - hit.v, hit.u, hit.v];
-        let (lo, _) = self.outgoing(index, y, weights, -dir);
-        // pdf cos θ_x / π: the sample is L_o cos θ_x / pdf = π L_o, filtered on its way.
-        lo * PI * self.filters.along(origin, y)
+        let (lo, side) = self.outgoing(index, y, weights, -dir);
+        let cos_x = n.dot(dir);
+        let cos_y = side.dot(-dir);
+        if lo == Vec3::ZERO || cos_x <= 0.0 || cos_y <= 0.0 {
+            return Draw::NOTHING;
+        }
+        Draw {
+            integrand: lo * cos_x * self.filters.along(origin, y),
+            hemisphere_pdf: cos_x / PI,
+            area_pdf: self.area_pdf(hit.t * hit.t, cos_y),
+        }
     }
 
     /// One sample of `E_ind` at `x` (unit normal `n`) with the area estimator.
     fn area_sample(&self, x: Vec3, n: Vec3, rng: &mut Pcg32) -> Vec3 {
+        let draw = self.area_draw(x, n, rng);
+        draw.over(draw.area_pdf)
+    }
+
+    /// One sample of `E_ind` at `x` (unit normal `n`) with the combined estimator: a direction
+    /// from each strategy, each weighed by the balance heuristic.
+    fn combined_sample(&self, x: Vec3, n: Vec3, rng: &mut Pcg32) -> Vec3 {
+        let hemisphere = self.hemisphere_draw(x, n, rng);
+        let area = self.area_draw(x, n, rng);
+        [hemisphere, area]
+            .iter()
+            .map(|d| d.over(d.hemisphere_pdf + d.area_pdf))
+            .sum()
+    }
+
+    /// A uniform point on the surfaces (triangles picked in proportion to their area) and what
+    /// it sends `x` (unit normal `n`).
+    fn area_draw(&self, x: Vec3, n: Vec3, rng: &mut Pcg32) -> Draw {
         let total = self.surface_area();
         if total <= 0.0 {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         }
         let pick = rng.next_f32() as f64 * total;
         let k = self
@@ -389,23 +465,27 @@ impl<'a> OneBounce<'a> {
         let d = y - x;
         let d2 = d.length_squared();
         if d2.is_nan() || d2 <= 0.0 {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         }
         let dir = d / d2.sqrt();
         let cos_x = n.dot(dir);
         if cos_x <= 0.0 {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         }
         let (lo, side) = self.outgoing(index, y, weights, -dir);
         let cos_y = side.dot(-dir);
         if cos_y <= 0.0 || lo == Vec3::ZERO {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         }
         let (from, to) = (x + n * RAY_OFFSET, y + side * RAY_OFFSET);
         if self.bvh.segment_blocked(from, to) {
-            return Vec3::ZERO;
+            return Draw::NOTHING;
         }
-        lo * (cos_x * cos_y / d2 * total as f32) * self.filters.along(from, to)
+        Draw {
+            integrand: lo * cos_x * self.filters.along(from, to),
+            hemisphere_pdf: cos_x / PI,
+            area_pdf: self.area_pdf(d2, cos_y),
+        }
     }
 
     /// R2 at one receiver, with random stream `stream` (the receiver's index in
@@ -423,12 +503,17 @@ impl<'a> OneBounce<'a> {
             return Estimate::default();
         }
         let mut rng = Pcg32::new(settings.seed, stream);
-        let count = settings.samples.max(2);
+        let count = match settings.estimator {
+            Estimator::Combined => settings.samples / 2,
+            _ => settings.samples,
+        }
+        .max(2);
         let (mut sum, mut sum2) = ([0.0f64; 3], [0.0f64; 3]);
         for _ in 0..count {
             let f = match settings.estimator {
                 Estimator::Hemisphere => self.hemisphere_sample(receiver.position, n, &mut rng),
                 Estimator::Area => self.area_sample(receiver.position, n, &mut rng),
+                Estimator::Combined => self.combined_sample(receiver.position, n, &mut rng),
             };
             for c in 0..3 {
                 sum[c] += f[c] as f64;

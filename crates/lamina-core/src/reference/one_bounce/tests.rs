@@ -81,9 +81,14 @@ fn a_receiver_under_a_lit_patch_gets_the_corner_form_factor() {
     ];
     for (stream, (name, at, f)) in cases.into_iter().enumerate() {
         let x = receiver(at, Vec3::Y, rho_p as f32);
-        // Measured: centred, hemisphere 2.37 σ and 0.59 %, area 0.31 σ and 0.06 %;
-        // off centre, hemisphere 2.25 σ and 0.60 %, area 1.30 σ and 0.31 %.
-        for (estimator, samples) in [(Estimator::Hemisphere, 200_000), (Estimator::Area, 40_000)] {
+        // Measured: centred, hemisphere 2.37 σ and 0.59 %, area 0.31 σ and 0.06 %, combined
+        // 0.16 σ and 0.03 %; off centre, hemisphere 2.25 σ and 0.60 %, area 1.30 σ and
+        // 0.31 %, combined 0.42 σ and 0.10 %.
+        for (estimator, samples) in [
+            (Estimator::Hemisphere, 200_000),
+            (Estimator::Area, 40_000),
+            (Estimator::Combined, 80_000),
+        ] {
             let got = r2.estimate(&x, &settings(samples, estimator), stream as u64);
             check(&format!("{name} {estimator:?}"), got, scale * f, 0.01);
         }
@@ -102,11 +107,13 @@ fn a_receiver_perpendicular_to_a_lit_patch_gets_both_cosines() {
     let expected = rho_p * rho_l * e * cos_l * f;
     let r2 = OneBounce::new(&scene);
     let x = receiver(Vec3::ZERO, Vec3::Y, rho_p as f32);
-    // Measured: hemisphere 1.50 σ and 0.43 %, area 0.43 σ and 0.17 % (the patch fills a small
-    // part of the hemisphere, so the hemisphere estimator needs many more samples).
+    // Measured: hemisphere 1.50 σ and 0.43 %, area 0.43 σ and 0.17 %, combined 1.68 σ and
+    // 0.66 % (the patch fills a small part of the hemisphere, so the hemisphere estimator
+    // needs many more samples).
     for (estimator, samples) in [
         (Estimator::Hemisphere, 2_000_000),
         (Estimator::Area, 40_000),
+        (Estimator::Combined, 80_000),
     ] {
         let got = r2.estimate(&x, &settings(samples, estimator), 1);
         check(&format!("perpendicular {estimator:?}"), got, expected, 0.01);
@@ -136,7 +143,7 @@ fn blockers_between_the_patch_and_the_receiver_remove_their_light() {
     let run = |scene: &Scene, estimator| {
         OneBounce::new(scene).estimate(&x, &settings(100_000, estimator), 2)
     };
-    for estimator in [Estimator::Hemisphere, Estimator::Area] {
+    for estimator in [Estimator::Hemisphere, Estimator::Area, Estimator::Combined] {
         let open = run(&scene, estimator);
         assert!(open.radiance[0] > 20.0 * open.std_error[0], "{open:?}");
         // The patch seen from the origin projects onto |x|, |z| ≤ 0.4 at height 0.5: a plate of
@@ -155,7 +162,8 @@ fn blockers_between_the_patch_and_the_receiver_remove_their_light() {
                 + (open.std_error[0] / open.radiance[0]).powi(2))
             .sqrt();
         eprintln!("{estimator:?}: half blocked / open = {ratio:.4} ± {sigma:.4}");
-        // Measured: hemisphere 0.4955 ± 0.0070, area 0.5033 ± 0.0068.
+        // Measured: hemisphere 0.4955 ± 0.0070, area 0.5033 ± 0.0068, combined 0.5024 ±
+        // 0.0069.
         assert!((ratio - 0.5).abs() <= 3.0 * sigma, "{ratio} ± {sigma}");
         assert!((ratio - 0.5).abs() <= 0.01, "{ratio}");
     }
@@ -340,6 +348,45 @@ fn wall_to_floor(scene: &Scene, z: f64, rho_x: f64, n: usize) -> f64 {
     rho_x / PI64 * sum
 }
 
+/// A centimetre from the foot of a lit wall (that of [`wall_and_floor`] with the spot's cone
+/// widened to 80°, so that it lights the whole wall) the area estimator's samples are
+/// unbounded (`cos θ_y / d²` near the foot) and the large ones rare: at the bench's 4096
+/// samples it reads far too little, and its standard error does not show it. The combined
+/// estimator weighs those directions toward the hemisphere's bounded samples and agrees with
+/// the midpoint grid.
+#[test]
+fn next_to_a_lit_wall_the_combined_estimator_keeps_its_noise_bounded() {
+    let mut scene = wall_and_floor();
+    let Light::Spot { cone_degrees, .. } = &mut scene.lights[0] else {
+        unreachable!()
+    };
+    *cone_degrees = 80.0;
+    let r2 = OneBounce::new(&scene);
+    let z = 0.01;
+    let x = receiver(Vec3::new(0.0, 0.0, z as f32), Vec3::Y, 0.5);
+    let expected = wall_to_floor(&scene, z, 0.5, 4000);
+    let coarse = wall_to_floor(&scene, z, 0.5, 2000);
+    eprintln!(
+        "grid n = 2000 vs 4000: {:.2e}",
+        (coarse - expected).abs() / expected
+    );
+    assert!(
+        (coarse - expected).abs() < 1e-3 * expected,
+        "{coarse} vs {expected}"
+    );
+    // Measured: combined 0.2105 ± 0.0047 against the grid's 0.2109 (0.09 σ, 0.2 %); area
+    // 0.040 ± 0.012, 81 % low and 14 of its own σ away.
+    let combined = r2.estimate(&x, &settings(4096, Estimator::Combined), 11);
+    check("1 cm from the wall, combined", combined, expected, 0.02);
+    let area = r2.estimate(&x, &settings(4096, Estimator::Area), 11);
+    let (value, se) = (f64::from(area.radiance[0]), f64::from(area.std_error[0]));
+    eprintln!(
+        "1 cm from the wall, area: {value:.4} ± {se:.4} vs {expected:.4}: {:.1} σ",
+        (expected - value) / se
+    );
+    assert!(value < 0.5 * expected, "{value} ± {se} vs {expected}");
+}
+
 #[test]
 fn r2_reaches_receivers_outside_the_lights_view_with_the_right_falloff() {
     let scene = wall_and_floor();
@@ -511,13 +558,18 @@ fn the_light_model_is_the_renderers() {
 
 /// The reported standard error is the sample standard deviation (divided by `n − 1`) over
 /// `√n`, scaled like the radiance: recomputed here from the very samples `estimate` draws (the
-/// same generator, seed and stream), for 40 hemisphere and 25 area samples.
+/// same generator, seed and stream), for 40 hemisphere, 25 area and 30 combined samples (15
+/// pairs).
 #[test]
 fn the_standard_error_is_the_unbiased_sample_deviation_over_root_n() {
     let scene = lit_patch(1.0);
     let r2 = OneBounce::new(&scene);
     let x = receiver(Vec3::new(0.3, 0.0, -0.2), Vec3::Y, 0.5);
-    for (samples, estimator) in [(40, Estimator::Hemisphere), (25, Estimator::Area)] {
+    for (samples, estimator) in [
+        (40, Estimator::Hemisphere),
+        (25, Estimator::Area),
+        (30, Estimator::Combined),
+    ] {
         let s = OneBounceSettings {
             samples,
             seed: 9,
@@ -525,16 +577,22 @@ fn the_standard_error_is_the_unbiased_sample_deviation_over_root_n() {
         };
         let got = r2.estimate(&x, &s, 4);
         let mut rng = Pcg32::new(s.seed, 4);
-        let f: Vec<f64> = (0..samples)
+        // The combined estimator's samples are pairs, one direction of each strategy.
+        let draws = match estimator {
+            Estimator::Combined => samples / 2,
+            _ => samples,
+        };
+        let f: Vec<f64> = (0..draws)
             .map(|_| {
                 let v = match estimator {
                     Estimator::Hemisphere => r2.hemisphere_sample(x.position, x.normal, &mut rng),
                     Estimator::Area => r2.area_sample(x.position, x.normal, &mut rng),
+                    Estimator::Combined => r2.combined_sample(x.position, x.normal, &mut rng),
                 };
                 f64::from(v[0])
             })
             .collect();
-        let n = f64::from(samples);
+        let n = f64::from(draws);
         let mean = f.iter().sum::<f64>() / n;
         let variance = f.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
         let scale = f64::from(x.albedo[0]) / PI64;
