@@ -96,9 +96,9 @@ pub struct BenchArgs {
     /// a W×H lattice of its pixels, spread evenly over the frame; at most the frame size.
     #[arg(long, value_parser = gi::parse_size, default_value = "96x60", value_name = "WxH")]
     pub gi_quality_size: (u32, u32),
-    /// With --gi: R2's area samples per pixel, 1 to 65536; the table says the noise they
-    /// leave (at 256, about 11 sRGB8 steps RMS on Cornell: more than the pyramid gather's own
-    /// error).
+    /// With --gi: R2's samples per pixel (half cosine-weighted rays, half area samples), 1 to
+    /// 65536; the table says the noise they leave (on Cornell about 5.6 sRGB8 steps RMS at
+    /// 256, 1.4 at 4096).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=65536), default_value = "4096", value_name = "N")]
     pub gi_reference_samples: u32,
     #[command(flatten)]
