@@ -374,6 +374,31 @@ pub fn indirect(
     })
 }
 
+/// The light of **every** lit texel of every map at every receiver, unshadowed: `ρ_p / π × Σ`
+/// of the VPL term over all of each RSM's texels, wherever the receiver projects (no kernel;
+/// `settings.distance_guard` only). It is what the pyramid gather
+/// (`lamina_core::gi::GatherMode::Pyramid`) approximates by lumping far texels into blocks and
+/// cells, and what its shadow rays' unshadowed sum estimates texel by texel. Background and
+/// unlit receivers get zero.
+pub fn every_texel(
+    receivers: &[Option<Receiver>],
+    rsms: &[RsmImage],
+    settings: &GiSettings,
+) -> Vec<[f32; 3]> {
+    let r_min2 = settings.distance_guard * settings.distance_guard;
+    parallel_map(receivers.len(), |i| {
+        let Some(r) = receivers[i].as_ref().filter(|r| r.lit) else {
+            return [0.0; 3];
+        };
+        let sum: Vec3 = rsms
+            .iter()
+            .flat_map(|rsm| rsm.texels.iter().flatten())
+            .map(|vpl| vpl_term(r, vpl, r_min2))
+            .sum();
+        (sum * r.albedo / PI).into()
+    })
+}
+
 /// The gather's estimator of the unshadowed [`indirect`] light: at a receiver of screen
 /// position `(sx, sy)` (its index in a `width`-wide row-major image: `sx = i mod width`,
 /// `sy = i / width`, at the gather's resolution) only the kernel offsets `(ox, oy)` with

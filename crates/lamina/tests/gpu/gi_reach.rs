@@ -7,6 +7,7 @@ use crate::common;
 
 use common::{assert_close, context, encode};
 use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
+use lamina_core::reference::indirect::{cpu_receivers_at, cpu_rsm, every_texel, Receiver};
 use lamina_core::reference::one_bounce::{one_bounce_image, Estimator, OneBounceSettings};
 use lamina_core::scene::procedural::quad;
 use lamina_core::scene::{Camera, Light, Material, Scene};
@@ -483,6 +484,17 @@ fn read_light(ctx: &lamina::gpu::Context, texture: &wgpu::Texture) -> Vec<[f32; 
 /// read 0.0080.
 /// `cornell` at 64² in mode shadowed with `roulette`: the gather's and the shadow pass's
 /// low-resolution outputs.
+/// The GI settings of the low-resolution `cornell` runs ([`cornell_low_res_with`]).
+fn low_res_gi() -> GiSettings {
+    GiSettings {
+        mode: GiMode::Shadowed,
+        rsm_size: 128,
+        kernel: 16,
+        dither: 2,
+        ..GiSettings::default()
+    }
+}
+
 fn cornell_low_res(ctx: &lamina::gpu::Context, roulette: f32) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
     cornell_low_res_with(
         ctx,
@@ -556,18 +568,62 @@ fn the_shadow_roulette_keeps_the_blocked_light() {
     );
 }
 
+/// The strata rays' unshadowed sum estimates the light of every texel of the map (each ray
+/// carries its cell's reduced VPL, weighted by its stratum's cell count): on `cornell` at 64²,
+/// its frame mean against [`every_texel`] (R1's sum over all texels, wherever the receiver
+/// projects, computed on the CPU from the CPU RSM) at the pass's receivers (low-resolution
+/// pixel `g` stands for full-resolution pixel `min(2g + 1, 63)`; albedo 1, as the pass leaves
+/// it out). Measured on lavapipe: the rays 0.969, the pyramid gather 1.035; bound ± 10 %.
 #[test]
-fn the_shadow_rays_unshadowed_sum_estimates_the_gathered_light() {
+fn the_shadow_rays_unshadowed_sum_estimates_every_texels_light() {
     let ctx = context();
     let (gathered, rays) = cornell_low_res(&ctx, lamina_core::gi::DEFAULT_SHADOW_ROULETTE);
     assert_eq!(gathered.len(), rays.len(), "one divisor");
-    let gathered_mean = gathered.iter().map(luminance).sum::<f64>() / gathered.len() as f64;
+    let gi = low_res_gi();
+    let scene = lamina_core::scene::procedural::cornell();
+    let renderer = lamina::Renderer::new(&ctx, common::settings(64, 64)).expect("renderer");
+    let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
+    let rsms: Vec<_> = lamina::gi::rsm::rsm_views(&gpu_scene, gi.rsm_size)
+        .iter()
+        .filter_map(|v| {
+            Some(cpu_rsm(
+                &scene,
+                v.projection.as_ref()?,
+                scene.lights.get(v.light)?,
+                gi.rsm_size,
+            ))
+        })
+        .collect();
+    let side = (rays.len() as f64).sqrt() as u32;
+    assert_eq!(side * side, rays.len() as u32, "a square pass");
+    let pixels: Vec<[u32; 2]> = (0..side * side)
+        .map(|i| [(2 * (i % side) + 1).min(63), (2 * (i / side) + 1).min(63)])
+        .collect();
+    let receivers: Vec<_> = cpu_receivers_at(&scene, &scene.camera, (64, 64), &pixels)
+        .into_iter()
+        .map(|r| {
+            r.map(|r| Receiver {
+                albedo: glam::Vec3::ONE,
+                ..r
+            })
+        })
+        .collect();
+    let exact = every_texel(&receivers, &rsms, &gi);
+    let [r, g, b] = lamina::gi::trace::LUMINANCE;
+    let exact_mean = exact
+        .iter()
+        .map(|c| f64::from(r * c[0] + g * c[1] + b * c[2]))
+        .sum::<f64>()
+        / exact.len() as f64;
     let rays_mean = rays.iter().map(|c| f64::from(c[3])).sum::<f64>() / rays.len() as f64;
-    let ratio = rays_mean / gathered_mean;
+    let gathered_mean = gathered.iter().map(luminance).sum::<f64>() / gathered.len() as f64;
+    let ratio = rays_mean / exact_mean;
     eprintln!(
-        "rays' unshadowed mean {rays_mean:.5} against the gather's {gathered_mean:.5}: {ratio:.4}"
+        "every texel's light {exact_mean:.5}: the rays' unshadowed mean {rays_mean:.5} \
+         ({ratio:.4}), the pyramid gather's {gathered_mean:.5} ({:.4})",
+        gathered_mean / exact_mean
     );
-    assert!(gathered_mean > 0.0, "the gather sees light");
+    assert!(exact_mean > 0.0, "the map sends light");
     assert!((ratio - 1.0).abs() <= 0.1, "ratio {ratio}");
 }
 

@@ -647,3 +647,53 @@ fn blockers_are_the_opaque_meshes_and_block_exactly() {
     assert!(open.iter().zip(&exact).all(|(a, b)| b[0] <= a[0] + 1e-6));
     assert!(open.iter().zip(&exact).any(|(a, b)| b[0] < 0.9 * a[0]));
 }
+
+/// [`every_texel`] sums all 25 texels of [`hand_placed_map`], each exactly as the closed form
+/// of the parallel planes gives it, at a receiver under a corner texel, where a kernel of 3
+/// sees only 4 of them; and a receiver far outside the map, which no kernel reaches, still gets
+/// every texel's light.
+#[test]
+fn every_texel_reaches_every_receiver() {
+    let rsm = hand_placed_map();
+    let settings = GiSettings {
+        rsm_size: rsm.size,
+        kernel: 3,
+        distance_guard: 1e-4,
+        ..GiSettings::default()
+    };
+    let all: Vec<u32> = (0..rsm.size * rsm.size).collect();
+    let corner = receiver_under(&rsm, [0, 0]);
+    let outside = Receiver {
+        position: Vec3::new(9.0, 0.0, 0.0),
+        ..corner
+    };
+    let rsms = std::slice::from_ref(&rsm);
+    let got = every_texel(&[Some(corner), Some(outside), None], rsms, &settings);
+    for (name, at, value) in [
+        ("corner", corner, got[0][0]),
+        ("outside", outside, got[1][0]),
+    ] {
+        let expected = parallel_terms(&rsm, &at, &all);
+        assert!(
+            (value - expected).abs() <= 1e-5 * expected,
+            "{name}: {value} vs {expected}"
+        );
+    }
+    assert_eq!(got[2], [0.0; 3]);
+    let kernel = indirect(
+        &[Some(corner), Some(outside)],
+        rsms,
+        &settings,
+        Visibility::Unshadowed,
+    );
+    assert!(
+        kernel[0][0] < 0.999 * got[0][0],
+        "{} vs {}",
+        kernel[0][0],
+        got[0][0]
+    );
+    assert_eq!(
+        kernel[1], [0.0; 3],
+        "no kernel reaches a receiver outside the map"
+    );
+}
