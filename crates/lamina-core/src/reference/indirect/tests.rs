@@ -334,17 +334,22 @@ fn parallel_terms(rsm: &RsmImage, at: &Receiver, texels: &[u32]) -> f32 {
         .sum()
 }
 
+/// Settings for `rsm` with a kernel of 3 and a distance guard far below its texels' spacing.
+fn kernel_of_3(rsm: &RsmImage) -> GiSettings {
+    GiSettings {
+        rsm_size: rsm.size,
+        kernel: 3,
+        distance_guard: 1e-4,
+        ..GiSettings::default()
+    }
+}
+
 /// With a kernel of 3 around a corner texel of [`hand_placed_map`], only the 2 × 2 texels
 /// inside the map count; an even kernel of 2 runs `−K/2 ..= K/2 − 1`.
 #[test]
 fn the_kernel_is_centred_on_the_receiver_texel_and_clipped_to_the_map() {
     let rsm = hand_placed_map();
-    let settings = GiSettings {
-        rsm_size: rsm.size,
-        kernel: 3,
-        distance_guard: 1e-4,
-        ..GiSettings::default()
-    };
+    let settings = kernel_of_3(&rsm);
     let check = |at: Receiver, settings: &GiSettings, expected_texels: [u32; 4]| {
         let got = indirect(
             &[Some(at)],
@@ -655,12 +660,7 @@ fn blockers_are_the_opaque_meshes_and_block_exactly() {
 #[test]
 fn every_texel_reaches_every_receiver() {
     let rsm = hand_placed_map();
-    let settings = GiSettings {
-        rsm_size: rsm.size,
-        kernel: 3,
-        distance_guard: 1e-4,
-        ..GiSettings::default()
-    };
+    let settings = kernel_of_3(&rsm);
     let all: Vec<u32> = (0..rsm.size * rsm.size).collect();
     let corner = receiver_under(&rsm, [0, 0]);
     let outside = Receiver {
