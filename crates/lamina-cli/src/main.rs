@@ -5,6 +5,7 @@ mod bench;
 mod errors;
 mod gi_args;
 mod info;
+mod progress;
 mod reference_view;
 mod render;
 mod scene_report;

@@ -2,9 +2,9 @@
 //! [`lamina_core::reference::one_bounce`] (one bounce with exact visibility on both legs, no RSM
 //! and no kernel), for the GI bench's quality column and `lamina render --reference-samples`.
 
-use lamina_core::reference::indirect::cpu_receivers_at;
+use lamina_core::reference::indirect::{cpu_receivers, cpu_receivers_at};
 use lamina_core::reference::one_bounce::{
-    one_bounce, one_bounce_image, Estimate, Estimator, OneBounceSettings,
+    one_bounce, one_bounce_reporting, Estimate, Estimator, OneBounceSettings,
 };
 use lamina_core::scene::Scene;
 
@@ -27,14 +27,19 @@ fn srgb8(estimates: &[Estimate]) -> Vec<u8> {
 }
 
 /// R2's `indirect` view of `scene` from its camera at `width × height` (sRGB8 RGBA), with
-/// `samples` samples per pixel.
-pub fn r2_view(scene: &Scene, (width, height): (u32, u32), samples: u32) -> Vec<u8> {
-    srgb8(&one_bounce_image(
+/// `samples` samples per pixel, calling `done(n)` as each `n` more pixels are finished.
+pub fn r2_view(
+    scene: &Scene,
+    (width, height): (u32, u32),
+    samples: u32,
+    done: &(dyn Fn(usize) + Sync),
+) -> Vec<u8> {
+    let receivers = cpu_receivers(scene, &scene.camera, width, height);
+    srgb8(&one_bounce_reporting(
         scene,
-        &scene.camera,
-        width,
-        height,
+        &receivers,
         &r2_settings(samples),
+        done,
     ))
 }
 

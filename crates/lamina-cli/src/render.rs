@@ -94,7 +94,8 @@ pub struct RenderArgs {
     /// visibility on both legs (no RSM, no kernel), N samples per pixel (half cosine-weighted
     /// rays, half points on the surfaces, combined by the balance heuristic), 1 to 65536; with
     /// --output-view indirect only, to set beside the GPU's `--gi shadowed --output-view
-    /// indirect`. Slow: seconds per 10⁵ pixels at 256 samples on a small scene.
+    /// indirect`. Slow: seconds per 10⁵ pixels at 256 samples on a small scene; a progress
+    /// bar on stderr counts the pixels done.
     #[arg(long, value_name = "N")]
     reference_samples: Option<u32>,
 }
@@ -243,7 +244,12 @@ fn write_reference(
         "R2: {} × {} pixels, {samples} samples each, on the CPU…",
         args.width, args.height
     );
-    let rgba = crate::reference_view::r2_view(scene, (args.width, args.height), samples);
+    let bar =
+        crate::progress::progress_bar(u64::from(args.width) * u64::from(args.height), "pixels");
+    let rgba = crate::reference_view::r2_view(scene, (args.width, args.height), samples, &|n| {
+        bar.inc(n as u64)
+    });
+    bar.finish_and_clear();
     lamina::image::write_png(&args.output, args.width, args.height, &rgba)?;
     println!(
         "wrote {} (R2, {samples} samples per pixel, {:.1} s)",

@@ -4,9 +4,9 @@
 use super::args::BenchArgs;
 use super::chart;
 use super::gi::{self, GiBench, GiSceneRun};
-use super::progress::progress_bar;
 use super::report::AdapterJson;
 use super::scenes::{load_scene, scene_label, scene_specs};
+use crate::progress::progress_bar;
 use anyhow::{bail, Result};
 use lamina::gpu::Context;
 use lamina_core::gi::GiMode;
@@ -56,7 +56,10 @@ fn measure_scenes(
     let gathers = if bench.flags.gather.is_some() { 1 } else { 2 };
     let settings_per_scene = args.gi_sweep.as_ref().map_or(1, |s| s.values.len()) as u64 * gathers;
     let per_run = u64::from(args.warmup + args.frames);
-    let progress = progress_bar(specs.len() as u64 * (settings_per_scene + 1) * per_run);
+    let progress = progress_bar(
+        specs.len() as u64 * (settings_per_scene + 1) * per_run,
+        "frames",
+    );
     eprintln!(
         "benchmarking GI ({}) on {} scene(s) at {}×{} on {} ({:?})",
         bench.mode,

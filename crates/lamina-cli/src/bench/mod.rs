@@ -19,7 +19,6 @@ mod gi;
 mod gi_run;
 pub(crate) mod measure;
 mod output;
-mod progress;
 mod report;
 mod scenes;
 mod selection;

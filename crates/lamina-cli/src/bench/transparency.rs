@@ -5,10 +5,10 @@ use super::args::{is_png, BenchArgs};
 use super::chart;
 use super::measure::{self, Outcome, Reference, RunConfig};
 use super::output::{self, heatmap_path};
-use super::progress::progress_bar;
 use super::report::{self, AdapterJson, Row, RowKey, SceneRun};
 use super::scenes::{prepare_scenes, PreparedScene};
 use super::selection::Selection;
+use crate::progress::progress_bar;
 use anyhow::{bail, Context as _, Result};
 use indicatif::ProgressBar;
 use lamina::gpu::Context;
@@ -58,7 +58,7 @@ pub fn run(args: &BenchArgs, selection: &Selection, adapter: Option<&str>) -> Re
         args,
         selection,
         config,
-        progress: progress_bar(frames),
+        progress: progress_bar(frames, "frames"),
     };
     let mut runs: Vec<SceneRun> = Vec::new();
     let mut heatmaps: Vec<PathBuf> = Vec::new();

@@ -171,26 +171,64 @@ impl<'a> Surfaces<'a> {
     }
 }
 
-/// `f` over `0..count`, split over the machine's cores.
+/// `f` over `0..count`, split over the machine's cores ([`parallel_map_reporting`], reporting
+/// nothing).
 pub(super) fn parallel_map<R: Send + Default + Clone>(
     count: usize,
     f: impl Fn(usize) -> R + Sync,
 ) -> Vec<R> {
+    parallel_map_reporting(count, f, &|_| {})
+}
+
+/// Items a worker of [`parallel_map_reporting`] takes at a time.
+const PARALLEL_BLOCK: usize = 64;
+
+/// `f` over `0..count` on the machine's threads (at most 16), which take blocks of
+/// [`PARALLEL_BLOCK`] indices as they come free, so that uneven items (a frame's background
+/// rows and its busy ones) keep every thread busy to the end. `f(i)` alone decides item `i`,
+/// so the result does not depend on the thread count. After each block a worker calls
+/// `done(n)`, `n` the items it finished.
+pub(super) fn parallel_map_reporting<R: Send + Default + Clone>(
+    count: usize,
+    f: impl Fn(usize) -> R + Sync,
+    done: &(dyn Fn(usize) + Sync),
+) -> Vec<R> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(16);
+    let next = AtomicUsize::new(0);
     let mut out = vec![R::default(); count];
-    let chunk = count.div_ceil(threads).max(1);
-    std::thread::scope(|s| {
-        for (c, slice) in out.chunks_mut(chunk).enumerate() {
-            let f = &f;
-            s.spawn(move || {
-                for (i, slot) in slice.iter_mut().enumerate() {
-                    *slot = f(c * chunk + i);
-                }
-            });
-        }
+    let parts: Vec<Vec<(usize, R)>> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                let (f, next) = (&f, &next);
+                s.spawn(move || {
+                    let mut part = Vec::new();
+                    loop {
+                        let first = next.fetch_add(PARALLEL_BLOCK, Ordering::Relaxed);
+                        if first >= count {
+                            return part;
+                        }
+                        let block = first..(first + PARALLEL_BLOCK).min(count);
+                        let n = block.len();
+                        part.extend(block.map(|i| (i, f(i))));
+                        done(n);
+                    }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .map(|w| {
+                w.join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
+            .collect()
     });
+    for (i, r) in parts.into_iter().flatten() {
+        out[i] = r;
+    }
     out
 }
 

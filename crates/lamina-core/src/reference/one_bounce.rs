@@ -75,7 +75,7 @@
 
 use super::filters::Filters;
 use super::indirect::{
-    cpu_receivers, is_surface, parallel_map, triangles_of, Receiver, RAY_OFFSET,
+    cpu_receivers, is_surface, parallel_map_reporting, triangles_of, Receiver, RAY_OFFSET,
 };
 use crate::geometry::{Aabb, Bvh};
 use crate::scene::{Camera, Light, Scene};
@@ -541,12 +541,27 @@ pub fn one_bounce(
     receivers: &[Option<Receiver>],
     settings: &OneBounceSettings,
 ) -> Vec<Estimate> {
+    one_bounce_reporting(scene, receivers, settings, &|_| {})
+}
+
+/// [`one_bounce`], calling `done(n)` from the worker threads each time `n` more receivers are
+/// finished (for a progress bar: R2 at 4096 samples takes minutes over a large frame).
+pub fn one_bounce_reporting(
+    scene: &Scene,
+    receivers: &[Option<Receiver>],
+    settings: &OneBounceSettings,
+    done: &(dyn Fn(usize) + Sync),
+) -> Vec<Estimate> {
     let r2 = OneBounce::new(scene);
-    parallel_map(receivers.len(), |i| {
-        receivers[i]
-            .as_ref()
-            .map_or(Estimate::default(), |r| r2.estimate(r, settings, i as u64))
-    })
+    parallel_map_reporting(
+        receivers.len(),
+        |i| {
+            receivers[i]
+                .as_ref()
+                .map_or(Estimate::default(), |r| r2.estimate(r, settings, i as u64))
+        },
+        done,
+    )
 }
 
 /// R2 at the surfaces a `width × height` frame through `camera` sees, row-major, top row first:

@@ -697,3 +697,29 @@ fn every_texel_reaches_every_receiver() {
         "no kernel reaches a receiver outside the map"
     );
 }
+
+/// The parallel map hands out blocks as threads come free, yet every item lands in its own
+/// slot, each exactly once, and the reported counts add up to the items (also for a count
+/// that is not a multiple of the block, and for none).
+#[test]
+fn the_parallel_map_keeps_every_item_in_place_and_reports_them_all() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    for count in [0usize, 1, PARALLEL_BLOCK, 10 * PARALLEL_BLOCK + 7] {
+        let reported = AtomicUsize::new(0);
+        let calls = AtomicUsize::new(0);
+        let got = parallel_map_reporting(
+            count,
+            |i| {
+                calls.fetch_add(1, Ordering::Relaxed);
+                (i as u64) * 7 + 3
+            },
+            &|n| {
+                reported.fetch_add(n, Ordering::Relaxed);
+            },
+        );
+        let expected: Vec<u64> = (0..count as u64).map(|i| i * 7 + 3).collect();
+        assert_eq!(got, expected, "{count} items");
+        assert_eq!(calls.load(Ordering::Relaxed), count, "each item once");
+        assert_eq!(reported.load(Ordering::Relaxed), count, "reported");
+    }
+}
