@@ -66,14 +66,15 @@ fn frame(ctx: &Context, scene: &Scene, gi: GiSettings, view: OutputView) -> (Vec
 }
 
 /// Measured on lavapipe with the pyramid gather (64², RSM 64², K 64, N 4, 9 rays, G 16; sRGB8
-/// steps, over the 1578 surface pixels), the shadowed `indirect` view against R2 (area
-/// sampling, 1024 samples per pixel): full detail (16,260 blocker triangles) RMSE 11.64,
-/// proxies (600 triangles, 3.7 %) 11.72; unshadowed (mode indirect) 20.53, so the teapot's
-/// shadow is what brings the frame 8.8 closer to R2. Proxies against full detail: 1.03 (max
-/// 12), and in the `blocked` view 1.54 (max 15). (With the local kernel, before the pyramid
-/// gather, over the whole frame: 8.060, 8.066, 9.618, 0.672, 0.574.) Bounds: each against R2
-/// within 14.6, the proxies at most 0.25 worse than full detail and at least 5.0 better than no
-/// shadow; proxies against full detail within 1.5× the measured RMSE in both views.
+/// steps, over the 1578 surface pixels), the shadowed `indirect` view against R2 (combined
+/// estimator, 1024 samples per pixel): full detail (16,260 blocker triangles) RMSE 10.14,
+/// proxies (600 triangles, 3.7 %) 10.14; unshadowed (mode indirect) 19.42, so the teapot's
+/// shadow is what brings the frame 9.3 closer to R2. Proxies against full detail: 1.08 (max
+/// 12), and in the `blocked` view 1.50 (max 14). (Against R2's area estimator: 11.64, 11.72,
+/// 20.53; with the local kernel, before the pyramid gather, over the whole frame: 8.060,
+/// 8.066, 9.618, 0.672, 0.574.) Bounds: each against R2 within 12.7, the proxies at most 0.25
+/// worse than full detail and at least 5.0 better than no shadow; proxies against full detail
+/// within 1.5× the measured RMSE in both views.
 #[test]
 fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
     let ctx = context();
@@ -107,16 +108,16 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         SIZE,
         &OneBounceSettings {
             samples: 1024,
-            estimator: Estimator::Area,
+            estimator: Estimator::Combined,
             ..OneBounceSettings::default()
         },
     );
     let r2 = encode(&r2.iter().map(|e| e.radiance).collect::<Vec<_>>());
     // Max errors measured on lavapipe (at silhouettes and the floor–wall edge, where the
-    // low-resolution gather and its upsample mix surfaces): full 151, proxy 151, proxy vs
-    // full 12, blocked view 15, unshadowed 156; bounds about 1.25× those.
-    let e_full = assert_close("gi_proxies_full_vs_r2", SIZE, SIZE, &full, &r2, 190);
-    let e_proxy = assert_close("gi_proxies_proxy_vs_r2", SIZE, SIZE, &proxy, &r2, 190);
+    // low-resolution gather and its upsample mix surfaces): full 113, proxy 113, proxy vs
+    // full 12, blocked view 14, unshadowed 142; bounds about 1.25× those.
+    let e_full = assert_close("gi_proxies_full_vs_r2", SIZE, SIZE, &full, &r2, 141);
+    let e_proxy = assert_close("gi_proxies_proxy_vs_r2", SIZE, SIZE, &proxy, &r2, 141);
     let e_pvf = assert_close("gi_proxies_proxy_vs_full", SIZE, SIZE, &proxy, &full, 16);
     let (blocked_full, _) = frame(&ctx, &scene, gi(MAX_BLOCKER_BUDGET), OutputView::Blocked);
     let (blocked_proxy, _) = frame(&ctx, &scene, gi(BUDGET), OutputView::Blocked);
@@ -126,7 +127,7 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         SIZE,
         &blocked_proxy,
         &blocked_full,
-        20,
+        18,
     );
     let e_unsh = assert_close(
         "gi_proxies_unshadowed_vs_r2",
@@ -134,7 +135,7 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
         SIZE,
         &unshadowed,
         &r2,
-        195,
+        178,
     );
     eprintln!(
         "blockers: full {full_count}, proxies {proxy_count}\n\
@@ -142,15 +143,15 @@ fn proxies_cast_nearly_the_full_meshs_indirect_shadow() {
          proxy vs full: {e_pvf:?}\n\
          blocked view, proxy vs full: {e_blocked:?}"
     );
-    // RMSE over the surface pixels, each comparison alike. Measured: full 11.64, proxies 11.72,
-    // unshadowed 20.53, proxies vs full 1.03, blocked view proxies vs full 1.54.
+    // RMSE over the surface pixels, each comparison alike. Measured: full 10.14, proxies 10.14,
+    // unshadowed 19.42, proxies vs full 1.08, blocked view proxies vs full 1.50.
     let e_full = common::surface_error(&scene, (SIZE, SIZE), &full, &r2);
     let e_proxy = common::surface_error(&scene, (SIZE, SIZE), &proxy, &r2);
     let e_unsh = common::surface_error(&scene, (SIZE, SIZE), &unshadowed, &r2);
     let e_pvf = common::surface_error(&scene, (SIZE, SIZE), &proxy, &full);
     let e_blocked = common::surface_error(&scene, (SIZE, SIZE), &blocked_proxy, &blocked_full);
-    assert!(e_full.rmse <= 14.6, "full detail vs R2: {e_full:?}");
-    assert!(e_proxy.rmse <= 14.6, "proxies vs R2: {e_proxy:?}");
+    assert!(e_full.rmse <= 12.7, "full detail vs R2: {e_full:?}");
+    assert!(e_proxy.rmse <= 12.7, "proxies vs R2: {e_proxy:?}");
     assert!(
         e_proxy.rmse <= e_full.rmse + 0.25,
         "proxies ({}) much worse than full detail ({})",

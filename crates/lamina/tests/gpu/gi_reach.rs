@@ -91,7 +91,7 @@ fn r2_indirect(scene: &Scene) -> Vec<u8> {
         HEIGHT,
         &OneBounceSettings {
             samples: 256,
-            estimator: Estimator::Area,
+            estimator: Estimator::Combined,
             seed: 7,
         },
     );
@@ -115,9 +115,10 @@ fn mean_red(rgba: &[u8], rows: std::ops::Range<u32>) -> f64 {
 
 /// The three-level pyramid (RSM 256²: 32² cells of 8 texels, blocks of 2, K 40 so that 5 × 5
 /// cells and 5 × 5 blocks are resolved) on the same frame against R2. Measured on lavapipe:
-/// RMSE 10.45 over the 1560 surface pixels (7.45 over the whole frame, half of it background),
-/// max 119 (the wall's foot, as with two levels); far floor red 44.4 against R2's 43.5. Bounds
-/// about 1.25× those. The block ring carries little light in this frame (rows
+/// RMSE 4.67 over the 1560 surface pixels (3.33 over the whole frame, half of it background),
+/// max 28; far floor red 44.4 against R2's 43.4 (R2's combined estimator, 256 samples; against
+/// its area estimator, whose samples are unbounded at the wall's foot, it read 10.45 and 119).
+/// Bounds about 1.25× those. The block ring carries little light in this frame (rows
 /// 20–27, in front of the wall's foot, where both the texels and the blocks overshoot R2): a
 /// gather that dropped it stays within these bounds, so the levels' own sums are checked in
 /// `gi_vpl_map` and the bench's R2 column on `cornell` (RSM 512², blocks of 4).
@@ -135,19 +136,20 @@ fn the_three_level_pyramid_matches_r2_on_the_wall_and_floor() {
     let err = compare(&pyramid, &expected);
     let (r2_far, far) = (mean_red(&expected, 40..46), mean_red(&pyramid, 40..46));
     eprintln!("three levels vs R2: {err:?}; far floor red {far:.1} against {r2_far:.1}");
-    assert!(err.rmse <= 13.0, "RMSE {} > 13", err.rmse);
-    assert!(err.max_abs <= 150, "max error {} > 150", err.max_abs);
+    assert!(err.rmse <= 5.9, "RMSE {} > 5.9", err.rmse);
+    assert!(err.max_abs <= 35, "max error {} > 35", err.max_abs);
     assert!(
         (far - r2_far).abs() <= 0.1 * r2_far,
         "far floor: {far:.1} against R2 {r2_far:.1}"
     );
 }
 
-/// Measured on lavapipe (64×48, RSM 64², K 16, N 2; R2 with 256 area samples per pixel):
-/// against R2 over the 1560 surface pixels the pyramid gather's RMSE is 9.74 sRGB8 steps, the
-/// local kernel's 45.0 (6.96 and 32.1 over the whole frame, half of it black background); on
-/// the far floor (the bottom rows, 1.5–2.5 m from the wall, outside the spot's cone) R2 has a
-/// mean red of 43.5, the pyramid 44.4 (2.1 % off) and the local kernel 0.0.
+/// Measured on lavapipe (64×48, RSM 64², K 16, N 2; R2 with 256 samples per pixel, combined
+/// estimator): against R2 over the 1560 surface pixels the pyramid gather's RMSE is 4.91 sRGB8
+/// steps, the local kernel's 44.5 (3.50 and 31.7 over the whole frame, half of it black
+/// background); on the far floor (the bottom rows, 1.5–2.5 m from the wall, outside the spot's
+/// cone) R2 has a mean red of 43.4, the pyramid 44.4 (2.3 % off) and the local kernel 0.0.
+/// (Against R2's area estimator: 9.74, 45.0, 43.5.)
 #[test]
 fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
     let scene = wall_and_floor();
@@ -160,8 +162,8 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
         mean_red(&pyramid, far.clone()),
         mean_red(&local, far),
     );
-    // Max error measured on lavapipe: 108 (at the wall's foot); bound about 1.25× that.
-    assert_close("gi_reach_pyramid", WIDTH, HEIGHT, &pyramid, &expected, 135);
+    // Max error measured on lavapipe: 36; bound about 1.25× that.
+    assert_close("gi_reach_pyramid", WIDTH, HEIGHT, &pyramid, &expected, 45);
     let err_pyramid = compare(&pyramid, &expected);
     let err_local = compare(&local, &expected);
     eprintln!(
@@ -192,8 +194,8 @@ fn the_pyramid_gather_lights_the_floor_outside_the_lights_view_as_r2_does() {
         "far floor: pyramid {pyramid_far:.1} against R2 {r2_far:.1}"
     );
     assert!(
-        err_pyramid.rmse <= 12.5,
-        "pyramid RMSE {} > 12.5",
+        err_pyramid.rmse <= 6.2,
+        "pyramid RMSE {} > 6.2",
         err_pyramid.rmse
     );
     assert!(
@@ -229,9 +231,10 @@ fn pixels_facing(scene: &Scene, size: (u32, u32), normal: glam::Vec3) -> Vec<boo
         .collect()
 }
 
-/// Measured on lavapipe (48², RSM 128², K 16, N 2; R2 with 256 area samples): the Cornell
-/// ceiling, outside the spot's view, has a mean indirect sRGB8 of [128.7, 121.3, 108.1] in R2,
-/// [133.6, 125.9, 112.3] with the pyramid gather (3.8 % off at most) and 0 with the local kernel.
+/// Measured on lavapipe (48², RSM 128², K 16, N 2; R2 with 256 samples, combined estimator):
+/// the Cornell ceiling, outside the spot's view, has a mean indirect sRGB8 of [128.8, 121.6,
+/// 108.4] in R2, [133.6, 125.9, 112.3] with the pyramid gather (3.7 % off at most) and 0 with
+/// the local kernel.
 #[test]
 fn the_pyramid_gather_lights_the_cornell_ceiling() {
     let mut scene = lamina_core::scene::procedural::cornell();
@@ -260,7 +263,7 @@ fn the_pyramid_gather_lights_the_cornell_ceiling() {
         size.1,
         &OneBounceSettings {
             samples: 256,
-            estimator: Estimator::Area,
+            estimator: Estimator::Combined,
             seed: 11,
         },
     );
