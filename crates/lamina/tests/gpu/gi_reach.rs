@@ -7,7 +7,7 @@ use crate::common;
 
 use common::{assert_close, context, encode};
 use lamina_core::gi::{GatherMode, GiMode, GiSettings, OutputView};
-use lamina_core::reference::indirect::{cpu_receivers_at, cpu_rsm, every_texel, Receiver};
+use lamina_core::reference::indirect::{cpu_receivers_at, every_texel, Receiver};
 use lamina_core::reference::one_bounce::{one_bounce_image, Estimator, OneBounceSettings};
 use lamina_core::scene::procedural::quad;
 use lamina_core::scene::{Camera, Light, Material, Scene};
@@ -487,7 +487,8 @@ fn read_light(ctx: &lamina::gpu::Context, texture: &wgpu::Texture) -> Vec<[f32; 
 /// read 0.0080.
 /// `cornell` at 64² in mode shadowed with `roulette`: the gather's and the shadow pass's
 /// low-resolution outputs.
-/// The GI settings of the low-resolution `cornell` runs ([`cornell_low_res_with`]).
+/// The GI settings of the low-resolution `cornell` runs: [`cornell_low_res_with`] takes its
+/// mode, map size, kernel and dither from them.
 fn low_res_gi() -> GiSettings {
     GiSettings {
         mode: GiMode::Shadowed,
@@ -508,21 +509,22 @@ fn cornell_low_res(ctx: &lamina::gpu::Context, roulette: f32) -> (Vec<[f32; 4]>,
     )
 }
 
-/// [`cornell_low_res`] with `gi`'s rays (its mode, map, kernel and dither set as there).
+/// [`cornell_low_res`] with `gi`'s rays (its mode, map, kernel and dither those of [`low_res_gi`]).
 fn cornell_low_res_with(
     ctx: &lamina::gpu::Context,
     gi: GiSettings,
 ) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
+    let base = low_res_gi();
     let mut scene = lamina_core::scene::procedural::cornell();
     scene.gi = None;
     let mut renderer = lamina::Renderer::new(
         ctx,
         lamina::Settings {
             gi: GiSettings {
-                mode: GiMode::Shadowed,
-                rsm_size: 128,
-                kernel: 16,
-                dither: 2,
+                mode: base.mode,
+                rsm_size: base.rsm_size,
+                kernel: base.kernel,
+                dither: base.dither,
                 ..gi
             },
             ..common::settings(64, 64)
@@ -586,17 +588,7 @@ fn the_shadow_rays_unshadowed_sum_estimates_every_texels_light() {
     let scene = lamina_core::scene::procedural::cornell();
     let renderer = lamina::Renderer::new(&ctx, common::settings(64, 64)).expect("renderer");
     let gpu_scene = renderer.upload(&ctx, &scene).expect("upload");
-    let rsms: Vec<_> = lamina::gi::rsm::rsm_views(&gpu_scene, gi.rsm_size)
-        .iter()
-        .filter_map(|v| {
-            Some(cpu_rsm(
-                &scene,
-                v.projection.as_ref()?,
-                scene.lights.get(v.light)?,
-                gi.rsm_size,
-            ))
-        })
-        .collect();
+    let rsms = lamina::gi::reference::cpu_rsms(&scene, &gpu_scene, gi.rsm_size);
     let side = (rays.len() as f64).sqrt() as u32;
     assert_eq!(side * side, rays.len() as u32, "a square pass");
     let pixels: Vec<[u32; 2]> = (0..side * side)
@@ -612,10 +604,9 @@ fn the_shadow_rays_unshadowed_sum_estimates_every_texels_light() {
         })
         .collect();
     let exact = every_texel(&receivers, &rsms, &gi);
-    let [r, g, b] = lamina::gi::trace::LUMINANCE;
     let exact_mean = exact
         .iter()
-        .map(|c| f64::from(r * c[0] + g * c[1] + b * c[2]))
+        .map(|c| luminance(&[c[0], c[1], c[2], 0.0]))
         .sum::<f64>()
         / exact.len() as f64;
     let rays_mean = rays.iter().map(|c| f64::from(c[3])).sum::<f64>() / rays.len() as f64;
