@@ -364,16 +364,8 @@ fn next_to_a_lit_wall_the_combined_estimator_keeps_its_noise_bounded() {
     let r2 = OneBounce::new(&scene);
     let z = 0.01;
     let x = receiver(Vec3::new(0.0, 0.0, z as f32), Vec3::Y, 0.5);
-    let expected = wall_to_floor(&scene, z, 0.5, 4000);
-    let coarse = wall_to_floor(&scene, z, 0.5, 2000);
-    eprintln!(
-        "grid n = 2000 vs 4000: {:.2e}",
-        (coarse - expected).abs() / expected
-    );
-    assert!(
-        (coarse - expected).abs() < 1e-3 * expected,
-        "{coarse} vs {expected}"
-    );
+    // Measured: halving the grid changes the value by 3.0e-4 relative.
+    let expected = converged_wall_to_floor(&scene, z, 0.5, 4000, 1e-3);
     // Measured: combined 0.2105 ± 0.0047 against the grid's 0.2109 (0.09 σ, 0.2 %); area
     // 0.040 ± 0.012, 81 % low and 14 of its own σ away.
     let combined = r2.estimate(&x, &settings(4096, Estimator::Combined), 11);
@@ -385,6 +377,17 @@ fn next_to_a_lit_wall_the_combined_estimator_keeps_its_noise_bounded() {
         (expected - value) / se
     );
     assert!(value < 0.5 * expected, "{value} ± {se} vs {expected}");
+}
+
+/// [`wall_to_floor`] on the `n × n` grid, checked to have converged: the `n/2` grid's value
+/// is within `tolerance` of it, relative.
+fn converged_wall_to_floor(scene: &Scene, z: f64, rho_x: f64, n: usize, tolerance: f64) -> f64 {
+    let fine = wall_to_floor(scene, z, rho_x, n);
+    let coarse = wall_to_floor(scene, z, rho_x, n / 2);
+    let change = (coarse - fine).abs() / fine;
+    eprintln!("grid n = {} vs {n} at z = {z}: {change:.2e}", n / 2);
+    assert!(change < tolerance, "{coarse} vs {fine}");
+    fine
 }
 
 #[test]
@@ -412,18 +415,9 @@ fn r2_reaches_receivers_outside_the_lights_view_with_the_right_falloff() {
         );
     }
     assert!(rsm.texels.iter().flatten().any(|v| v.flux.x > 0.0));
-    let expected_near = wall_to_floor(&scene, 0.8, 0.5, 400);
-    let expected_far = wall_to_floor(&scene, 2.4, 0.5, 400);
     // The grid has converged: halving it changes the value by (measured) 3e-7 relative.
-    let coarse = wall_to_floor(&scene, 0.8, 0.5, 200);
-    eprintln!(
-        "grid n = 200 vs 400: {:.2e}",
-        (coarse - expected_near).abs() / expected_near
-    );
-    assert!(
-        (coarse - expected_near).abs() < 2e-4 * expected_near,
-        "{coarse} vs {expected_near}"
-    );
+    let expected_near = converged_wall_to_floor(&scene, 0.8, 0.5, 400, 2e-4);
+    let expected_far = wall_to_floor(&scene, 2.4, 0.5, 400);
     let s = settings(200_000, Estimator::Hemisphere);
     let got_near = r2.estimate(&near, &s, 3);
     let got_far = r2.estimate(&far, &s, 4);
